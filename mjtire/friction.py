@@ -1,0 +1,320 @@
+"""The cold-hot rubber friction law (MODEL.md section 2).
+
+    mu(v, r) = mu_cold(v, T0) exp(-r / r0) + mu_hot(v, T0) (1 - exp(-r / r0))
+
+`Branches` holds mu_cold and mu_hot against log10 of the sliding speed at
+one or more background temperatures T0, loaded from a CSV file:
+
+- lines starting with ``#`` are comments; ``# key = value`` lines give
+  metadata: ``D_m`` (macroasperity diameter, m), ``T_ref_C``, ``wlf_C1``,
+  ``wlf_C2`` (WLF shift used when the file has one temperature), ``source``;
+- a header ``T_C,v_mps,mu_cold,mu_hot`` then rows: background temperature
+  (C), sliding speed (m/s, increasing within each temperature, > 0), and the
+  two branches.  Several temperatures may be given as blocks of rows.
+
+At a temperature between blocks the branches are interpolated linearly in T
+(at fixed log10 v); outside them, or with a single block, they are shifted
+with WLF, log10 a_T = -C1 (T - T_ref) / (C2 + T - T_ref), so mu(v, T) =
+mu(v a_T, T_ref).  Below the table's lowest speed mu falls linearly to zero
+at v = 0 (rubber friction is viscous there), above it it is held constant.
+
+`FrictionLaw` resamples the branches at one T0 onto a uniform log10 v grid:
+the kernels below then evaluate mu with one multiply and a lookup.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from ._jit import njit
+from .params import FrictionParams, ParameterError
+
+DATA_DIR = Path(__file__).parent / "data"
+
+# Placeholder passenger compound at T_ref = 80 C (used until the full theory,
+# mjtire.theory, derives one).  It has the published shape: equal branches
+# below 1e-3 m/s, hot below cold above, hot maximum 1.10 at 0.032 m/s.
+PLACEHOLDER = dict(base=0.35, amplitude=1.6, centre_log10v=0.0, width_decades=1.5,
+                   hot_onset_log10v=-3.0, hot_scale_decades=2.0, hot_power=4.25, hot_ratio_fast=0.34,
+                   T_ref_C=80.0, wlf_C1=12.0, wlf_C2=120.0, D_m=0.004)
+
+
+def placeholder_branches_at_ref(log10_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mu_cold, mu_hot) of the placeholder compound at its T_ref (80 C)."""
+    p = PLACEHOLDER
+    x = np.asarray(log10_v, dtype=float)
+    cold = p["base"] + p["amplitude"] * np.exp(-0.5 * ((x - p["centre_log10v"]) / p["width_decades"]) ** 2)
+    z = np.clip(x - p["hot_onset_log10v"], 0.0, None)
+    ratio = 1.0 - (1.0 - p["hot_ratio_fast"]) * (1.0 - np.exp(-((z / p["hot_scale_decades"]) ** p["hot_power"])))
+    return cold, cold * ratio
+
+
+def wlf_log10_shift(T_C: float, T_ref_C: float, C1: float, C2: float) -> float:
+    """log10 a_T of the WLF equation: mu(v, T) = mu(v a_T, T_ref)."""
+    dT = T_C - T_ref_C
+    if C2 + dT <= 1.0:
+        raise ParameterError("friction.temperature_C", f"{T_C} C is below the WLF range (T_ref - C2 = {T_ref_C - C2} C)")
+    return -C1 * dT / (C2 + dT)
+
+
+@dataclass(frozen=True)
+class Branches:
+    """mu_cold and mu_hot tables: `temperatures_C` (nT,), `log10_v` (nv,), arrays (nT, nv)."""
+
+    temperatures_C: np.ndarray
+    log10_v: np.ndarray
+    mu_cold: np.ndarray
+    mu_hot: np.ndarray
+    D_m: float | None = None
+    T_ref_C: float | None = None
+    wlf_C1: float = PLACEHOLDER["wlf_C1"]
+    wlf_C2: float = PLACEHOLDER["wlf_C2"]
+    source: str = ""
+
+    def at(self, T_C: float) -> tuple[np.ndarray, np.ndarray]:
+        """(mu_cold, mu_hot) on `log10_v` at background temperature T_C."""
+        T = self.temperatures_C
+        if len(T) > 1 and T[0] <= T_C <= T[-1]:
+            k = min(int(np.searchsorted(T, T_C, side="right")) - 1, len(T) - 2)
+            w = (T_C - T[k]) / (T[k + 1] - T[k])
+            return ((1 - w) * self.mu_cold[k] + w * self.mu_cold[k + 1],
+                    (1 - w) * self.mu_hot[k] + w * self.mu_hot[k + 1])
+        k = int(np.argmin(np.abs(T - T_C)))
+        shift = wlf_log10_shift(T_C, T[k], self.wlf_C1, self.wlf_C2)
+        # mu(v, T) = mu_T[k](v a_T): sample the table at log10 v + shift.
+        x = self.log10_v + shift
+        return (np.interp(x, self.log10_v, self.mu_cold[k]), np.interp(x, self.log10_v, self.mu_hot[k]))
+
+    def to_csv(self, path: str | os.PathLike) -> None:
+        """Write atomically in the documented format."""
+        lines = [f"# source = {self.source}" if self.source else "# mjtire branches"]
+        for key in ("D_m", "T_ref_C", "wlf_C1", "wlf_C2"):
+            if getattr(self, key) is not None:
+                lines.append(f"# {key} = {getattr(self, key)!r}")
+        lines.append("T_C,v_mps,mu_cold,mu_hot")
+        for i, T in enumerate(self.temperatures_C):
+            for x, c, h in zip(self.log10_v, self.mu_cold[i], self.mu_hot[i]):
+                lines.append(f"{T:g},{10 ** x:.6e},{c:.6f},{h:.6f}")
+        from .io import write_text_atomic
+        write_text_atomic(path, "\n".join(lines) + "\n")
+
+
+def load_branches(path: str | os.PathLike) -> Branches:
+    """Read a branches CSV (format in the module docstring); errors name the line."""
+    path = Path(path)
+    if not path.is_file():
+        raise ParameterError("friction.branches_csv", f"no such file: {path}")
+    meta: dict[str, str] = {}
+    rows: list[tuple[float, float, float, float]] = []
+    header_seen = False
+    for n, raw in enumerate(path.read_text().splitlines(), start=1):
+        line = raw.strip()
+        if not line:
+            continue
+        if line.startswith("#"):
+            if "=" in line:
+                key, _, value = line[1:].partition("=")
+                meta[key.strip()] = value.strip()
+            continue
+        cells = [c.strip() for c in line.split(",")]
+        if not header_seen:
+            if cells != ["T_C", "v_mps", "mu_cold", "mu_hot"]:
+                raise ParameterError("friction.branches_csv", f"{path}:{n}: header must be T_C,v_mps,mu_cold,mu_hot")
+            header_seen = True
+            continue
+        try:
+            T, v, c, h = (float(x) for x in cells)
+        except ValueError:
+            raise ParameterError("friction.branches_csv", f"{path}:{n}: expected 4 numbers, got {line!r}") from None
+        if not (v > 0 and c >= 0 and h >= 0 and all(map(math.isfinite, (T, v, c, h)))):
+            raise ParameterError("friction.branches_csv", f"{path}:{n}: need v > 0 and mu >= 0, got {line!r}")
+        rows.append((T, v, c, h))
+    if not rows:
+        raise ParameterError("friction.branches_csv", f"{path}: no data rows")
+    data = np.array(rows)
+    temps = np.unique(data[:, 0])
+    grid = np.log10(data[data[:, 0] == temps[0], 1])
+    if np.any(np.diff(grid) <= 0):
+        raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within each temperature")
+    cold, hot = [], []
+    for T in temps:
+        block = data[data[:, 0] == T]
+        x = np.log10(block[:, 1])
+        if np.any(np.diff(x) <= 0):
+            raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within T = {T:g} C")
+        cold.append(np.interp(grid, x, block[:, 2]))
+        hot.append(np.interp(grid, x, block[:, 3]))
+    fl = lambda k, d=None: float(meta[k]) if k in meta else d  # noqa: E731
+    try:
+        return Branches(temps, grid, np.array(cold), np.array(hot), D_m=fl("D_m"), T_ref_C=fl("T_ref_C"),
+                        wlf_C1=fl("wlf_C1", PLACEHOLDER["wlf_C1"]), wlf_C2=fl("wlf_C2", PLACEHOLDER["wlf_C2"]),
+                        source=meta.get("source", str(path)))
+    except ValueError as exc:
+        raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
+
+
+def placeholder_branches() -> Branches:
+    """The placeholder compound, tabulated at 20..100 C by its WLF shift."""
+    p = PLACEHOLDER
+    x = np.linspace(-8.0, math.log10(50.0), 196)
+    cold, hot = [], []
+    temps = np.array([20.0, 40.0, 60.0, 80.0, 100.0])
+    for T in temps:
+        shift = wlf_log10_shift(T, p["T_ref_C"], p["wlf_C1"], p["wlf_C2"])
+        # Viscoelasticity shifts with T; the flash-heating onset (~1e-3 m/s,
+        # where heat diffuses away from the asperities) is thermal and stays.
+        c_shifted, _ = placeholder_branches_at_ref(x + shift)
+        c_ref, h_ref = placeholder_branches_at_ref(x)
+        cold.append(c_shifted)
+        hot.append(c_shifted * h_ref / c_ref)
+    return Branches(temps, x, np.array(cold), np.array(hot), D_m=p["D_m"], T_ref_C=p["T_ref_C"],
+                    wlf_C1=p["wlf_C1"], wlf_C2=p["wlf_C2"], source="mjtire placeholder passenger compound")
+
+
+def compound_path(name: str) -> Path:
+    path = DATA_DIR / f"{name}.csv"
+    if not path.is_file():
+        known = sorted(p.stem for p in DATA_DIR.glob("*.csv"))
+        raise ParameterError("friction.compound", f"unknown compound {name!r} (known: {', '.join(known)})")
+    return path
+
+
+# Uniform log10 v grid of the resampled tables used by the kernels.
+GRID_LOG10_V_MIN = -8.0
+GRID_LOG10_V_MAX = 2.0
+GRID_N = 801
+
+
+@dataclass(frozen=True)
+class FrictionLaw:
+    """The cold-hot law at one background temperature, ready for the kernels.
+
+    `table` has shape (2, GRID_N): mu_cold and mu_hot on a uniform log10 v
+    grid from GRID_LOG10_V_MIN with step `dlog10v`.  r0_m = r0_over_D * D_m.
+    """
+
+    table: np.ndarray
+    log10v_min: float
+    dlog10v: float
+    r0_m: float
+    D_m: float
+    temperature_C: float
+
+    @classmethod
+    def from_params(cls, p: FrictionParams) -> "FrictionLaw":
+        branches = load_branches(p.branches_csv) if p.branches_csv else load_branches(compound_path(p.compound))
+        return cls.from_branches(branches, p)
+
+    @classmethod
+    def from_branches(cls, branches: Branches, p: FrictionParams) -> "FrictionLaw":
+        D = p.D_m if p.D_m is not None else branches.D_m
+        if D is None:
+            raise ParameterError("friction.D_m", "not given and the branches file has no '# D_m = ...' line")
+        cold, hot = branches.at(p.temperature_C)
+        grid = np.linspace(GRID_LOG10_V_MIN, GRID_LOG10_V_MAX, GRID_N)
+        table = np.empty((2, GRID_N))
+        table[0] = np.interp(grid, branches.log10_v, cold)
+        table[1] = np.interp(grid, branches.log10_v, hot)
+        # Below the table mu must fall to zero linearly in v; the kernel does
+        # that from the grid's first point, so hold the table's lowest value.
+        return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
+
+    def mu(self, v_mps, r_m=np.inf):
+        """mu(v, r) (vectorized, for tests and figures)."""
+        v = np.atleast_1d(np.asarray(v_mps, dtype=float))
+        r = np.broadcast_to(np.asarray(r_m, dtype=float), v.shape)
+        out = np.array([mu_cold_hot(vi, math.exp(-ri / self.r0_m) if math.isfinite(ri) else 0.0,
+                                    self.table, self.log10v_min, self.dlog10v) for vi, ri in zip(v, r)])
+        return out if np.ndim(v_mps) else float(out[0])
+
+
+@njit
+def mu_branch(v, k, table, lv0, dlv):
+    """Branch k (0 cold, 1 hot) at sliding speed v >= 0 (m/s)."""
+    n = table.shape[1]
+    if v <= 0.0:
+        return 0.0
+    x = (math.log10(v) - lv0) / dlv
+    if x <= 0.0:
+        # Linear in v below the grid: friction is a viscous damper as v -> 0.
+        return table[k, 0] * v / 10.0 ** lv0
+    if x >= n - 1:
+        return table[k, n - 1]
+    i = int(x)
+    w = x - i
+    return (1.0 - w) * table[k, i] + w * table[k, i + 1]
+
+
+@njit
+def mu_cold_hot(v, cold_weight, table, lv0, dlv):
+    """mu = cold_weight mu_cold(v) + (1 - cold_weight) mu_hot(v); cold_weight = exp(-r/r0)."""
+    return cold_weight * mu_branch(v, 0, table, lv0, dlv) + (1.0 - cold_weight) * mu_branch(v, 1, table, lv0, dlv)
+
+
+@njit
+def mu_and_slope(v, cold_weight, table, lv0, dlv):
+    """(mu, d mu / d ln v) at v > 0 for the Newton solve in ln v."""
+    n = table.shape[1]
+    x = (math.log10(v) - lv0) / dlv
+    if x <= 0.0:
+        mu0 = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
+        m = mu0 * v / 10.0 ** lv0
+        return m, m
+    if x >= n - 1:
+        return cold_weight * table[0, n - 1] + (1.0 - cold_weight) * table[1, n - 1], 0.0
+    i = int(x)
+    w = x - i
+    c0 = cold_weight * table[0, i] + (1.0 - cold_weight) * table[1, i]
+    c1 = cold_weight * table[0, i + 1] + (1.0 - cold_weight) * table[1, i + 1]
+    return (1.0 - w) * c0 + w * c1, (c1 - c0) / (dlv * math.log(10.0))
+
+
+@njit
+def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
+    """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0.
+
+    w_trial is the speed the element would have without friction this step
+    and c = N * compliance / dt converts friction coefficient to speed.  The
+    root lies in (0, w_trial].  Below the table (sticking) mu is linear in
+    nu and the root is explicit; otherwise safeguarded Newton in ln nu from
+    `guess` (the previous step's nu) inside a bisection bracket, since the
+    velocity-weakening hot branch may make the equation non-monotone.
+    Returns -1.0 if the inputs are not finite.
+    """
+    if not (math.isfinite(w_trial) and math.isfinite(c)):
+        return -1.0
+    if w_trial <= 0.0:
+        return 0.0
+    if c <= 0.0:
+        return w_trial
+    v_min = 10.0 ** lv0
+    mu_min = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
+    if v_min >= w_trial or v_min + c * mu_min >= w_trial:
+        return w_trial / (1.0 + c * mu_min / v_min)
+    lo = math.log(v_min)
+    hi = math.log(w_trial)
+    z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
+    tol = 1e-10 * w_trial
+    for _ in range(50):
+        nu = math.exp(z)
+        mu, dmu = mu_and_slope(nu, cold_weight, table, lv0, dlv)
+        f = nu + c * mu - w_trial
+        if abs(f) <= tol:
+            return nu
+        if f > 0.0:
+            hi = z
+        else:
+            lo = z
+        df = nu + c * dmu
+        z_new = z - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (lo < z_new < hi):
+            z_new = 0.5 * (lo + hi)
+        if abs(z_new - z) < 1e-12 or hi - lo < 1e-12:
+            return math.exp(z_new)
+        z = z_new
+    return math.exp(z)

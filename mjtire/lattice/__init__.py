@@ -1,0 +1,1 @@
+"""The lattice tire body and tread columns: layout (numpy) and kernels (numba)."""

@@ -1,0 +1,353 @@
+"""Compiled kernels: the body lattice, the tread columns and implicit friction.
+
+Arrays in, preallocated arrays out; nothing is allocated per step.  The
+state is expressed in the rim's frame: u is a block's displacement from its
+rim-fixed rest position, so a block's velocity over the road is
+v_slip + du/dt (MODEL.md section 4: the rim rows move with the slip
+velocity).  The rim's acceleration appears as the inertial force -m a_slip.
+
+One call of `advance` makes `n_body` body steps of length
+dt * body_substeps; within each, the tread columns near the footprint make
+`body_substeps` backward-Euler steps of length dt against the body's
+motion extrapolated from the start of the body step, and the body then
+makes one trapezoidal step under the tread's mean reaction (a staggered,
+multi-rate scheme: the stiff parts are implicit, so accuracy alone sets dt).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .._jit import njit
+from ..friction import sliding_speed
+
+# Layout of the `out` array returned by `advance` (averages over the call).
+OUT_RIM_X, OUT_RIM_Y, OUT_ROAD_X, OUT_ROAD_Y, OUT_MZ = 0, 1, 2, 3, 4
+OUT_FRICTION_WORK, OUT_DAMPING_WORK, OUT_ROLL, OUT_STEP = 5, 6, 7, 8
+OUT_ERROR, OUT_ERR_ROW, OUT_ERR_COL, OUT_ERR_SUBSTEP = 9, 10, 11, 12
+OUT_CONTACT_COLUMNS, OUT_SLIDING_FRACTION, OUT_RIM_WORK = 13, 14, 15
+OUT_SIZE = 16
+
+ERR_NONE, ERR_FRICTION, ERR_BODY = 0, 1, 2
+
+
+@njit
+def body_internal_force(u, v, k_row, c_row, k_link, c_link, out):
+    """out = -(K u + C v) for one direction: (Nx, Ny) arrays."""
+    nx, ny = u.shape
+    for i in range(nx):
+        ip = i + 1 if i + 1 < nx else 0
+        im = i - 1 if i > 0 else nx - 1
+        for j in range(ny):
+            f = k_row[j] * (u[ip, j] + u[im, j] - 2.0 * u[i, j]) + c_row[j] * (v[ip, j] + v[im, j] - 2.0 * v[i, j])
+            below_u = u[i, j - 1] if j > 0 else 0.0
+            below_v = v[i, j - 1] if j > 0 else 0.0
+            above_u = u[i, j + 1] if j + 1 < ny else 0.0
+            above_v = v[i, j + 1] if j + 1 < ny else 0.0
+            f += k_link[j] * (below_u - u[i, j]) + c_link[j] * (below_v - v[i, j])
+            f += k_link[j + 1] * (above_u - u[i, j]) + c_link[j + 1] * (above_v - v[i, j])
+            out[i, j] = f
+
+
+@njit
+def damping_power(v, c_row, c_link):
+    """Power dissipated by the body's dampers at velocities v (Nx, Ny), W."""
+    nx, ny = v.shape
+    p = 0.0
+    for i in range(nx):
+        ip = i + 1 if i + 1 < nx else 0
+        for j in range(ny):
+            dvi = v[ip, j] - v[i, j]
+            p += c_row[j] * dvi * dvi
+            below = v[i, j - 1] if j > 0 else 0.0
+            p += c_link[j] * (v[i, j] - below) ** 2
+        p += c_link[ny] * v[i, ny - 1] ** 2
+    return p
+
+
+@njit
+def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
+    """out = A^-1 rhs for one direction (see layout.body_operator)."""
+    nx, ny = rhs.shape
+    # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j].
+    for i in range(nx):
+        for m in range(ny):
+            s = 0.0
+            for j in range(ny):
+                s += P[m, j] * rhs[i, j]
+            work[i, m] = s
+    # Periodic tridiagonal solve along i for each mode (Thomas + Sherman-Morrison).
+    for m in range(ny):
+        c = cyc_c[m]
+        inv = cyc_inv[m]
+        work[0, m] = work[0, m] * inv[0]
+        for i in range(1, nx):
+            work[i, m] = (work[i, m] + work[i - 1, m]) * inv[i]
+        for i in range(nx - 2, -1, -1):
+            work[i, m] -= c[i] * work[i + 1, m]
+        corr = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
+        q = cyc_q[m]
+        for i in range(nx):
+            work[i, m] -= corr * q[i]
+    # Back: out[i, j] = sum_m P[m, j] work[i, m].
+    for i in range(nx):
+        for j in range(ny):
+            s = 0.0
+            for m in range(ny):
+                s += P[m, j] * work[i, m]
+            out[i, j] = s
+
+
+@njit
+def _column_solve(rhs, sub, fac_c, fac_inv, out):
+    n = rhs.shape[0]
+    out[0] = rhs[0] * fac_inv[0]
+    for l in range(1, n):
+        out[l] = (rhs[l] - sub[l] * out[l - 1]) * fac_inv[l]
+    for l in range(n - 2, -1, -1):
+        out[l] -= fac_c[l] * out[l + 1]
+
+
+@njit
+def column_loads(x_col, half_pitch, a_row, c_row_m, cover, profile):
+    """Raw normal-load weight of a column at x_col (m) in a row [c - a, c + a]."""
+    if a_row <= 0.0 or cover <= 0.0:
+        return 0.0
+    lo = max(x_col - half_pitch, c_row_m - a_row)
+    hi = min(x_col + half_pitch, c_row_m + a_row)
+    if hi <= lo:
+        return 0.0
+    xi = (0.5 * (lo + hi) - c_row_m) / a_row
+    npf = profile.shape[0]
+    g = (xi + 1.0) * 0.5 * (npf - 1)
+    k = int(g)
+    if k >= npf - 1:
+        k = npf - 2
+    if k < 0:
+        k = 0
+    w = g - k
+    return (hi - lo) * cover * ((1.0 - w) * profile[k] + w * profile[k + 1])
+
+
+@njit
+def advance(n_body, body_substeps, dt,
+            bu, bv, mass, k_row, c_row, k_link, c_link,
+            P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
+            f_tread, f_int, rhs, dv, work,
+            tu, tv, r, nu_prev, last, contact, load, stress, col_rhs, col_u,
+            t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+            att_i0, att_w, tread_rows, row_y,
+            fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
+            fric_table, lv0, dlv, r0,
+            pitch, dx, area, relax_m, lead_m,
+            v_slip_x, v_slip_y, a_slip_x, a_slip_y, v_roll, normal_load,
+            roll0, step0, out):
+    """Advance the tire by n_body body steps at constant wheel kinematics.
+
+    bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
+    tu, tv (2, nt, Nc, n): tread slices; r (nt, Nc) slid distance;
+    last (nt, Nc) the tread step at which a column was last integrated (a
+    column not integrated in the previous step starts afresh at rest);
+    contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
+    stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
+    roll0: material offset s (m), the distance the sheet has rolled
+    through the footprint.  Results go to `out` (see OUT_* indices).
+    """
+    nx, ny = bu.shape[1], bu.shape[2]
+    nt, nc, ns = tu.shape[1], tu.shape[2], tu.shape[3]
+    circ = nx * dx
+    h = dt
+    hb = dt * body_substeps
+    g_b = green[ns - 1]
+    for q in range(OUT_SIZE):
+        out[q] = 0.0
+    roll = roll0
+    step = step0
+    # Window of integrated columns, in footprint coordinates (x > 0 leading).
+    x_max = 0.0
+    for jt in range(nt):
+        e = abs(fp_centre[jt] * length_scale) + fp_alpha[jt] * length_scale
+        if e > x_max:
+            x_max = e
+    if v_roll >= 0.0:
+        x_lo, x_hi = -x_max - relax_m, x_max + lead_m
+    else:
+        x_lo, x_hi = -x_max - lead_m, x_max + relax_m
+    half_pitch = 0.5 * pitch
+    sum_rim_x = 0.0
+    sum_rim_y = 0.0
+    sum_road_x = 0.0
+    sum_road_y = 0.0
+    sum_mz = 0.0
+    n_contact_sum = 0.0
+    n_slide_sum = 0.0
+    for nb in range(n_body):
+        for d in range(2):
+            for i in range(nx):
+                for j in range(ny):
+                    f_tread[d, i, j] = 0.0
+        for sub in range(body_substeps):
+            tau = (sub + 1) * h  # end of this tread step, from the body step's start
+            step += 1
+            roll += v_roll * h
+            kk_lo = int(math.ceil((x_lo + roll + 0.5 * dx) / pitch - 0.5))
+            kk_hi = int(math.floor((x_hi + roll + 0.5 * dx) / pitch - 0.5))
+            # Pass 1: raw loads, to rescale so that the total is F_N exactly.
+            total = 0.0
+            for jt in range(nt):
+                a = fp_alpha[jt] * length_scale
+                cm = fp_centre[jt] * length_scale
+                for kk in range(kk_lo, kk_hi + 1):
+                    k = kk % nc
+                    x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
+                    wgt = column_loads(x_col, half_pitch, a, cm, fp_cover[jt], fp_profile[jt])
+                    load[jt, k] = wgt
+                    total += wgt
+            scale = normal_load / total if total > 0.0 else 0.0
+            # Pass 2: dynamics of every column in the window.
+            for jt in range(nt):
+                jb = tread_rows[jt]
+                y_row = row_y[jt]
+                for kk in range(kk_lo, kk_hi + 1):
+                    k = kk % nc
+                    x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
+                    i0 = att_i0[k]
+                    i1 = i0 + 1 if i0 + 1 < nx else 0
+                    w1 = att_w[k]
+                    w0 = 1.0 - w1
+                    if last[jt, k] != step - 1:
+                        # Fresh column: at rest on the body, unstressed.
+                        for d in range(2):
+                            ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * (tau - h)) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * (tau - h))
+                            vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                            for l in range(ns):
+                                tu[d, jt, k, l] = ub
+                                tv[d, jt, k, l] = vb
+                        contact[jt, k] = 0
+                        r[jt, k] = 0.0
+                        nu_prev[jt, k] = 0.0
+                    last[jt, k] = step
+                    nload = load[jt, k] * scale
+                    load[jt, k] = nload
+                    in_contact = nload > 0.0
+                    if in_contact and contact[jt, k] == 0:
+                        r[jt, k] = 0.0  # a block entering the footprint starts cold
+                    contact[jt, k] = 1 if in_contact else 0
+                    # Unconstrained backward-Euler step for x and y.
+                    w_tx = 0.0
+                    w_ty = 0.0
+                    for d in range(2):
+                        ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
+                        vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                        a_in = a_slip_x if d == 0 else a_slip_y
+                        for l in range(ns):
+                            u0 = tu[d, jt, k, l]
+                            cu = 0.0
+                            if l == 0:
+                                cu += t_c[0] * u0
+                            else:
+                                cu += t_c[l] * (u0 - tu[d, jt, k, l - 1])
+                            if l + 1 < ns:
+                                cu += t_c[l + 1] * (u0 - tu[d, jt, k, l + 1])
+                            col_rhs[l] = t_mass[l] * ((u0 + h * tv[d, jt, k, l]) / (h * h) - a_in) + cu / h
+                        col_rhs[0] += t_k[0] * ub + t_c[0] * vb
+                        _column_solve(col_rhs, t_sub, t_fac_c, t_fac_inv, col_u)
+                        for l in range(ns):
+                            tv[d, jt, k, l] = col_u[l]  # holds u* until friction is known
+                        w_t = (v_slip_x if d == 0 else v_slip_y) + (col_u[ns - 1] - tu[d, jt, k, ns - 1]) / h
+                        if d == 0:
+                            w_tx = w_t
+                        else:
+                            w_ty = w_t
+                    fx = 0.0
+                    fy = 0.0
+                    fmag = 0.0
+                    if in_contact:
+                        wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
+                        cw = math.exp(-r[jt, k] / r0)
+                        nu = sliding_speed(wt, g_b * nload / h, cw, fric_table, lv0, dlv, nu_prev[jt, k])
+                        if nu < 0.0:
+                            out[OUT_ERROR] = ERR_FRICTION
+                            out[OUT_ERR_ROW] = jt
+                            out[OUT_ERR_COL] = k
+                            out[OUT_ERR_SUBSTEP] = step
+                            return
+                        if wt > 0.0:
+                            # From nu + (g_b / h) mu N = wt: no second mu lookup.
+                            fmag = (wt - nu) * h / g_b
+                            fx = -fmag * w_tx / wt
+                            fy = -fmag * w_ty / wt
+                            out[OUT_FRICTION_WORK] += fmag * nu * h
+                        r[jt, k] += nu * h
+                        nu_prev[jt, k] = nu
+                        n_contact_sum += 1.0
+                        if nu > 1e-3:
+                            n_slide_sum += 1.0
+                    for d in range(2):
+                        f = fx if d == 0 else fy
+                        ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
+                        vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                        for l in range(ns):
+                            u1 = tv[d, jt, k, l] + f * green[l]
+                            tv[d, jt, k, l] = (u1 - tu[d, jt, k, l]) / h
+                            tu[d, jt, k, l] = u1
+                        # Reaction of the top spring on the body, shared by the two blocks.
+                        ftop = t_k[0] * (tu[d, jt, k, 0] - ub) + t_c[0] * (tv[d, jt, k, 0] - vb)
+                        f_tread[d, i0, jb] += w0 * ftop / body_substeps
+                        f_tread[d, i1, jb] += w1 * ftop / body_substeps
+                    stress[0, jt, k] = fx / area
+                    stress[1, jt, k] = fy / area
+                    sum_road_x += fx
+                    sum_road_y += fy
+                    sum_mz += x_col * fy - y_row * fx
+        # Body: trapezoidal step under the tread's mean reaction and inertia.
+        for d in range(2):
+            a_in = a_slip_x if d == 0 else a_slip_y
+            for i in range(nx):
+                for j in range(ny):
+                    work[i, j] = bu[d, i, j] + 0.5 * hb * bv[d, i, j]
+            body_internal_force(work, bv[d], k_row[d], c_row[d], k_link[d], c_link[d], f_int)
+            for i in range(nx):
+                for j in range(ny):
+                    rhs[i, j] = hb * (f_tread[d, i, j] - mass[j] * a_in + f_int[i, j])
+            body_solve(rhs, P[d], cyc_c[d], cyc_inv[d], cyc_q[d], cyc_fac[d], cyc_vl[d], work, dv)
+            rim = 0.0
+            for i in range(nx):
+                for j in range(ny):
+                    u_mid = bu[d, i, j] + 0.5 * hb * (bv[d, i, j] + 0.5 * dv[i, j])
+                    v_mid = bv[d, i, j] + 0.5 * dv[i, j]
+                    work[i, j] = v_mid
+                    bu[d, i, j] += hb * (bv[d, i, j] + 0.5 * dv[i, j])
+                    bv[d, i, j] += dv[i, j]
+                    if j == 0:
+                        rim += k_link[d, 0] * u_mid + c_link[d, 0] * v_mid
+                    if j == ny - 1:
+                        rim += k_link[d, ny] * u_mid + c_link[d, ny] * v_mid
+            if not math.isfinite(rim):
+                out[OUT_ERROR] = ERR_BODY
+                out[OUT_ERR_ROW] = d
+                out[OUT_ERR_SUBSTEP] = step
+                return
+            if d == 0:
+                sum_rim_x += rim
+                out[OUT_RIM_WORK] += -rim * v_slip_x * hb
+            else:
+                sum_rim_y += rim
+                out[OUT_RIM_WORK] += -rim * v_slip_y * hb
+            out[OUT_DAMPING_WORK] += hb * damping_power(work, c_row[d], c_link[d])
+        if roll > circ:
+            roll -= circ
+        elif roll < 0.0:
+            roll += circ
+    n_tread = n_body * body_substeps
+    out[OUT_RIM_X] = sum_rim_x / n_body
+    out[OUT_RIM_Y] = sum_rim_y / n_body
+    out[OUT_ROAD_X] = sum_road_x / n_tread
+    out[OUT_ROAD_Y] = sum_road_y / n_tread
+    out[OUT_MZ] = sum_mz / n_tread
+    out[OUT_ROLL] = roll
+    out[OUT_STEP] = step
+    out[OUT_CONTACT_COLUMNS] = n_contact_sum / n_tread
+    out[OUT_SLIDING_FRACTION] = n_slide_sum / n_contact_sum if n_contact_sum > 0 else 0.0

@@ -1,0 +1,293 @@
+"""Tire parameters as frozen dataclasses (SI units throughout).
+
+The lattice of MODEL.md section 4 has eight spring and damper values: for the
+tread area and for the sidewalls, an elongation stiffness k with damping gamma
+and a bending stiffness k' with damping gamma'.  They are given here as mesh
+independent membrane moduli (N/m) and damping times (s), from which the
+springs of any mesh follow (see `LatticeParams.springs`), so that refining
+the mesh refines the same tire.  For the default 100 x 10 mesh the springs are
+listed in `LatticeParams.springs` docstring and in README.md.
+
+Default passenger tire (205/55 R16-like) and the targets it was chosen for
+(measured by `bench/targets.py`, figures in README.md):
+
+- longitudinal slip stiffness 20-30 F_N per unit slip near 4 kN (0.25 MPa),
+- cornering stiffness 50-100 kN/rad at 4 kN,
+- lowest in-plane rotational mode 30-50 Hz, lowest lateral mode 40-60 Hz,
+  both with damping ratios of a few percent,
+- mu-slip curve at 27 m/s, 80 C, 2000 N, 0.1 MPa (rectangle) peaking near
+  mu 1.1 at a slip of 0.05-0.06.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+class ParameterError(ValueError):
+    """A parameter is out of range or malformed.  `field` names it."""
+
+    def __init__(self, field_name: str, problem: str):
+        super().__init__(f"{field_name}: {problem}")
+        self.field = field_name
+        self.problem = problem
+
+
+def _positive(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+        raise ParameterError(name, f"must be a positive number, got {value!r}")
+
+
+def _nonneg(name: str, value: float) -> None:
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise ParameterError(name, f"must be a non-negative number, got {value!r}")
+
+
+def _posint(name: str, value: int, minimum: int = 1) -> None:
+    if not (isinstance(value, int) and not isinstance(value, bool) and value >= minimum):
+        raise ParameterError(name, f"must be an integer >= {minimum}, got {value!r}")
+
+
+class _Params:
+    """Shared helpers: `from_dict` with a clear error for unknown keys."""
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], prefix: str = ""):
+        names = {f.name: f for f in dataclasses.fields(cls)}
+        kwargs = {}
+        for key, value in data.items():
+            if key not in names:
+                raise ParameterError(prefix + key, f"unknown key (known: {', '.join(sorted(names))})")
+            default = getattr(cls, key, None) if not callable(getattr(cls, key, None)) else None
+            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+                value = float(value)
+            kwargs[key] = value
+        try:
+            obj = cls(**kwargs)
+        except TypeError as exc:  # wrong types reach the dataclass
+            raise ParameterError(prefix.rstrip(".") or cls.__name__, str(exc)) from None
+        obj.validate(prefix)
+        return obj
+
+    def to_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+@dataclass(frozen=True)
+class LatticeParams(_Params):
+    """The tire body: an unrolled sheet of Nx x Ny blocks (MODEL.md section 4).
+
+    Rows across the sheet: `ny_sidewall` rows of each sidewall, then
+    `ny_tread` rows of the tread area (belt and tread base), then the other
+    sidewall.  The rim rows j = 0 and j = Ny + 1 are not counted.
+    """
+
+    radius_m: float = 0.316
+    """Unloaded outer radius; the circumference 2 pi R is the sheet's length."""
+    tread_width_m: float = 0.2
+    """Width of the tread area (the rows that can touch the road)."""
+    sidewall_height_m: float = 0.11
+    """Height of each sidewall, the sheet's extent from rim to tread edge."""
+    mass_tread_kg: float = 5.5
+    """Mass of the tread area (belt, cap plies, tread rubber)."""
+    mass_sidewall_kg: float = 2.5
+    """Mass of both sidewalls together."""
+    nx: int = 100
+    ny_tread: int = 6
+    ny_sidewall: int = 2
+    # Eight spring/damper values (membrane moduli in N/m, damping times in s).
+    tread_elongation_N_per_m: float = 4.0e6
+    """k of the tread area: circumferential and lateral stretching of the belt."""
+    tread_elongation_damping_s: float = 5.0e-5
+    """gamma = k * this, for the tread area's elongation springs."""
+    tread_bending_N_per_m: float = 1.5e5
+    """k' of the tread area: in-plane shear (x) and lateral bending (y) of the belt."""
+    tread_bending_damping_s: float = 2.0e-4
+    sidewall_elongation_N_per_m: float = 1.7e4
+    """k of the sidewalls; across the sidewall it sets the lateral mode."""
+    sidewall_elongation_damping_s: float = 2.0e-4
+    sidewall_bending_N_per_m: float = 9.0e3
+    """k' of the sidewalls; across the sidewall it sets the rotational mode."""
+    sidewall_bending_damping_s: float = 2.5e-4
+
+    @property
+    def ny(self) -> int:
+        return self.ny_tread + 2 * self.ny_sidewall
+
+    @property
+    def circumference_m(self) -> float:
+        return 2.0 * math.pi * self.radius_m
+
+    def validate(self, prefix: str = "") -> None:
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if f.name in ("nx", "ny_tread"):
+                _posint(prefix + f.name, v, 4 if f.name == "nx" else 1)
+            elif f.name == "ny_sidewall":
+                _posint(prefix + f.name, v, 1)
+            elif f.name.endswith("_s"):
+                _nonneg(prefix + f.name, v)
+            else:
+                _positive(prefix + f.name, v)
+
+
+@dataclass(frozen=True)
+class TreadParams(_Params):
+    """Tread blocks: columns of thin viscoelastic slices (MODEL.md section 5).
+
+    Each slice joins the next by a Kelvin-Voigt spring in shear,
+    k = G A n / h and gamma = k * damping_s, with G varying linearly from
+    `shear_modulus_top_Pa` (belt side) to `shear_modulus_bottom_Pa` (road side).
+    """
+
+    height_m: float = 0.008
+    shear_modulus_top_Pa: float = 1.0e6
+    shear_modulus_bottom_Pa: float = 1.0e6
+    """Effective shear modulus of the patterned tread (voids included)."""
+    damping_s: float = 3.5e-5
+    """Kelvin-Voigt time; gives ~10 % damping of the block's first mode (~1 kHz)."""
+    density_kg_per_m3: float = 1200.0
+    n_slices: int = 10
+    columns_per_block: int = 4
+    """Tread columns per body block along the circumference: the footprint
+    needs a finer pitch than the carcass (4 gives 4.96 mm at the default)."""
+
+    def validate(self, prefix: str = "") -> None:
+        for name in ("height_m", "shear_modulus_top_Pa", "shear_modulus_bottom_Pa", "density_kg_per_m3"):
+            _positive(prefix + name, getattr(self, name))
+        _nonneg(prefix + "damping_s", self.damping_s)
+        _posint(prefix + "n_slices", self.n_slices, 1)
+        _posint(prefix + "columns_per_block", self.columns_per_block, 1)
+
+
+@dataclass(frozen=True)
+class FrictionParams(_Params):
+    """The cold-hot friction law (MODEL.md section 2).
+
+    `compound` names a shipped branches file in mjtire/data (without .csv);
+    `branches_csv` a user's file (see `mjtire.friction.load_branches` for the
+    columns).  Either gives mu_cold and mu_hot against log10 v and T0.
+    """
+
+    compound: str = "passenger"
+    branches_csv: str | None = None
+    D_m: float | None = None
+    """Macroasperity contact diameter; None takes the branches file's value."""
+    r0_over_D: float = 0.2
+    temperature_C: float = 80.0
+    """Background rubber temperature T0."""
+
+    def validate(self, prefix: str = "") -> None:
+        if self.D_m is not None:
+            _positive(prefix + "D_m", self.D_m)
+        _positive(prefix + "r0_over_D", self.r0_over_D)
+        if not (isinstance(self.temperature_C, (int, float)) and -60.0 <= self.temperature_C <= 250.0):
+            raise ParameterError(prefix + "temperature_C", f"must be within -60..250 C, got {self.temperature_C!r}")
+        if not isinstance(self.compound, str) or not self.compound:
+            raise ParameterError(prefix + "compound", "must be a non-empty string")
+
+
+@dataclass(frozen=True)
+class FootprintParams(_Params):
+    """Footprint shape and pressure (MODEL.md section 6).
+
+    The area is F_N / pressure_Pa and follows the load; the width is fixed.
+    `shape`: "rectangle", "ellipse", "trapezoid" or "map".  The trapezoid's
+    length changes linearly across the width: `trapezoid_ratio` is the length
+    at the y = +w/2 shoulder over that at y = -w/2.  A "map" takes the relative
+    pressure on a grid (rows across y from -w/2 to +w/2, columns along x from
+    the trailing to the leading edge) from `pressure_map_csv`; zero marks
+    points outside the footprint, and the map is stretched along x with load.
+    `inlet_gradient` g makes the pressure p (1 + g x / a) along each row
+    (x > 0 towards the leading edge, a the row's half length).
+    """
+
+    shape: str = "rectangle"
+    width_m: float = 0.2
+    pressure_Pa: float = 1.0e5
+    trapezoid_ratio: float = 2.0
+    inlet_gradient: float = 0.0
+    pressure_map_csv: str | None = None
+
+    SHAPES = ("rectangle", "ellipse", "trapezoid", "map")
+
+    def validate(self, prefix: str = "") -> None:
+        if self.shape not in self.SHAPES:
+            raise ParameterError(prefix + "shape", f"must be one of {', '.join(self.SHAPES)}, got {self.shape!r}")
+        _positive(prefix + "width_m", self.width_m)
+        _positive(prefix + "pressure_Pa", self.pressure_Pa)
+        _positive(prefix + "trapezoid_ratio", self.trapezoid_ratio)
+        if not (isinstance(self.inlet_gradient, (int, float)) and -0.9 <= self.inlet_gradient <= 0.9):
+            raise ParameterError(prefix + "inlet_gradient", f"must be within -0.9..0.9, got {self.inlet_gradient!r}")
+        if self.shape == "map" and not self.pressure_map_csv:
+            raise ParameterError(prefix + "pressure_map_csv", "is required for shape = 'map'")
+
+
+@dataclass(frozen=True)
+class TireParams(_Params):
+    """A whole tire: body, tread, friction, footprint, and the time steps.
+
+    `dt_s` is the tread and friction step; the body lattice advances every
+    `body_substeps` tread steps (implicitly, so this is an accuracy choice).
+    """
+
+    lattice: LatticeParams = field(default_factory=LatticeParams)
+    tread: TreadParams = field(default_factory=TreadParams)
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    footprint: FootprintParams = field(default_factory=FootprintParams)
+    dt_s: float = 5.0e-5
+    body_substeps: int = 2
+    radial_stiffness_N_per_m: float = 2.2e5
+    """Vertical tire spring used by the MuJoCo element for F_N."""
+    radial_damping_Ns_per_m: float = 300.0
+
+    _SECTIONS = {"lattice": LatticeParams, "tread": TreadParams, "friction": FrictionParams, "footprint": FootprintParams}
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], prefix: str = ""):
+        data = dict(data)
+        sections = {}
+        for name, sub in cls._SECTIONS.items():
+            value = data.pop(name, {})
+            if isinstance(value, sub):
+                sections[name] = value
+            elif isinstance(value, dict):
+                sections[name] = sub.from_dict(value, prefix + name + ".")
+            else:
+                raise ParameterError(prefix + name, "must be a table")
+        scalar_names = {f.name for f in dataclasses.fields(cls)} - set(cls._SECTIONS)
+        for key in data:
+            if key not in scalar_names:
+                known = sorted(scalar_names | set(cls._SECTIONS))
+                raise ParameterError(prefix + key, f"unknown key (known: {', '.join(known)})")
+        scalars = {k: (float(v) if isinstance(getattr(cls, k), float) and isinstance(v, int) else v) for k, v in data.items()}
+        obj = cls(**sections, **scalars)
+        obj.validate(prefix)
+        return obj
+
+    def replace(self, **sections) -> "TireParams":
+        """A copy with some sections or scalars replaced."""
+        return dataclasses.replace(self, **sections)
+
+    def validate(self, prefix: str = "") -> None:
+        self.lattice.validate(prefix + "lattice.")
+        self.tread.validate(prefix + "tread.")
+        self.friction.validate(prefix + "friction.")
+        self.footprint.validate(prefix + "footprint.")
+        _positive(prefix + "dt_s", self.dt_s)
+        if self.dt_s > 1e-3:
+            raise ParameterError(prefix + "dt_s", f"{self.dt_s} s is too coarse for the tread (use <= 1e-3)")
+        _posint(prefix + "body_substeps", self.body_substeps, 1)
+        _positive(prefix + "radial_stiffness_N_per_m", self.radial_stiffness_N_per_m)
+        _nonneg(prefix + "radial_damping_Ns_per_m", self.radial_damping_Ns_per_m)
+
+
+def passenger_tire(**overrides) -> TireParams:
+    """The default passenger tire; keyword overrides replace whole sections."""
+    return TireParams(**overrides)
+
+
+PRESETS = {"passenger": passenger_tire}

@@ -1,0 +1,323 @@
+"""The tire: Persson's lattice body, tread columns and cold-hot friction.
+
+`Tire` follows the three phases of a force element (Project Chrono's
+ChTire): `synchronize(t, wheel)` takes the wheel's kinematics and load,
+`advance(dt)` integrates the internal state in steps of the tire's own,
+and `force` reads the result.  It knows nothing of MuJoCo (see
+`mjtire.mujoco_element`) and keeps no module state: tires are independent.
+
+Frames and signs (MODEL.md section 1): the wheel frame has x along the
+heading, y to the left, z up.  `WheelState` gives the wheel centre's
+velocity over the road in that frame and the spin; the rolling velocity is
+v_R = omega * R_e.  `TireForce` is the force and moment that the tire
+exerts on the rim, in the wheel frame: Fx < 0 when braking, Fy < 0 for a
+positive slip angle, Mz (about the footprint centre, +z) > 0 when it turns
+the heading towards the velocity.  mu_x = -Fx / Fz and mu_y = -Fy / Fz.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .footprint import footprint_geometry
+from .friction import FrictionLaw
+from .lattice import kernels as K
+from .lattice.layout import body_layout, body_operator, column_attachment, tread_layout
+from .params import TireParams
+
+
+class TireError(RuntimeError):
+    """The simulation went wrong (non-finite state); the message says where and when."""
+
+
+@dataclass(frozen=True)
+class WheelState:
+    """Kinematics and load of a wheel, in the wheel frame.
+
+    vx_mps, vy_mps: velocity of the wheel centre over the road along the
+    heading and to the left; omega_radps: spin (> 0 rolling forward);
+    normal_load_N: F_N >= 0 (0: airborne).
+    """
+
+    vx_mps: float
+    vy_mps: float = 0.0
+    omega_radps: float = 0.0
+    normal_load_N: float = 0.0
+
+
+@dataclass(frozen=True)
+class TireForce:
+    """Mean force on the rim over the last advance (wheel frame, N and N m).
+
+    fx_N, fy_N: from the rim springs (includes the tire's inertia);
+    road_fx_N, road_fy_N: summed friction in the footprint; mz_Nm about the
+    footprint centre; fz_N the normal load carried.
+    """
+
+    fx_N: float = 0.0
+    fy_N: float = 0.0
+    fz_N: float = 0.0
+    mz_Nm: float = 0.0
+    road_fx_N: float = 0.0
+    road_fy_N: float = 0.0
+
+    @property
+    def mu_x(self) -> float:
+        return -self.fx_N / self.fz_N if self.fz_N > 0 else 0.0
+
+    @property
+    def mu_y(self) -> float:
+        return -self.fy_N / self.fz_N if self.fz_N > 0 else 0.0
+
+
+@dataclass(frozen=True)
+class Slip:
+    """Slip quantities derived for output and control (never used inside the model).
+
+    s = (v_x - v_R) / |v_x| (0 below 1 mm/s of travel), theta = atan2(v_y, v_x).
+    """
+
+    v_c_mps: float
+    v_R_mps: float
+    slip_velocity_x_mps: float
+    slip_velocity_y_mps: float
+    slip_ratio: float
+    slip_angle_rad: float
+
+
+@dataclass
+class EnergyLedger:
+    """Cumulative energies since reset (J).  rim_work is the work the rim did on the tire."""
+
+    rim_work_J: float = 0.0
+    friction_J: float = 0.0
+    body_damping_J: float = 0.0
+
+
+class Tire:
+    """A Persson lattice tire.  See the module docstring for conventions."""
+
+    def __init__(self, params: TireParams | None = None):
+        self.params = p = params or TireParams()
+        p.validate()
+        lat, tr = p.lattice, p.tread
+        self.friction = FrictionLaw.from_params(p.friction)
+        self.footprint = footprint_geometry(p.footprint, lat)
+        self.body = body_layout(lat)
+        self.body_dt = p.dt_s * p.body_substeps
+        self._op = body_operator(self.body, lat.nx, self.body_dt)
+        self.tread = tread_layout(tr, lat, p.dt_s)
+        self._att_i0, self._att_w = column_attachment(lat, tr)
+        self.rolling_radius_m = lat.radius_m
+        nx, ny, nt = lat.nx, lat.ny, lat.ny_tread
+        nc, ns = nx * tr.columns_per_block, tr.n_slices
+        self._bu = np.zeros((2, nx, ny))
+        self._bv = np.zeros((2, nx, ny))
+        self._tu = np.zeros((2, nt, nc, ns))
+        self._tv = np.zeros((2, nt, nc, ns))
+        self._r = np.zeros((nt, nc))
+        self._nu = np.zeros((nt, nc))
+        self._last = np.full((nt, nc), -10, np.int64)
+        self._contact = np.zeros((nt, nc), np.int8)
+        self._load = np.zeros((nt, nc))
+        self._stress = np.zeros((2, nt, nc))
+        # Scratch arrays for the kernel.
+        self._f_tread = np.zeros((2, nx, ny))
+        self._f_int = np.zeros((nx, ny))
+        self._rhs = np.zeros((nx, ny))
+        self._dv = np.zeros((nx, ny))
+        self._work = np.zeros((nx, ny))
+        self._col_rhs = np.zeros(ns)
+        self._col_u = np.zeros(ns)
+        self._out = np.zeros(K.OUT_SIZE)
+        self._tread_rows = self.body.tread_rows.astype(np.int64)
+        self.reset()
+
+    # -- state -----------------------------------------------------------
+    def reset(self, t: float = 0.0) -> None:
+        """Undeformed tire at rest, time t."""
+        for a in (self._bu, self._bv, self._tu, self._tv, self._r, self._nu, self._load, self._stress):
+            a.fill(0.0)
+        self._contact.fill(0)
+        self._last.fill(-10)
+        self.t = float(t)
+        self._step = 0
+        self._roll = 0.0
+        self._remainder = 0.0
+        self.wheel = WheelState(0.0)
+        self._prev_slip_v: tuple[float, float] | None = None
+        self.force = TireForce()
+        self.energy = EnergyLedger()
+        self.contact_columns = 0.0
+        self.sliding_fraction = 0.0
+
+    def get_state(self) -> dict:
+        """A deep copy of everything that evolves (for logging, rewinding, forking)."""
+        keys = ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress")
+        state = {k: getattr(self, k).copy() for k in keys}
+        state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder,
+                     wheel=self.wheel, prev_slip_v=self._prev_slip_v, force=self.force,
+                     energy=copy.copy(self.energy), contact_columns=self.contact_columns,
+                     sliding_fraction=self.sliding_fraction)
+        return state
+
+    def set_state(self, state: dict) -> None:
+        for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress"):
+            getattr(self, k)[...] = state[k]
+        self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
+        self._remainder, self.wheel = state["remainder"], state["wheel"]
+        self._prev_slip_v, self.force = state["prev_slip_v"], state["force"]
+        self.energy = copy.copy(state["energy"])
+        self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
+
+    def copy(self) -> "Tire":
+        """An independent tire in the same state (shares only the immutable layout)."""
+        other = copy.copy(self)
+        for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress",
+                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_col_rhs", "_col_u", "_out"):
+            setattr(other, k, getattr(self, k).copy())
+        other.energy = copy.copy(self.energy)
+        return other
+
+    # -- the three phases ------------------------------------------------
+    def synchronize(self, t: float, wheel: WheelState) -> None:
+        """Take the wheel's kinematics and load for the coming advance."""
+        if not all(math.isfinite(x) for x in (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N)):
+            raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
+        self.wheel = wheel
+
+    @property
+    def slip(self) -> Slip:
+        w = self.wheel
+        v_R = w.omega_radps * self.rolling_radius_m
+        vsx = w.vx_mps - v_R
+        ratio = vsx / abs(w.vx_mps) if abs(w.vx_mps) > 1e-3 else 0.0
+        angle = math.atan2(w.vy_mps, w.vx_mps) if abs(w.vx_mps) + abs(w.vy_mps) > 1e-3 else 0.0
+        return Slip(math.hypot(w.vx_mps, w.vy_mps), v_R, vsx, w.vy_mps, ratio, angle)
+
+    def advance(self, dt: float) -> TireForce:
+        """Integrate over dt (s) in body steps; a fraction of a step is carried over.
+
+        The force is the mean over the body steps taken.  The tire's
+        inertia sees the slip velocity's change since the previous advance.
+        """
+        if not (dt >= 0 and math.isfinite(dt)):
+            raise ValueError(f"dt must be a non-negative number, got {dt}")
+        total = self._remainder + dt
+        n_body = int(total / self.body_dt + 1e-9)
+        self._remainder = total - n_body * self.body_dt
+        if n_body == 0:
+            return self.force
+        w = self.wheel
+        v_R = w.omega_radps * self.rolling_radius_m
+        vsx, vsy = w.vx_mps - v_R, w.vy_mps
+        if self._prev_slip_v is None or dt == 0:
+            ax = ay = 0.0
+        else:
+            ax, ay = (vsx - self._prev_slip_v[0]) / dt, (vsy - self._prev_slip_v[1]) / dt
+        self._prev_slip_v = (vsx, vsy)
+        load = max(w.normal_load_N, 0.0)
+        L = self.footprint.length_scale_m(load)
+        relax = min(max(3 * self.tread.pitch_m, abs(v_R) * 1.5 * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
+        lead = 2.0 * self.tread.pitch_m + abs(v_R) * self.params.dt_s * self.params.body_substeps
+        out = self._out
+        fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
+        K.advance(n_body, self.params.body_substeps, self.params.dt_s,
+                  self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
+                  op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
+                  self._f_tread, self._f_int, self._rhs, self._dv, self._work,
+                  self._tu, self._tv, self._r, self._nu, self._last, self._contact, self._load, self._stress,
+                  self._col_rhs, self._col_u,
+                  tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
+                  self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
+                  fp.alpha, fp.centre, fp.cover, fp.profile, L,
+                  fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m,
+                  tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
+                  vsx, vsy, ax, ay, v_R, load,
+                  self._roll, self._step, out)
+        t_end = self.t + n_body * self.body_dt
+        if out[K.OUT_ERROR] != K.ERR_NONE:
+            self._raise_kernel_error(out, t_end)
+        self._roll, self._step = out[K.OUT_ROLL], int(out[K.OUT_STEP])
+        self.t = t_end
+        self.force = TireForce(out[K.OUT_RIM_X], out[K.OUT_RIM_Y], load, out[K.OUT_MZ], out[K.OUT_ROAD_X], out[K.OUT_ROAD_Y])
+        e = self.energy
+        e.rim_work_J += out[K.OUT_RIM_WORK]
+        e.friction_J += out[K.OUT_FRICTION_WORK]
+        e.body_damping_J += out[K.OUT_DAMPING_WORK]
+        self.contact_columns = out[K.OUT_CONTACT_COLUMNS]
+        self.sliding_fraction = out[K.OUT_SLIDING_FRACTION]
+        if not all(map(math.isfinite, (self.force.fx_N, self.force.fy_N, self.force.mz_Nm))):
+            raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {w})")
+        return self.force
+
+    def _raise_kernel_error(self, out, t_end):
+        step_in_call = int(out[K.OUT_ERR_SUBSTEP]) - self._step
+        t_fail = self.t + step_in_call * self.params.dt_s
+        if out[K.OUT_ERROR] == K.ERR_FRICTION:
+            where = f"tread row {int(out[K.OUT_ERR_ROW])}, column {int(out[K.OUT_ERR_COL])} (friction solve)"
+        else:
+            where = f"body lattice, {'xy'[int(out[K.OUT_ERR_ROW])]} direction"
+        raise TireError(f"simulation went non-finite at t = {t_fail:.6f} s in {where}; wheel state {self.wheel}")
+
+    # -- inspection ------------------------------------------------------
+    def body_displacement(self) -> np.ndarray:
+        """(2, Nx, Ny) copy of the body blocks' displacement from rest (m), rim frame."""
+        return self._bu.copy()
+
+    def max_body_displacement_m(self) -> float:
+        return float(np.max(np.hypot(self._bu[0], self._bu[1])))
+
+    def block_positions(self) -> np.ndarray:
+        """(2, Nx, Ny) undeformed positions in footprint coordinates (m): x along
+        the heading (0 at the footprint centre, periodic), y across the sheet."""
+        lat = self.params.lattice
+        dx = self.body.dx_m
+        x = np.arange(lat.nx) * dx - self._roll
+        x = (x + 0.5 * lat.circumference_m) % lat.circumference_m - 0.5 * lat.circumference_m
+        dy = self.body.dy_row_m
+        y = np.cumsum(dy) - 0.5 * dy
+        y = y - 0.5 * (y[0] + y[-1])
+        return np.stack(np.broadcast_arrays(x[:, None], y[None, :]))
+
+    def tread_snapshot(self) -> dict[str, np.ndarray]:
+        """Columns in contact: positions x, y (m), friction stress (Pa, force on the
+        tread), normal pressure (Pa) and slid distance (m)."""
+        mask = self._contact.astype(bool) & (self._last == self._step)
+        jt, k = np.nonzero(mask)
+        pitch, dx = self.tread.pitch_m, self.body.dx_m
+        x = (k + 0.5) * pitch - 0.5 * dx - self._roll
+        C = self.params.lattice.circumference_m
+        x = (x + 0.5 * C) % C - 0.5 * C
+        return {"x_m": x, "y_m": self.footprint.row_y_m[jt], "row": jt, "column": k,
+                "stress_x_Pa": self._stress[0, jt, k], "stress_y_Pa": self._stress[1, jt, k],
+                "pressure_Pa": self._load[jt, k] / self.tread.area_m2, "slid_m": self._r[jt, k]}
+
+    def column_state(self, row: int, column: int) -> dict[str, float]:
+        """One tread column: footprint x (m), friction stress (Pa), slid distance (m), in contact."""
+        pitch, dx = self.tread.pitch_m, self.body.dx_m
+        C = self.params.lattice.circumference_m
+        x = ((column + 0.5) * pitch - 0.5 * dx - self._roll + 0.5 * C) % C - 0.5 * C
+        live = self._last[row, column] == self._step
+        return {"x_m": x, "stress_x_Pa": self._stress[0, row, column] if live else 0.0,
+                "stress_y_Pa": self._stress[1, row, column] if live else 0.0,
+                "slid_m": self._r[row, column] if live else 0.0,
+                "in_contact": bool(live and self._contact[row, column])}
+
+    def body_energy_J(self) -> float:
+        """Kinetic energy over the road plus elastic energy of the body (J)."""
+        w = self.wheel
+        vs = (w.vx_mps - w.omega_radps * self.rolling_radius_m, w.vy_mps)
+        b = self.body
+        e = 0.0
+        for d in range(2):
+            e += 0.5 * float(np.sum(b.mass[None, :] * (self._bv[d] + vs[d]) ** 2))
+            u = self._bu[d]
+            e += 0.5 * float(np.sum(b.k_row[d][None, :] * (np.roll(u, -1, axis=0) - u) ** 2))
+            pad = np.pad(u, ((0, 0), (1, 1)))
+            e += 0.5 * float(np.sum(b.k_link[d][None, :] * np.diff(pad, axis=1) ** 2))
+        return e
