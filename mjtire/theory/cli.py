@@ -1,0 +1,46 @@
+"""Command-line entry for the branches: ``mjtire branches SPEC.toml --out FILE.csv``."""
+from __future__ import annotations
+
+import sys
+
+from .branches_io import write_branches_csv
+from .modulus import WLFShift
+from .spec import SpecError, load_spec
+
+__all__ = ["branches_main", "compute_branches"]
+
+
+def compute_branches(spec):
+    """(theory, list of Branches) for a :class:`mjtire.theory.spec.BranchSpec`."""
+    th = spec.theory()
+    return th, [th.branches(spec.v_mps, T) for T in spec.temperatures_C]
+
+
+def branches_main(spec_path: str, out_path: str) -> int:
+    """Compute cold/hot branches from a TOML spec and write the branches CSV.
+
+    Returns 0 on success; on a bad spec prints one line ``error: <field>: <problem>``
+    to stderr and returns 2.
+    """
+    try:
+        spec = load_spec(spec_path)
+        th = spec.theory()
+        D = th.D_m
+    except SpecError as e:
+        print(f"error: {e}", file=sys.stderr)
+        return 2
+    brs = [th.branches(spec.v_mps, T) for T in spec.temperatures_C]
+    shift = spec.modulus.shift
+    meta = {"T_ref_C": f"{shift.T_ref_C:g}", "source": f"mjtire.theory from {spec_path}"}
+    if isinstance(shift, WLFShift):
+        meta.update({"wlf_C1": f"{shift.C1:g}", "wlf_C2": f"{shift.C2_K:g}"})
+    try:
+        write_branches_csv(out_path, brs, D, meta)
+    except OSError as e:
+        print(f"error: out: {e.strerror or e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":  # python -m mjtire.theory.cli SPEC OUT
+    sys.exit(branches_main(sys.argv[1], sys.argv[2]))
