@@ -1,0 +1,87 @@
+"""The `mjtire` command: thin subcommands over the library.
+
+    mjtire sweep SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE] [--jobs N]
+    mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]
+    mjtire plot DIR [DIR ...] [--out DIR]
+    mjtire branches SPEC.toml --out FILE.csv
+
+A user mistake (bad key, value, path or model) prints one line
+`error: <field>: <problem>` and exits with status 2, without a traceback.
+A simulation that goes non-finite exits with status 3 and says where and when.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .params import ParameterError
+
+
+def _parser() -> argparse.ArgumentParser:
+    ap = argparse.ArgumentParser(prog="mjtire", description="Persson lattice tire for MuJoCo: studies, ABS runs, figures.")
+    sub = ap.add_subparsers(dest="verb", required=True)
+
+    sw = sub.add_parser("sweep", help="steady mu-slip / mu-theta curves of a kind = 'sweep' scenario")
+    sw.add_argument("scenario")
+    sw.add_argument("--out", required=True, help="output directory (curve.csv, summary.json)")
+    sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    sw.add_argument("--rrd", default=None, help="also write a Rerun recording")
+    sw.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores, at most 2 per curve chunk)")
+    sw.add_argument("--restart", action="store_true", help="ignore the points already done in DIR")
+
+    rn = sub.add_parser("run", help="a kind = 'vehicle' scenario in MuJoCo (e.g. ABS braking)")
+    rn.add_argument("scenario")
+    rn.add_argument("--out", required=True, help="output directory (timeseries.csv, summary.json)")
+    rn.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    rn.add_argument("--rrd", default=None, help="also write a Rerun recording")
+
+    pl = sub.add_parser("plot", help="PNG figures from result directories (needs matplotlib)")
+    pl.add_argument("dirs", nargs="+")
+    pl.add_argument("--out", default=None, help="where to write the PNGs (default: the first DIR)")
+
+    br = sub.add_parser("branches", help="friction branches from the full theory, as a CSV the tire reads")
+    br.add_argument("spec")
+    br.add_argument("--out", required=True)
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.verb == "sweep":
+            from .sweep import sweep_main
+
+            return sweep_main(args)
+        if args.verb == "run":
+            from .vehicle import run_main
+
+            return run_main(args)
+        if args.verb == "plot":
+            from .plot import plot_main
+
+            return plot_main(args)
+        if args.verb == "branches":
+            from .theory.cli import branches_main
+
+            return branches_main(args.spec, args.out)
+    except ParameterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted; completed points are kept and a rerun resumes", file=sys.stderr)
+        return 130
+    except _simulation_errors() as exc:
+        print(f"simulation failed: {exc}", file=sys.stderr)
+        return 3
+    return 0
+
+
+def _simulation_errors():
+    from .tire import TireError
+
+    return (TireError,)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,179 @@
+"""Tests of mjtire.theory (Persson's rubber friction theory)."""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from mjtire.theory import (FrictionTheory, SelfAffineRoughness, SingleBlockParams, TabulatedModulus, WLFShift,
+                           from_profile_2d, passenger_asphalt, passenger_tread, single_block_check)
+from mjtire.theory.branches_io import read_branches_csv
+from mjtire.theory.cli import branches_main
+from mjtire.theory.contact import G_of_q, P_of_q, make_grid, spectral_integrals
+from mjtire.theory.roughness import convert_1d_to_2d
+from mjtire.theory.transient import constant_speed_history
+
+HERE = os.path.dirname(__file__)
+ROOT = os.path.dirname(HERE)
+SIGMA0 = 0.3e6
+
+
+@pytest.fixture(scope="module")
+def theory():
+    return FrictionTheory(passenger_asphalt(), passenger_tread(), SIGMA0, n_q=60, n_phi=12)
+
+
+def _constant_modulus(E_Pa, loss_Pa=0.0):
+    w = np.logspace(-30, 30, 7)
+    return TabulatedModulus(tuple(w), (E_Pa,) * 7, (loss_Pa,) * 7, WLFShift(-40.0))
+
+
+def test_elastic_modulus_gives_zero_friction():
+    th = FrictionTheory(passenger_asphalt(), _constant_modulus(10e6, 0.0), SIGMA0, n_q=40, n_phi=8, D_m=5e-3)
+    assert np.all(th.mu_cold([1e-6, 1e-2, 1.0], 60.0) == 0.0)
+    assert th.hot_state(1.0, 60.0)[0] == 0.0
+
+
+def test_contact_area_starts_at_one_and_falls(theory):
+    mu, lam, P = theory.contact(0.01, 60.0)
+    assert P[0] == 1.0
+    assert np.all(np.diff(P) <= 1e-12)
+    assert P[-1] < 0.2
+
+
+def test_G_constant_modulus_closed_form():
+    H, q0, q1, E0 = 0.8, 1e3, 1e6, 5e6
+    r = SelfAffineRoughness(H, 0.3e-3, q0, q1)
+    g = make_grid(r, 800, 8)
+    m = _constant_modulus(E0).table()
+    lam, psi = spectral_integrals(g, m, 0.1, 0.0)
+    assert np.allclose(psi, 2 * math.pi * E0 ** 2, rtol=1e-12)
+    G = G_of_q(g, psi, SIGMA0)
+    exact = (1 / 8) * 2 * math.pi * (E0 / (0.75 * SIGMA0)) ** 2 * r.C0 * q0 ** (2 * H + 2) \
+        * (g.q ** (2 - 2 * H) - q0 ** (2 - 2 * H)) / (2 - 2 * H)
+    assert np.allclose(G[1:], exact[1:], rtol=2e-3)
+    P = P_of_q(G)
+    assert P[0] == 1.0 and np.all(np.diff(P) < 0)
+
+
+def test_cold_branch_shifts_by_wlf_factor(theory):
+    shift = theory.modulus.shift
+    v = np.logspace(-6, -1, 6)
+    ratio = 10.0 ** (shift.log10_aT(80.0) - shift.log10_aT(60.0))
+    mu80 = theory.mu_cold(v, 80.0)
+    mu60 = theory.mu_cold(v * ratio, 60.0)
+    assert np.allclose(mu80, mu60, rtol=2e-3)
+    assert not np.allclose(mu80, theory.mu_cold(v, 60.0), rtol=2e-2)
+
+
+def test_hot_below_cold_and_equal_at_low_speed(theory):
+    v = np.logspace(-8, np.log10(50), 25)
+    b = theory.branches(v, 60.0)
+    assert np.all(b.mu_hot <= b.mu_cold + 1e-9)
+    low = v < 1e-4
+    assert np.allclose(b.mu_hot[low], b.mu_cold[low], rtol=5e-3)
+    assert np.all(b.mu_hot[v > 1.0] < 0.9 * b.mu_cold[v > 1.0])
+    assert np.all(b.dT_hot_K >= -1e-9)
+
+
+def test_transient_flash_converges_to_hot_branch(theory):
+    v = 0.3
+    mu_hot, dT, _ = theory.hot_state(v, 60.0, tol_K=1e-3)
+    t, x, mu, dTt = constant_speed_history(theory, v, 60.0, 1.5 * theory.D_m, 300)
+    assert mu[0] > mu[-1]  # starts (nearly) cold, heats up
+    assert abs(mu[-1] - mu_hot) < 0.01 * mu_hot
+    assert abs(dTt[-1] - dT.max()) < 0.05 * dT.max() + 0.5
+
+
+def test_branch_grids_converge():
+    v = np.array([1e-5, 1e-2, 1.0, 20.0])
+    # the shipped CSV's grid (n_q=120, n_phi=16, 12 k per decade) against a doubled one
+    base = FrictionTheory(passenger_asphalt(), passenger_tread(), SIGMA0, n_q=120, n_phi=16, D_m=6e-3)
+    fine = FrictionTheory(passenger_asphalt(), passenger_tread(), SIGMA0, n_q=240, n_phi=32, D_m=6e-3,
+                          k_per_decade=24)
+    bc, bf = base.branches(v, 60.0), fine.branches(v, 60.0)
+    assert np.allclose(bc.mu_cold, bf.mu_cold, rtol=2e-3)
+    assert np.allclose(bc.mu_hot, bf.mu_hot, rtol=1e-2)
+
+
+def test_single_block_converges_in_time_and_agrees_with_law(theory):
+    slips = (0.005, 0.05, 0.25)
+    r1 = single_block_check(theory, SingleBlockParams(n_steps=150, slips=slips))
+    r2 = single_block_check(theory, SingleBlockParams(n_steps=300, slips=slips))
+    assert np.allclose(r1.mu_full, r2.mu_full, rtol=0.02, atol=0.005)
+    assert np.allclose(r1.mu_law, r2.mu_law, rtol=0.02, atol=0.005)
+    # small slip: the block barely slides, both laws give the same friction
+    assert abs(r2.mu_full[0] - r2.mu_law[0]) < 1e-3
+    assert r2.max_abs_difference < 0.15
+    assert np.all(np.diff(r2.mu_full) > 0)
+
+
+def test_1d_to_2d_conversion_power_law():
+    H = 0.8
+    q = np.geomspace(1e3, 1e7, 300)
+    C = convert_1d_to_2d(q, q ** (-(2 * H + 1)))
+    exact = 1.0 / (math.sqrt(math.pi) * math.gamma(H + 0.5) / math.gamma(H + 1))
+    assert np.allclose((C / q ** (-(2 * H + 2)))[20:200], exact, rtol=2e-3)
+
+
+def test_2d_periodogram_keeps_rms():
+    rng = np.random.default_rng(1)
+    h = rng.normal(size=(128, 128)) * 1e-4
+    t = from_profile_2d(h, 1e-4, per_decade=40)
+    q = np.asarray(t.q_per_m)
+    # Parseval: sum over the discrete q grid of C * (2 pi / L)^2 equals var(h); check the binned integral loosely
+    hr = t.h_rms()
+    assert 0.7 * h.std() < hr < 1.3 * h.std()
+
+
+def test_branches_cli_writes_contract_csv(tmp_path):
+    spec = open(os.path.join(ROOT, "scenarios", "theory_passenger.toml")).read()
+    spec = spec.replace("temperatures_C = [20.0, 40.0, 60.0, 80.0, 100.0]", "temperatures_C = [60.0, 80.0]")
+    spec = spec.replace("n_v = 60", "n_v = 12").replace("n_q = 120", "n_q = 50").replace("n_phi = 16", "n_phi = 8")
+    p = tmp_path / "s.toml"
+    p.write_text(spec)
+    out = tmp_path / "b.csv"
+    assert branches_main(str(p), str(out)) == 0
+    meta, a = read_branches_csv(str(out))
+    assert float(meta["D_m"]) > 0 and meta["T_ref_C"] == "-40"
+    assert open(out).read().count("T_C,v_mps,mu_cold,mu_hot") == 1
+    assert set(a[:, 0]) == {60.0, 80.0}
+    for T in (60.0, 80.0):
+        b = a[a[:, 0] == T]
+        assert np.all(np.diff(b[:, 1]) > 0) and b[0, 1] <= 1e-8 * 1.0001 and b[-1, 1] >= 50 * 0.9999
+        assert np.all(b[:, 3] <= b[:, 2] + 1e-6)
+
+
+@pytest.mark.parametrize("edit, field", [
+    (("H = 0.8", "H = 1.5"), "road.H"),
+    (("pressure_Pa = 0.3e6", "pressure_Pa = -1"), "conditions.pressure_Pa"),
+    (("temperatures_C = [20.0, 40.0, 60.0, 80.0, 100.0]", "temperatures_C = []"), "conditions.temperatures_C"),
+    (("kind = \"wlf\"", "kind = \"vft\""), "compound.shift.kind"),
+    (("[road]", "[roads]"), "road"),
+    (("n_v = 60", "n_v = \"many\""), "conditions.n_v"),
+])
+def test_branches_cli_bad_spec(tmp_path, capsys, edit, field):
+    spec = open(os.path.join(ROOT, "scenarios", "theory_passenger.toml")).read().replace(*edit)
+    p = tmp_path / "bad.toml"
+    p.write_text(spec)
+    out = tmp_path / "b.csv"
+    assert branches_main(str(p), str(out)) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith(f"error: {field}: ")
+    assert not out.exists()
+
+
+def test_branches_cli_missing_and_broken_file(tmp_path, capsys):
+    assert branches_main(str(tmp_path / "nope.toml"), str(tmp_path / "o.csv")) == 2
+    p = tmp_path / "broken.toml"
+    p.write_text("[road\nH = ")
+    assert branches_main(str(p), str(tmp_path / "o.csv")) == 2
+    lines = capsys.readouterr().err.strip().split("\n")
+    assert len(lines) == 2 and all(l.startswith("error: spec: ") for l in lines)
+
+
+def test_shipped_csv_matches_contract():
+    meta, a = read_branches_csv(os.path.join(ROOT, "mjtire", "data", "theory", "passenger_asphalt.csv"))
+    assert 1e-3 <= float(meta["D_m"]) <= 1e-2
+    assert sorted(set(a[:, 0])) == [20.0, 40.0, 60.0, 80.0, 100.0]
+    assert np.all(a[:, 3] <= a[:, 2] + 1e-6)
