@@ -41,7 +41,7 @@ DATA_DIR = Path(__file__).parent / "data"
 # below 1e-3 m/s, hot below cold above, hot maximum 1.10 at 0.032 m/s.
 PLACEHOLDER = dict(base=0.35, amplitude=1.6, centre_log10v=0.0, width_decades=1.5,
                    hot_onset_log10v=-3.0, hot_scale_decades=2.0, hot_power=4.25, hot_ratio_fast=0.34,
-                   T_ref_C=80.0, wlf_C1=12.0, wlf_C2=120.0, D_m=0.004)
+                   T_ref_C=80.0, wlf_C1=12.0, wlf_C2=120.0, D_m=0.010)
 
 
 def placeholder_branches_at_ref(log10_v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

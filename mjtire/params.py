@@ -108,10 +108,10 @@ class LatticeParams(_Params):
     tread_bending_damping_s: float = 2.0e-4
     sidewall_elongation_N_per_m: float = 1.7e4
     """k of the sidewalls; across the sidewall it sets the lateral mode."""
-    sidewall_elongation_damping_s: float = 2.0e-4
+    sidewall_elongation_damping_s: float = 3.5e-4
     sidewall_bending_N_per_m: float = 9.0e3
     """k' of the sidewalls; across the sidewall it sets the rotational mode."""
-    sidewall_bending_damping_s: float = 2.5e-4
+    sidewall_bending_damping_s: float = 5.0e-4
 
     @property
     def ny(self) -> int:
@@ -144,11 +144,13 @@ class TreadParams(_Params):
     """
 
     height_m: float = 0.008
-    shear_modulus_top_Pa: float = 1.0e6
-    shear_modulus_bottom_Pa: float = 1.0e6
-    """Effective shear modulus of the patterned tread (voids included)."""
-    damping_s: float = 3.5e-5
-    """Kelvin-Voigt time; gives ~10 % damping of the block's first mode (~1 kHz)."""
+    shear_modulus_top_Pa: float = 0.4e6
+    shear_modulus_bottom_Pa: float = 0.4e6
+    """Effective shear modulus of the patterned tread: rubber of G ~ 1.5 MPa
+    softened by voids, sipes and block bending.  Sets the slip stiffness
+    (brush estimate G w L^2 / 2h) and with it the slip of the mu-slip peak."""
+    damping_s: float = 8.4e-5
+    """Kelvin-Voigt time; gives ~15 % damping of the block's first mode (~570 Hz)."""
     density_kg_per_m3: float = 1200.0
     n_slices: int = 10
     columns_per_block: int = 4
@@ -238,7 +240,8 @@ class TireParams(_Params):
     tread: TreadParams = field(default_factory=TreadParams)
     friction: FrictionParams = field(default_factory=FrictionParams)
     footprint: FootprintParams = field(default_factory=FootprintParams)
-    dt_s: float = 5.0e-5
+    dt_s: float = 1.0e-4
+    """Halving it changes mu_max by 0.8 % (backward Euler in the tread is first order)."""
     body_substeps: int = 2
     radial_stiffness_N_per_m: float = 2.2e5
     """Vertical tire spring used by the MuJoCo element for F_N."""

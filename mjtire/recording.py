@@ -23,7 +23,8 @@ Entities of a vehicle recording (time line ``sim_time``, a duration):
 - ``world/wheel``: the wheel body's pose from MuJoCo (``data.xpos``,
   ``data.xquat`` of ``element.body_id``) as a Transform3D, with a static
   cylinder, rim circle and spokes under ``world/wheel/shape`` in the wheel
-  body's frame (spin axis ``wheel_axis``, default its y axis).
+  body's frame (spin axis: the element's hinge axis ``model.jnt_axis[element.joint_id]``
+  when it has one, else ``wheel_axis``, default the body's y axis).
 - ``lattice/undeformed`` and ``lattice/deformed``: the body blocks as 2D
   points in footprint coordinates (m; x along the heading, 0 at the
   footprint centre, y across), deformed = undeformed + magnification *
@@ -298,6 +299,11 @@ class RerunRecorder:
         body_id = getattr(element, "body_id", None)
         if data is not None and body_id is not None:
             if not self._wheel_logged:
+                model, jid = getattr(element, "model", None), getattr(element, "joint_id", None)
+                if model is not None and jid is not None:  # the hinge's axis, in the wheel body's frame
+                    ax = np.asarray(model.jnt_axis[jid], float)
+                    if np.linalg.norm(ax) > 0:
+                        self.wheel_axis = ax / np.linalg.norm(ax)
                 radius = tire.rolling_radius_m if tire is not None else 0.3
                 width = tire.params.lattice.tread_width_m if tire is not None else 0.2
                 self._log_wheel_shape(radius, width)

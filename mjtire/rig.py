@@ -8,8 +8,10 @@ mean; `mu_slip_curve` chains steady points with continuation (each point
 starts from the previous point's state, as a real rig ramps slowly).
 
 Settling criterion (documented contract): the forces are averaged over
-consecutive windows of `window_s` (default 35 ms, one period of the ~30 Hz
-belt-rim mode, so that the mode does not bias a window); the point has
+consecutive windows of `window_s` (default: three periods of the tire's
+lowest rotational mode, 83 ms for the default tire, so that the belt-rim
+oscillation, which velocity-weakening friction can sustain past the
+mu-slip peak, does not bias a window); the point has
 settled when, after at least `min_time_s`, two consecutive window means of
 mu_x and mu_y differ by less than `tol` and Mz by less than tol * F_N *
 0.01 m.  The result is the mean over the last two windows.  If `max_time_s`
@@ -143,8 +145,8 @@ class SteadyPoint:
 
 @dataclass(frozen=True)
 class SettleCriterion:
-    window_s: float = 0.035
-    min_time_s: float = 0.105
+    window_s: float | None = None
+    min_time_s: float = 0.1
     max_time_s: float = 1.0
     tol: float = 2e-3
 
@@ -157,7 +159,8 @@ def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad
         tire.reset()
     wheel = wheel_state(speed_mps, slip, slip_angle_rad, load_N, tire.rolling_radius_m)
     tire.synchronize(tire.t, wheel)
-    per_window = max(int(round(criterion.window_s / dt_out)), 1)
+    window = criterion.window_s or 3.0 / tire.rotational_mode.frequency_Hz
+    per_window = max(int(round(window / dt_out)), 1)
     means: list[tuple[float, float, float]] = []
     t0 = tire.t
     settled = False

@@ -264,6 +264,16 @@ class Journal:
         self.path.write_text("")
         self._offset, self._partial = 0, b""
 
+    def end_torn_line(self) -> None:
+        """After a kill mid-write: end the torn last line so that appends start clean."""
+        if self.path.exists() and self.path.stat().st_size:
+            with open(self.path, "rb+") as f:
+                f.seek(-1, os.SEEK_END)
+                if f.read(1) != b"\n":
+                    f.write(b"\n")
+                    f.flush()
+                    os.fsync(f.fileno())
+
     def append(self, record: dict) -> None:
         line = (json.dumps({"hash": self.hash, **record}, default=_plain) + "\n").encode()
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
@@ -537,6 +547,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
         return n
 
     take(journal.read_new())
+    journal.end_torn_line()
+    journal.read_new()
     chains = plan_points(spec)
     all_points = [p for c in chains for p in c]
     valid = {p.index: p for p in all_points}

@@ -27,6 +27,7 @@ from .footprint import footprint_geometry
 from .friction import FrictionLaw
 from .lattice import kernels as K
 from .lattice.layout import body_layout, body_operator, column_attachment, tread_layout
+from .lattice.modes import lowest_mode
 from .params import TireParams
 
 
@@ -113,6 +114,8 @@ class Tire:
         self.tread = tread_layout(tr, lat, p.dt_s)
         self._att_i0, self._att_w = column_attachment(lat, tr)
         self.rolling_radius_m = lat.radius_m
+        self.rotational_mode = lowest_mode(self.body, 0)
+        self.lateral_mode = lowest_mode(self.body, 1)
         nx, ny, nt = lat.nx, lat.ny, lat.ny_tread
         nc, ns = nx * tr.columns_per_block, tr.n_slices
         self._bu = np.zeros((2, nx, ny))
@@ -222,7 +225,7 @@ class Tire:
         self._prev_slip_v = (vsx, vsy)
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
-        relax = min(max(3 * self.tread.pitch_m, abs(v_R) * 1.5 * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
+        relax = min(max(3 * self.tread.pitch_m, abs(v_R) * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
         lead = 2.0 * self.tread.pitch_m + abs(v_R) * self.params.dt_s * self.params.body_substeps
         out = self._out
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint

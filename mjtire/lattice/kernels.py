@@ -266,7 +266,9 @@ def advance(n_body, body_substeps, dt,
                     fmag = 0.0
                     if in_contact:
                         wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
-                        cw = math.exp(-r[jt, k] / r0)
+                        # Cold weight at mid-step slid distance (predicted with the
+                        # previous step's speed): second order in the step.
+                        cw = math.exp(-(r[jt, k] + 0.5 * h * nu_prev[jt, k]) / r0)
                         nu = sliding_speed(wt, g_b * nload / h, cw, fric_table, lv0, dlv, nu_prev[jt, k])
                         if nu < 0.0:
                             out[OUT_ERROR] = ERR_FRICTION

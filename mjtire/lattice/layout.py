@@ -46,10 +46,7 @@ class BodyLayout:
     tread_rows: np.ndarray  # (ny_tread,) body row index of each tread row
     dx_m: float
     dy_row_m: np.ndarray  # (Ny,)
-
-    @property
-    def nx(self) -> int:
-        return self._nx
+    nx_blocks: int
 
     def describe_springs(self) -> dict[str, float]:
         """The eight spring and damper values of this mesh (tread, sidewall)."""
@@ -92,7 +89,7 @@ def body_layout(p: LatticeParams) -> BodyLayout:
     c_row = np.stack([E * tE * dy_row / dx, G * tG * dy_row / dx])
     k_link = np.stack([Gl * dx / dy_link, El * dx / dy_link])
     c_link = np.stack([Gl * tGl * dx / dy_link, El * tEl * dx / dy_link])
-    return BodyLayout(mass, k_row, c_row, k_link, c_link, np.arange(ns, ns + nt), dx, dy_row)
+    return BodyLayout(mass, k_row, c_row, k_link, c_link, np.arange(ns, ns + nt), dx, dy_row, p.nx)
 
 
 def _tridiag(link: np.ndarray) -> np.ndarray:
