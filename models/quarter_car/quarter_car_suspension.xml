@@ -2,7 +2,7 @@
   <!-- Quarter car with a spring-damper suspension between body and wheel.  See README.md. -->
   <compiler angle="radian" autolimits="true"/>
 
-  <option timestep="0.0005" integrator="implicitfast"/>
+  <option timestep="0.001" integrator="implicitfast"/>
 
   <default>
     <default class="quarter_car">

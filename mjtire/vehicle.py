@@ -1,0 +1,426 @@
+"""Vehicle runs in MuJoCo: the `kind = "vehicle"` scenario and `mjtire run`.
+
+    mjtire run scenarios/abs_known_slip.toml --out out/abs [--set abs.target_slip=0.08]
+
+Scenario contract (tables; unknown keys are errors):
+
+- `[model]` mjcf (path relative to the scenario file or to the repo's
+  `models/`, default "quarter_car/scene.xml"), body ("wheel"), hinge (default:
+  the body's only hinge), timestep_s (default: the model's; must be a
+  multiple of the tire's body step).
+- `[vehicle]` initial_speed_mps (27), pre_roll_s (0.1: free rolling with
+  zero brake torque before t = 0, so that the tire is deformed and settled
+  when braking starts at t = 0), output_dt_s (1e-3: timeseries interval).
+- `[stop]` speed_mps (stop when v_c <= it; 0 means at rest, v_c < 0.01
+  m/s) and/or time_s (simulated time limit after t = 0).  At least one.
+- `[brake]` mode = "abs" | "torque" | "lock"; torque_Nm for "torque";
+  lock_torque_Nm (20000) for "lock".
+- `[abs]` algorithm = "known_slip" | "gradient" | "wheel_decel",
+  torque_step_Nm (200), period_s (0.03), target_slip (0.05, known_slip),
+  initial_torque_Nm (0), min_speed_mps (0: below this car speed the ABS
+  stops deciding and the brake holds `hold_torque_Nm`, default its last
+  torque; production ABS hands over near standstill), and for wheel_decel
+  release_decel_mps2, hold_decel_mps2, release_steps, reapply_fraction.
+- `[tire]`, `[footprint]`, `[friction]`: as in sweeps (`mjtire.scenario.tire_params`).
+
+The brake.  The brake torque M_B acts as dry friction on the spin hinge
+(MuJoCo `dof_frictionloss`, set every step): it opposes the spin with
+magnitude M_B while the wheel turns and holds the wheel at rest with up to
+M_B, so braking to standstill never drives the wheel backwards.  The model's
+motor actuator on the hinge (`wheel_torque`) stays free for drive torque
+(ctrl 0 here).  The torque in the timeseries is the one the brake applied.
+
+The initial state.  The vertical slides (joints along world z) are first
+brought to static equilibrium on the tire's radial spring (heavily damped,
+no spin, no lattice), then the car gets initial_speed_mps on its x slide and
+the wheel omega = v / R_e, the clock starts at -pre_roll_s and the car rolls
+freely to t = 0 where braking starts.  v0 in the summary is v_c at t = 0.
+
+Outputs: `DIR/timeseries.csv` (t_s, v_c_mps, v_R_mps, slip, brake_torque_Nm,
+Fx_N, Fy_N, Fz_N, Mz_Nm, mu_eff = -Fx/Fz, then omega_radps, x_m,
+brake_command_Nm) and `DIR/summary.json` (stop_time_s, stop_distance_m,
+mu_eff = (v0 - v1) / (g t), mean_slip, wheel_lockups = times the slip rose
+above 0.5, sim_time_s, wall_time_s, energies and the resolved scenario).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import mujoco
+import numpy as np
+
+from .abs import ALGORITHMS, AbsError, AbsMeasurement
+from .mujoco_element import TireElement, TireElementError
+from .scenario import MODELS_DIR, ScenarioError, apply_overrides, check_keys, load_toml, number, resolve_path, tire_params
+from .tire import Tire
+
+G = 9.80665
+COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "mu_eff",
+           "omega_radps", "x_m", "brake_command_Nm"]
+LOCKUP_SLIP = 0.5
+
+_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction"}
+_ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_torque_Nm", "min_speed_mps",
+             "hold_torque_Nm", "max_torque_Nm", "release_decel_mps2", "hold_decel_mps2", "release_steps",
+             "reapply_fraction"}
+
+
+@dataclass
+class VehicleResult:
+    """A finished run: the timeseries (columns as COLUMNS) and the summary dict."""
+
+    columns: list[str]
+    rows: np.ndarray
+    summary: dict[str, Any]
+    element: TireElement | None = field(default=None, repr=False)
+
+    def column(self, name: str) -> np.ndarray:
+        return self.rows[:, self.columns.index(name)]
+
+
+@dataclass(frozen=True)
+class VehicleSetup:
+    """The resolved scenario: what `run_vehicle` builds before stepping."""
+
+    mjcf: Path
+    body: str
+    hinge: str | None
+    timestep_s: float | None
+    initial_speed_mps: float
+    pre_roll_s: float
+    output_dt_s: float
+    stop_speed_mps: float | None
+    stop_time_s: float | None
+    brake_mode: str
+    brake_torque_Nm: float
+    lock_torque_Nm: float
+    abs: dict
+
+
+def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
+    """Check the scenario's vehicle tables (ScenarioError on any problem)."""
+    check_keys(data, _TOP, "scenario")
+    if data.get("kind") != "vehicle":
+        raise ScenarioError("kind", f"must be 'vehicle' for mjtire run, got {data.get('kind')!r}")
+    mdl = check_keys(data.get("model"), {"mjcf", "body", "hinge", "timestep_s"}, "model")
+    mjcf = resolve_path(mdl.get("mjcf", "quarter_car/scene.xml"), base_dir, "model.mjcf", MODELS_DIR)
+    body = mdl.get("body", "wheel")
+    if not isinstance(body, str) or not body:
+        raise ScenarioError("model.body", "must be a body name")
+    hinge = mdl.get("hinge")
+    if hinge is not None and not isinstance(hinge, str):
+        raise ScenarioError("model.hinge", "must be a joint name")
+    ts = number(mdl["timestep_s"], "model.timestep_s", 1e-6, 1e-2) if "timestep_s" in mdl else None
+    veh = check_keys(data.get("vehicle"), {"initial_speed_mps", "pre_roll_s", "output_dt_s"}, "vehicle")
+    v0 = number(veh.get("initial_speed_mps", 27.0), "vehicle.initial_speed_mps", 0.0, 100.0)
+    pre = number(veh.get("pre_roll_s", 0.1), "vehicle.pre_roll_s", 0.0, 10.0)
+    odt = number(veh.get("output_dt_s", 1e-3), "vehicle.output_dt_s", 1e-5, 1.0)
+    stop = check_keys(data.get("stop"), {"speed_mps", "time_s"}, "stop")
+    if not stop:
+        raise ScenarioError("stop", "give speed_mps and/or time_s")
+    sv = number(stop["speed_mps"], "stop.speed_mps", 0.0) if "speed_mps" in stop else None
+    st = number(stop["time_s"], "stop.time_s", 0.0, 1e4) if "time_s" in stop else None
+    if sv is not None and sv >= v0:
+        raise ScenarioError("stop.speed_mps", f"must be below vehicle.initial_speed_mps = {v0:g}")
+    brk = check_keys(data.get("brake"), {"mode", "torque_Nm", "lock_torque_Nm"}, "brake")
+    mode = brk.get("mode", "abs")
+    if mode not in ("abs", "torque", "lock"):
+        raise ScenarioError("brake.mode", f"must be 'abs', 'torque' or 'lock', got {mode!r}")
+    if mode == "torque" and "torque_Nm" not in brk:
+        raise ScenarioError("brake.torque_Nm", "is required for mode = 'torque'")
+    bt = number(brk.get("torque_Nm", 0.0), "brake.torque_Nm", 0.0)
+    lt = number(brk.get("lock_torque_Nm", 2.0e4), "brake.lock_torque_Nm", 0.0)
+    ab = dict(check_keys(data.get("abs"), _ABS_KEYS, "abs"))
+    if mode == "abs":
+        alg = ab.get("algorithm", "known_slip")
+        if alg not in ALGORITHMS:
+            raise ScenarioError("abs.algorithm", f"must be one of {', '.join(ALGORITHMS)}, got {alg!r}")
+        for k in _ABS_KEYS - {"algorithm", "release_steps"}:
+            if k in ab:
+                number(ab[k], f"abs.{k}", 0.0)
+        if "release_steps" in ab and not (isinstance(ab["release_steps"], int) and ab["release_steps"] >= 1):
+            raise ScenarioError("abs.release_steps", f"must be an integer >= 1, got {ab['release_steps']!r}")
+        if alg != "known_slip" and "target_slip" in ab:
+            raise ScenarioError("abs.target_slip", f"is only for algorithm = 'known_slip', not {alg!r}")
+    if st is None and sv is None:
+        raise ScenarioError("stop", "give speed_mps and/or time_s")
+    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab)
+
+
+def make_controller(ab: dict, physics_dt_s: float, wheel_radius_m: float):
+    """The ABS object of an [abs] table."""
+    alg = ab.get("algorithm", "known_slip")
+    kw = {k: float(ab[k]) for k in ("torque_step_Nm", "period_s", "initial_torque_Nm", "max_torque_Nm") if k in ab}
+    if alg == "known_slip":
+        kw["target_slip"] = float(ab.get("target_slip", 0.05))
+    if alg == "wheel_decel":
+        kw["wheel_radius_m"] = wheel_radius_m
+        for k in ("release_decel_mps2", "hold_decel_mps2", "reapply_fraction"):
+            if k in ab:
+                kw[k] = float(ab[k])
+        if "release_steps" in ab:
+            kw["release_steps"] = ab["release_steps"]
+    try:
+        return ALGORITHMS[alg](physics_dt_s=physics_dt_s, **kw)
+    except AbsError as exc:
+        field_ = "abs.period_s" if "period" in str(exc) else "abs"
+        raise ScenarioError(field_, str(exc)) from None
+
+
+# -- model helpers ---------------------------------------------------------
+
+def _slide_dofs(m: mujoco.MjModel, axis: int) -> list[int]:
+    """DOFs of slide joints along a world axis (bodies assumed unrotated)."""
+    out = []
+    for j in range(m.njnt):
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE:
+            a = np.abs(m.jnt_axis[j])
+            if a[axis] > 0.999:
+                out.append(int(m.jnt_dofadr[j]))
+    return out
+
+
+def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, max_time_s: float = 10.0) -> None:
+    """Bring the vertical slides to rest on the tire's radial spring (no lattice, no spin).
+
+    Uses extra (implicit) damping on the vertical DOFs and the element's normal
+    force applied through qfrc_applied; restores the damping afterwards.
+    """
+    zd = _slide_dofs(m, 2)
+    if not zd:
+        return
+    saved_damp = m.dof_damping.copy()
+    saved_time = d.time
+    k = element.tire.params.radial_stiffness_N_per_m
+    mass = float(sum(m.body_subtreemass[m.dof_bodyid[i]] for i in zd[:1]))
+    m.dof_damping[zd] = 2.0 * math.sqrt(k * max(mass, 1.0)) * 2.0
+    force, torque = np.zeros(3), np.zeros(3)
+    try:
+        d.qvel[:] = 0
+        t_end = d.time + max_time_s
+        while d.time < t_end:
+            mujoco.mj_forward(m, d)
+            kin = element.kinematics(d)
+            d.qfrc_applied[:] = 0
+            force[2] = kin.normal_load_N
+            mujoco.mj_applyFT(m, d, force, torque, np.asarray(kin.centre_m), element.body_id, d.qfrc_applied)
+            mujoco.mj_step(m, d)
+            others = [i for i in range(m.nv) if i not in zd]
+            d.qvel[others] = 0
+            if d.time - saved_time > 0.2 and np.max(np.abs(d.qvel[zd])) < 1e-7:
+                break
+    finally:
+        m.dof_damping[:] = saved_damp
+        d.qfrc_applied[:] = 0
+        d.qvel[:] = 0
+        d.time = saved_time
+    mujoco.mj_forward(m, d)
+
+
+def _fail_on_warnings(d: mujoco.MjData) -> None:
+    for i, w in enumerate(d.warning):
+        if w.number:
+            name = mujoco.mjtWarning(i).name
+            raise ScenarioError("model", f"MuJoCo warning {name} at t = {d.time:.4f} s")
+
+
+# -- the run ---------------------------------------------------------------
+
+def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=None,
+                progress: Callable[[float], None] | None = None) -> VehicleResult:
+    """Run a kind = "vehicle" scenario (dict, as from TOML) and return its result.
+
+    recorder: None or an object with `log_step(t, row_dict, data, element)`
+    (called every output step) and `close()` (called at the end).
+    progress: None or `progress(fraction)` with fraction in [0, 1].
+    """
+    base_dir = Path(base_dir)
+    setup = resolve(scenario, base_dir)
+    params = tire_params(scenario, base_dir)
+    wall0 = time.perf_counter()
+    try:
+        model = mujoco.MjModel.from_xml_path(str(setup.mjcf))
+    except Exception as exc:  # compile errors: one line
+        raise ScenarioError("model.mjcf", f"{setup.mjcf}: {str(exc).splitlines()[0] if str(exc) else exc}") from None
+    if setup.timestep_s is not None:
+        model.opt.timestep = setup.timestep_s
+    data = mujoco.MjData(model)
+    tire = Tire(params)
+    try:
+        element = TireElement(model, data, tire, body=setup.body, hinge=setup.hinge)
+    except TireElementError as exc:
+        f = "model.body" if "no body" in str(exc) else ("model.timestep_s" if "timestep" in str(exc) else "model")
+        raise ScenarioError(f, str(exc)) from None
+    dt = float(model.opt.timestep)
+    R = tire.rolling_radius_m
+    hinge_dof = int(model.jnt_dofadr[element.joint_id])
+    xd = _slide_dofs(model, 0)
+    if len(xd) != 1:
+        raise ScenarioError("model.mjcf", f"expected one slide joint along world x for the car, found {len(xd)}")
+    x_dof = xd[0]
+    x_qpos = int(model.jnt_qposadr[[j for j in range(model.njnt) if model.jnt_dofadr[j] == x_dof][0]])
+    car_mass = float(model.body_subtreemass[model.dof_bodyid[x_dof]])
+    out_every = max(int(round(setup.output_dt_s / dt)), 1)
+    controller = make_controller(setup.abs, dt, R) if setup.brake_mode == "abs" else None
+    min_speed = float(setup.abs.get("min_speed_mps", 0.0))
+
+    # Initial state.
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    settle_vertical(model, data, element)
+    data.qvel[x_dof] = setup.initial_speed_mps
+    data.qvel[hinge_dof] = setup.initial_speed_mps / R
+    data.time = -setup.pre_roll_s
+    model.dof_frictionloss[hinge_dof] = 0.0
+    n_pre = int(round(setup.pre_roll_s / dt))
+    rows: list[tuple] = []
+    brake_work = 0.0
+    lockups, above = 0, False
+    v0 = x0 = None
+    stop_reason = "time"
+    t_limit = setup.stop_time_s if setup.stop_time_s is not None else math.inf
+    v_stop = setup.stop_speed_mps
+    at_rest = v_stop is not None and v_stop == 0.0
+    est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
+    est_total = min(est_total, t_limit)
+    command = 0.0
+    held = None
+    ke0 = None
+    step = 0
+    n_steps = 0
+    with element.installed():
+        for _ in range(n_pre):
+            mujoco.mj_step(model, data)
+        mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
+        t_brake0 = data.time
+        v0 = float(element.kinematics().v_c_mps)
+        x0 = float(data.qpos[x_qpos])
+        rim0 = tire.energy.rim_work_J
+        ke0 = _kinetic(model, data)
+        while True:
+            t = data.time - t_brake0
+            kin = element.last.kinematics if element.last is not None else element.kinematics()
+            slip = element.last.slip.slip_ratio if element.last is not None else 0.0
+            fx = float(element.last.force.fx_N) if element.last is not None else 0.0
+            if setup.brake_mode == "abs":
+                meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(data.qvel[hinge_dof]),
+                                      car_speed_mps=kin.v_c_mps if controller.name != "wheel_decel" else None)
+                if kin.v_c_mps >= min_speed or min_speed == 0.0:
+                    command = controller.update(t, meas)
+                else:
+                    if held is None:
+                        held = float(setup.abs.get("hold_torque_Nm", controller.torque_Nm))
+                    command = held
+            elif setup.brake_mode == "torque":
+                command = setup.brake_torque_Nm
+            else:
+                command = setup.lock_torque_Nm
+            model.dof_frictionloss[hinge_dof] = command
+            w_before = float(data.qvel[hinge_dof])
+            mujoco.mj_step(model, data)
+            n_steps += 1
+            w_after = float(data.qvel[hinge_dof])
+            brake_torque = -float(data.qfrc_constraint[hinge_dof])  # > 0 opposing forward spin
+            brake_work += brake_torque * 0.5 * (w_before + w_after) * dt
+            step += 1
+            last = element.last
+            s = last.slip.slip_ratio
+            if s > LOCKUP_SLIP and not above:
+                lockups += 1
+            above = s > LOCKUP_SLIP
+            v_now = float(data.qvel[x_dof])
+            t_now = data.time - t_brake0
+            done = False
+            if v_stop is not None and (v_now <= v_stop if not at_rest else abs(v_now) < 0.01):
+                done, stop_reason = True, "speed"
+            if t_now >= t_limit - 1e-12:
+                done, stop_reason = True, ("time" if not done else stop_reason)
+            if step % out_every == 0 or done:
+                f = last.force
+                fz = float(f.fz_N)
+                row = (t_now, last.slip.v_c_mps, last.slip.v_R_mps, s, abs(brake_torque), float(f.fx_N), float(f.fy_N),
+                       fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0), w_after,
+                       float(data.qpos[x_qpos]) - x0, command)
+                rows.append(row)
+                if recorder is not None:
+                    recorder.log_step(t_now, dict(zip(COLUMNS, row)), data, element)
+                if progress is not None and est_total > 0 and math.isfinite(est_total):
+                    progress(min(t_now / est_total, 1.0))
+            if done:
+                break
+            if not math.isfinite(v_now):
+                raise ScenarioError("model", f"car speed went non-finite at t = {t_now:.4f} s")
+        _fail_on_warnings(data)
+    mujoco.mj_forward(model, data)
+    if recorder is not None:
+        recorder.close()
+    if progress is not None:
+        progress(1.0)
+    wall = time.perf_counter() - wall0
+    arr = np.array(rows, dtype=float).reshape(-1, len(COLUMNS))
+    t_stop = float(data.time - t_brake0)
+    v1 = float(data.qvel[x_dof])
+    ke1 = _kinetic(model, data)
+    tire_abs = float(tire.energy.rim_work_J - rim0)
+    mean_slip = float(np.mean(arr[:, 3])) if len(arr) else 0.0
+    summary = {
+        "stop_time_s": t_stop,
+        "stop_distance_m": float(data.qpos[x_qpos]) - x0,
+        "stop_reason": stop_reason,
+        "v0_mps": v0,
+        "v1_mps": v1,
+        "mu_eff": (v0 - v1) / (G * t_stop) if t_stop > 0 else 0.0,
+        "mean_slip": mean_slip,
+        "wheel_lockups": lockups,
+        "sim_time_s": float(setup.pre_roll_s + t_stop),
+        "wall_time_s": wall,
+        "real_time_factor": float((setup.pre_roll_s + t_stop) / wall) if wall > 0 else None,
+        "physics_steps": n_steps + n_pre,
+        "timestep_s": dt,
+        "car_mass_kg": car_mass,
+        "energy": {"kinetic_lost_J": ke0 - ke1, "brake_work_J": brake_work, "tire_rim_work_J": tire_abs,
+                   "tire_friction_J": float(tire.energy.friction_J), "tire_body_damping_J": float(tire.energy.body_damping_J)},
+        "brake_mode": setup.brake_mode,
+        "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
+        "scenario": {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(setup.mjcf)}},
+    }
+    return VehicleResult(COLUMNS, arr, summary, element)
+
+
+def _kinetic(m: mujoco.MjModel, d: mujoco.MjData) -> float:
+    """Kinetic energy of the MuJoCo bodies (0.5 v' M v), J."""
+    Mv = np.zeros(m.nv)
+    mujoco.mj_mulM(m, d, Mv, d.qvel)
+    return 0.5 * float(d.qvel @ Mv)
+
+
+def run_main(args) -> int:
+    """`mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]`."""
+    from .io import write_csv_atomic, write_json_atomic
+
+    path = Path(args.scenario)
+    data = apply_overrides(load_toml(path), list(getattr(args, "overrides", []) or []))
+    recorder = None
+    if getattr(args, "rrd", None):
+        recorder = _make_recorder(args.rrd, data)
+    result = run_vehicle(data, path.parent, recorder=recorder)
+    out = Path(args.out)
+    write_csv_atomic(out / "timeseries.csv", result.columns, result.rows.tolist())
+    write_json_atomic(out / "summary.json", result.summary)
+    s = result.summary
+    print(f"{path.name}: {s['v0_mps']:.2f} -> {s['v1_mps']:.2f} m/s in {s['stop_time_s']:.3f} s, "
+          f"{s['stop_distance_m']:.2f} m, mu_eff {s['mu_eff']:.3f}, mean slip {s['mean_slip']:.3f}, "
+          f"lockups {s['wheel_lockups']}, wall {s['wall_time_s']:.1f} s -> {out}")
+    return 0
+
+
+def _make_recorder(rrd: str, scenario: dict):
+    """A Rerun recorder (mjtire.recording.make_recorder) for --rrd."""
+    from .recording import make_recorder
+
+    return make_recorder(rrd, kind="vehicle")
