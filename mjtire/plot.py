@@ -16,7 +16,7 @@ What is drawn depends on what each result directory holds:
   tread columns x_m, y_m, stress_x_Pa, stress_y_Pa): ``lattice_<label>_<i>.png``,
   undeformed (grey) and deformed (blue) body blocks, deformed = undeformed +
   magnification * displacement, around the footprint (its length on either
-  side; the npz's ``magnification`` if it has one,
+  side, at least 30 % of the circumference; the npz's ``magnification`` if it has one,
   else the 1-2-5 value that shows the largest displacement as about 0.4 of
   the smaller block spacing; the title says which), and the footprint's
   friction stress magnitude when the tread columns are there.
@@ -238,14 +238,16 @@ def plot_mu_path(w: _Writer, d: ResultDir, sweeps) -> None:
         return
     name = f"mu_path_{_slug(d.label)}.png"
     fig, ((ax,),) = w.figure(name)
-    for s in sweeps:
+    styles = ("--", ":", "-.", (0, (5, 1, 1, 1)))
+    for i, s in enumerate(sweeps):
         c = s.curve
         if not _varies(c, "slip"):
             continue
         g = c.get("slip_angle_deg", np.zeros_like(c["slip"]))
         m = np.isclose(g, g[np.argmin(np.abs(g))])  # the curve nearest straight braking
         order = np.argsort(c["slip"][m], kind="stable")
-        ax.plot(c["slip"][m][order], c["mu_x"][m][order], "k--", lw=1.2, label=f"steady: {s.label}")
+        ax.plot(c["slip"][m][order], c["mu_x"][m][order], ls=styles[i % len(styles)], color=str(0.55 * (i % 3) / 2),
+                lw=1.3, label=f"steady: {s.label}")
     ax.plot(ts["slip"], ts["mu_eff"], color="C0", lw=0.8, alpha=0.8, label=f"dynamic: {d.label}")
     ax.plot(ts["slip"][:1], ts["mu_eff"][:1], "o", color="C2", ms=4, label="start")
     ax.set(xlabel="slip s", ylabel=r"$\mu_\mathrm{eff}(t) = F_x/F_N$", title=r"dynamic $\mu$-slip path")
@@ -275,20 +277,19 @@ def plot_snapshot(w: _Writer, d: ResultDir, path: Path) -> None:
     dy = float(np.median(np.diff(ys))) if len(ys) > 1 else dx
     mag = float(arr["magnification"]) if "magnification" in arr else _nice_magnification(u_max, min(dx, dy) or dx)
     # Window around the footprint: 3 footprint lengths (from the tread columns in
-    # contact), else where the body is displaced by more than half its maximum.
+    # contact), at least 30 % of the circumference, centred on x = 0.
     has_tread = all(k in arr for k in ("x_m", "y_m", "stress_x_Pa", "stress_y_Pa")) and np.size(arr["x_m"]) > 0
     if has_tread:
         lo, hi = float(np.min(arr["x_m"])), float(np.max(arr["x_m"]))
     else:
-        live = u >= 0.5 * u_max if u_max > 0 else np.ones_like(u, bool)
-        lo, hi = float(x0[live].min()), float(x0[live].max())
-    margin = max(hi - lo, 5 * dx)
+        lo = hi = 0.0
+    margin = max(hi - lo, 0.15 * float(np.ptp(x0)), 5 * dx)
     lo, hi = lo - margin, hi + margin
     name = f"lattice_{_slug(d.label)}_{_slug(path.stem.removeprefix('snapshot_'))}.png"
     fig, axes = w.figure(name, 2 if has_tread else 1, 1, sharex=True)
     ax = axes[0, 0]
     m = (x0 >= lo) & (x0 <= hi)
-    ax.plot(x0[m] * 1e3, y0[m] * 1e3, "o", color="0.6", ms=2.5, label="undeformed")
+    ax.plot(x0[m] * 1e3, y0[m] * 1e3, "o", mfc="none", mec="0.5", ms=5, mew=0.8, label="undeformed")
     ax.plot((x0 + mag * ux)[m] * 1e3, (y0 + mag * uy)[m] * 1e3, "o", color="C0", ms=2.5,
             label=f"deformed (displacement x {mag:g})")
     what = []
@@ -296,8 +297,7 @@ def plot_snapshot(w: _Writer, d: ResultDir, path: Path) -> None:
         if k in arr:
             what.append(fmt.format(float(arr[k])))
     ax.set(ylabel="y (mm)", title=f"body blocks, max |u| = {u_max * 1e3:.2f} mm" + (f"  ({', '.join(what)})" if what else ""))
-    ax.legend(fontsize="small", loc="upper right")
-    ax.set_aspect("equal", adjustable="datalim")
+    fig.legend(fontsize="small", loc="outside lower center", ncols=2)
     if has_tread:
         a2 = axes[1, 0]
         sig = np.hypot(arr["stress_x_Pa"], arr["stress_y_Pa"]) / 1e6
@@ -305,7 +305,6 @@ def plot_snapshot(w: _Writer, d: ResultDir, path: Path) -> None:
                         vmin=0)
         fig.colorbar(sc, ax=a2, label=r"$|\sigma|$ (MPa)")
         a2.set(ylabel="y (mm)", title="footprint: friction stress on the tread blocks")
-        a2.set_aspect("equal", adjustable="datalim")
         a2.set_xlabel("x along the heading (mm)")
     else:
         ax.set_xlabel("x along the heading (mm)")
