@@ -1,0 +1,129 @@
+"""Tire benchmark: real-time factor, a 31-point mu-slip curve, and cost against mesh size.
+
+    python bench/bench_tire.py [--out bench/results/tire.json] [--jobs 2] [--quick] [--no-curve]
+
+1. Real-time factor of the default tire at 27 m/s, s = 0.05, 2000 N on one
+   core: simulated seconds per wall second, after a warm-up (compile or cache
+   load and the transient), advancing in 1 ms steps as the rig does.
+2. Wall time of the 31-point mu-slip curve of scenarios/shape_rectangle.toml
+   (default settling) with `--jobs` worker processes (default 2), from an
+   empty output directory, worker start-up included.
+3. Cost against the mesh: microseconds of wall time per simulated millisecond
+   for nx (body blocks around), ny_tread (tread rows) and n_slices (tread
+   slices), each varied alone from the default tire, same kinematics.
+
+Prints the figures and writes them as JSON (with the machine and versions).
+Timings are for information: the tests never assert them.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+
+from mjtire import rig  # noqa: E402
+from mjtire.io import write_json_atomic  # noqa: E402
+from mjtire.params import TireParams  # noqa: E402
+from mjtire.tire import Tire  # noqa: E402
+
+SPEED, SLIP, LOAD = 27.0, 0.05, 2000.0
+
+
+def _drive(tire: Tire, sim_s: float, dt: float = 1e-3) -> float:
+    """Advance sim_s at the fixed kinematics; returns the wall time (s)."""
+    tire.synchronize(tire.t, rig.wheel_state(SPEED, SLIP, 0.0, LOAD, tire.rolling_radius_m))
+    n = int(round(sim_s / dt))
+    t0 = time.perf_counter()
+    for _ in range(n):
+        tire.advance(dt)
+    return time.perf_counter() - t0
+
+
+def real_time_factor(sim_s: float, warmup_s: float) -> dict:
+    tire = Tire(TireParams())
+    t0 = time.perf_counter()
+    _drive(tire, 0.001)
+    first_call = time.perf_counter() - t0
+    _drive(tire, warmup_s)
+    wall = _drive(tire, sim_s)
+    return {"speed_mps": SPEED, "slip": SLIP, "load_N": LOAD, "simulated_s": sim_s, "wall_s": wall,
+            "real_time_factor": sim_s / wall, "first_call_s": first_call, "mu_x": tire.force.mu_x}
+
+
+def mesh_cost(sim_s: float, warmup_s: float) -> list[dict]:
+    base = TireParams()
+    rows = []
+    variants = [("nx", "lattice", v) for v in (50, 100, 200)] + [("ny_tread", "lattice", v) for v in (4, 6, 12)] \
+        + [("n_slices", "tread", v) for v in (5, 10, 20)]
+    for name, section, value in variants:
+        sub = dataclasses.replace(getattr(base, section), **{name: value})
+        params = base.replace(**{section: sub})
+        tire = Tire(params)
+        _drive(tire, warmup_s)
+        wall = _drive(tire, sim_s)
+        rows.append({"parameter": f"{section}.{name}", "value": value, "us_per_sim_ms": wall / (sim_s * 1e3) * 1e6,
+                     "real_time_factor": sim_s / wall, "mu_x": tire.force.mu_x})
+    return rows
+
+
+def curve(jobs: int) -> dict:
+    from mjtire.sweep import load_sweep, run_sweep
+
+    spec = load_sweep(ROOT / "scenarios" / "shape_rectangle.toml")
+    with tempfile.TemporaryDirectory() as tmp:
+        t0 = time.perf_counter()
+        res = run_sweep(spec, tmp, jobs=jobs, restart=True, progress=False)
+        wall = time.perf_counter() - t0
+    s = res.summary
+    return {"scenario": "scenarios/shape_rectangle.toml", "jobs": jobs, "n_points": s["n_points"], "wall_s": wall,
+            "simulated_s": s["simulated_time_s"], "n_unsettled": s["n_unsettled"], "mu_max": s["mu_max"],
+            "slip_at_mu_max": s["slip_at_mu_max"], "Cx_per_FN": s["Cx_per_FN"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "tire.json"))
+    ap.add_argument("--jobs", type=int, default=2, help="workers for the 31-point curve")
+    ap.add_argument("--quick", action="store_true", help="shorter timing runs (noisier)")
+    ap.add_argument("--no-curve", action="store_true", help="skip the 31-point curve")
+    args = ap.parse_args(argv)
+    sim, warm = (0.2, 0.05) if args.quick else (1.0, 0.2)
+    import numba
+    import numpy
+
+    result = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
+                          "cpu_count": os.cpu_count(), "python": platform.python_version(),
+                          "numpy": numpy.__version__, "numba": numba.__version__},
+              "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+    rtf = real_time_factor(sim, warm)
+    result["real_time"] = rtf
+    print(f"real-time factor (27 m/s, s = 0.05, 2000 N, one core): {rtf['real_time_factor']:.2f} "
+          f"simulated s per wall s ({rtf['wall_s']:.2f} s wall for {sim:g} s; first call {rtf['first_call_s']:.1f} s)")
+    if not args.no_curve:
+        c = curve(args.jobs)
+        result["curve"] = c
+        print(f"31-point mu-slip curve, --jobs {c['jobs']}: {c['wall_s']:.1f} s wall "
+              f"({c['simulated_s']:.1f} s simulated, {c['n_unsettled']} unsettled); mu_max {c['mu_max']:.3f} "
+              f"at s = {c['slip_at_mu_max']:.3f}, Cx/F_N {c['Cx_per_FN']:.1f}")
+    rows = mesh_cost(sim / 4, warm / 2)
+    result["mesh_cost"] = rows
+    print(f"{'parameter':<18}{'value':>6}{'us/sim ms':>12}{'RTF':>8}")
+    for r in rows:
+        print(f"{r['parameter']:<18}{r['value']:>6}{r['us_per_sim_ms']:>12.0f}{r['real_time_factor']:>8.2f}")
+    write_json_atomic(args.out, result)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
