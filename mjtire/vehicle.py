@@ -306,7 +306,8 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
             t = data.time - t_brake0
             kin = element.last.kinematics if element.last is not None else element.kinematics()
             slip = element.last.slip.slip_ratio if element.last is not None else 0.0
-            fx = float(element.last.force.fx_N) if element.last is not None else 0.0
+            # The braking friction: the road's friction force summed over the footprint.
+            fx = float(element.last.force.road_fx_N) if element.last is not None else 0.0
             if setup.brake_mode == "abs":
                 meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(data.qvel[hinge_dof]),
                                       car_speed_mps=kin.v_c_mps if controller.name != "wheel_decel" else None)

@@ -27,7 +27,7 @@
       <geom class="visual" type="box" size="0.3 0.2 0.05" pos="0 0 0.45" rgba="0.6 0.6 0.7 1"/>
       <geom class="visual" type="capsule" fromto="0 0 0.4 0 0.2 0" size="0.02" rgba="0.4 0.4 0.4 1"/>
       <body name="wheel">
-        <joint name="wheel_spin" type="hinge" axis="0 1 0"/>
+        <joint name="wheel_spin" type="hinge" axis="0 1 0" solreffriction="0.002 1"/>
         <!-- Rim: 10 kg, I = 0.4 kg m^2 about the spin axis (the tire's own mass is in the lattice). -->
         <inertial pos="0 0 0" mass="10" diaginertia="0.25 0.4 0.25"/>
         <geom name="tire" class="tire"/>
@@ -37,8 +37,8 @@
   </worldbody>
 
   <actuator>
-    <!-- Drive (+) or brake (-) torque on the spin hinge, N m.  mjtire's vehicle runner applies
-         the brake as dry friction on the hinge instead (see README.md). -->
+    <!-- Drive (+) or brake (-) torque on the spin hinge, N m.  mjtire's vehicle runner applies -->
+    <!-- the brake as dry friction on the hinge instead (see README.md). -->
     <motor name="wheel_torque" joint="wheel_spin" gear="1"/>
   </actuator>
 </mujoco>

@@ -32,7 +32,7 @@
         <inertial pos="0 0 0" mass="30" diaginertia="0.5 0.5 0.5"/>
         <geom class="visual" type="capsule" fromto="0 0 0.4 0 0.2 0" size="0.02" rgba="0.4 0.4 0.4 1"/>
         <body name="wheel">
-          <joint name="wheel_spin" type="hinge" axis="0 1 0"/>
+          <joint name="wheel_spin" type="hinge" axis="0 1 0" solreffriction="0.002 1"/>
           <inertial pos="0 0 0" mass="10" diaginertia="0.25 0.4 0.25"/>
           <geom name="tire" class="tire"/>
           <geom name="spoke" class="visual" type="box" size="0.25 0.11 0.02" rgba="0.8 0.8 0.8 1"/>
