@@ -257,13 +257,13 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
 
 
 @njit
-def mu_and_slope(v, cold_weight, table, lv0, dlv):
-    """(mu, d mu / d ln v) at v > 0 for the Newton solve in ln v."""
+def mu_and_slope(z, cold_weight, table, lv0, dlv):
+    """(mu, d mu / d ln v) at v = exp(z) > 0, for the Newton solve in ln v."""
     n = table.shape[1]
-    x = (math.log10(v) - lv0) / dlv
+    x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
         mu0 = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
-        m = mu0 * v / 10.0 ** lv0
+        m = mu0 * math.exp(z - lv0 * _LN10)
         return m, m
     if x >= n - 1:
         return cold_weight * table[0, n - 1] + (1.0 - cold_weight) * table[1, n - 1], 0.0
@@ -271,7 +271,11 @@ def mu_and_slope(v, cold_weight, table, lv0, dlv):
     w = x - i
     c0 = cold_weight * table[0, i] + (1.0 - cold_weight) * table[1, i]
     c1 = cold_weight * table[0, i + 1] + (1.0 - cold_weight) * table[1, i + 1]
-    return (1.0 - w) * c0 + w * c1, (c1 - c0) / (dlv * math.log(10.0))
+    return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
+
+
+_LN10 = math.log(10.0)
+_INV_LN10 = 1.0 / _LN10
 
 
 @njit
@@ -292,17 +296,17 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
         return 0.0
     if c <= 0.0:
         return w_trial
-    v_min = 10.0 ** lv0
+    lo = lv0 * _LN10
+    v_min = math.exp(lo)
     mu_min = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
-    lo = math.log(v_min)
     hi = math.log(w_trial)
     z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
-    tol = 1e-10 * w_trial
+    tol = 1e-9 * w_trial
     for _ in range(50):
         nu = math.exp(z)
-        mu, dmu = mu_and_slope(nu, cold_weight, table, lv0, dlv)
+        mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu

@@ -134,7 +134,6 @@ class Tire:
         self._rhs = np.zeros((nx, ny))
         self._dv = np.zeros((nx, ny))
         self._work = np.zeros((nx, ny))
-        self._col_rhs = np.zeros(ns)
         self._col_u = np.zeros(ns)
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
@@ -181,7 +180,7 @@ class Tire:
         """An independent tire in the same state (shares only the immutable layout)."""
         other = copy.copy(self)
         for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress",
-                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_col_rhs", "_col_u", "_out"):
+                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_col_u", "_out"):
             setattr(other, k, getattr(self, k).copy())
         other.energy = copy.copy(self.energy)
         return other
@@ -234,7 +233,7 @@ class Tire:
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
                   self._tu, self._tv, self._r, self._nu, self._last, self._contact, self._load, self._stress,
-                  self._col_rhs, self._col_u,
+                  self._col_u,
                   tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,

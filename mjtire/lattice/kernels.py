@@ -101,16 +101,6 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
 
 
 @njit
-def _column_solve(rhs, sub, fac_c, fac_inv, out):
-    n = rhs.shape[0]
-    out[0] = rhs[0] * fac_inv[0]
-    for l in range(1, n):
-        out[l] = (rhs[l] - sub[l] * out[l - 1]) * fac_inv[l]
-    for l in range(n - 2, -1, -1):
-        out[l] -= fac_c[l] * out[l + 1]
-
-
-@njit
 def column_loads(x_col, half_pitch, a_row, c_row_m, cover, profile):
     """Raw normal-load weight of a column at x_col (m) in a row [c - a, c + a]."""
     if a_row <= 0.0 or cover <= 0.0:
@@ -136,7 +126,7 @@ def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, r, nu_prev, last, contact, load, stress, col_rhs, col_u,
+            tu, tv, r, nu_prev, last, contact, load, stress, col_u,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
@@ -159,6 +149,8 @@ def advance(n_body, body_substeps, dt,
     nt, nc, ns = tu.shape[1], tu.shape[2], tu.shape[3]
     circ = nx * dx
     h = dt
+    inv_h = 1.0 / h
+    inv_h2 = inv_h * inv_h
     hb = dt * body_substeps
     g_b = green[ns - 1]
     for q in range(OUT_SIZE):
@@ -235,28 +227,34 @@ def advance(n_body, body_substeps, dt,
                     if in_contact and contact[jt, k] == 0:
                         r[jt, k] = 0.0  # a block entering the footprint starts cold
                     contact[jt, k] = 1 if in_contact else 0
-                    # Unconstrained backward-Euler step for x and y.
+                    # Unconstrained backward-Euler step for x and y: the
+                    # right-hand side is built inside the Thomas forward sweep.
                     w_tx = 0.0
                     w_ty = 0.0
                     for d in range(2):
                         ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
                         vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                         a_in = a_slip_x if d == 0 else a_slip_y
+                        col = tu[d, jt, k]
+                        vel = tv[d, jt, k]
+                        prev = 0.0
+                        u_above = 0.0
                         for l in range(ns):
-                            u0 = tu[d, jt, k, l]
-                            cu = 0.0
-                            if l == 0:
-                                cu += t_c[0] * u0
-                            else:
-                                cu += t_c[l] * (u0 - tu[d, jt, k, l - 1])
+                            u0 = col[l]
+                            cu = t_c[l] * (u0 - u_above)
                             if l + 1 < ns:
-                                cu += t_c[l + 1] * (u0 - tu[d, jt, k, l + 1])
-                            col_rhs[l] = t_mass[l] * ((u0 + h * tv[d, jt, k, l]) / (h * h) - a_in) + cu / h
-                        col_rhs[0] += t_k[0] * ub + t_c[0] * vb
-                        _column_solve(col_rhs, t_sub, t_fac_c, t_fac_inv, col_u)
+                                cu += t_c[l + 1] * (u0 - col[l + 1])
+                            rhs_l = t_mass[l] * ((u0 + h * vel[l]) * inv_h2 - a_in) + cu * inv_h
+                            if l == 0:
+                                rhs_l += t_k[0] * ub + t_c[0] * vb
+                            prev = (rhs_l - t_sub[l] * prev) * t_fac_inv[l]
+                            col_u[l] = prev
+                            u_above = u0
+                        for l in range(ns - 2, -1, -1):
+                            col_u[l] -= t_fac_c[l] * col_u[l + 1]
                         for l in range(ns):
-                            tv[d, jt, k, l] = col_u[l]  # holds u* until friction is known
-                        w_t = (v_slip_x if d == 0 else v_slip_y) + (col_u[ns - 1] - tu[d, jt, k, ns - 1]) / h
+                            vel[l] = col_u[l]  # holds u* until friction is known
+                        w_t = (v_slip_x if d == 0 else v_slip_y) + (col_u[ns - 1] - col[ns - 1]) * inv_h
                         if d == 0:
                             w_tx = w_t
                         else:
@@ -291,12 +289,14 @@ def advance(n_body, body_substeps, dt,
                         f = fx if d == 0 else fy
                         ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
                         vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                        col = tu[d, jt, k]
+                        vel = tv[d, jt, k]
                         for l in range(ns):
-                            u1 = tv[d, jt, k, l] + f * green[l]
-                            tv[d, jt, k, l] = (u1 - tu[d, jt, k, l]) / h
-                            tu[d, jt, k, l] = u1
+                            u1 = vel[l] + f * green[l]
+                            vel[l] = (u1 - col[l]) * inv_h
+                            col[l] = u1
                         # Reaction of the top spring on the body, shared by the two blocks.
-                        ftop = t_k[0] * (tu[d, jt, k, 0] - ub) + t_c[0] * (tv[d, jt, k, 0] - vb)
+                        ftop = t_k[0] * (col[0] - ub) + t_c[0] * (vel[0] - vb)
                         f_tread[d, i0, jb] += w0 * ftop / body_substeps
                         f_tread[d, i1, jb] += w1 * ftop / body_substeps
                     stress[0, jt, k] = fx / area
