@@ -30,6 +30,8 @@ Entities of a vehicle recording (time line ``sim_time``, a duration):
   footprint centre, y across), deformed = undeformed + magnification *
   displacement (`magnification`, default 10, in ``lattice/about``), every
   `snapshot_dt` of sim time (default 20 ms); ``lattice/max_body_displacement_m``.
+  In a sweep recording, snapshots are also on ``point`` (the sweep point's
+  index); `log_snapshot_file` logs a saved DIR/snapshot_<i>.npz.
 - ``footprint/stress``: the tread columns in contact as points coloured by
   the friction stress magnitude |sigma| (viridis from 0 to the largest
   |sigma| seen so far in the run; ``footprint/stress_scale_Pa`` logs that
@@ -133,6 +135,12 @@ class Recorder(Protocol):
 class NullRecorder:
     """A recorder that records nothing."""
 
+    def log_snapshot_file(self, path, point=None, t=None):
+        pass
+
+    def log_snapshot_arrays(self, t, x0, y0, ux, uy, tread=None, point=None, dx_m=None, pitch_m=None):
+        pass
+
     def log_step(self, t, row, data=None, element=None):
         pass
 
@@ -204,6 +212,7 @@ class RerunRecorder:
         self._column: tuple[int, int] | None = None
         self._stress_scale = 0.0
         self._points_sent = 0
+        self._snapshots = 0
         self._wheel_logged = False
         self._log_static()
 
@@ -364,27 +373,57 @@ class RerunRecorder:
 
     def log_snapshot(self, t: float, tire: Any, point: int | None = None) -> None:
         """The lattice (undeformed, deformed) and the footprint stresses at time t
-        (and, in a sweep, at sweep point `point`)."""
+        (and, in a sweep, at sweep point `point`; default: the count of snapshots so far)."""
+        pos, u = tire.block_positions(), tire.body_displacement()
+        dx = float(getattr(getattr(tire, "body", None), "dx_m", 0.0)) or None
+        pitch = float(getattr(getattr(tire, "tread", None), "pitch_m", 0.0)) or None
+        self.log_snapshot_arrays(t, pos[0], pos[1], u[0], u[1], tire.tread_snapshot(), point=point, dx_m=dx,
+                                 pitch_m=pitch)
+
+    def log_snapshot_file(self, path: str | os.PathLike, point: int | None = None, t: float | None = None) -> None:
+        """A snapshot saved as an npz (x0, y0, ux, uy; optionally the tread columns x_m, y_m,
+        stress_x_Pa, stress_y_Pa, pressure_Pa and t_s), e.g. a sweep's DIR/snapshot_<i>.npz."""
+        with np.load(path) as z:
+            a = {k: z[k] for k in z.files}
+        tread = {k: a[k] for k in ("x_m", "y_m", "stress_x_Pa", "stress_y_Pa", "pressure_Pa") if k in a}
+        if point is None:
+            digits = "".join(c for c in Path(path).stem if c.isdigit())
+            point = int(digits) if digits else None
+        t = float(a.get("t_s", 0.0)) if t is None else t
+        self.log_snapshot_arrays(t, a["x0"], a["y0"], a["ux"], a["uy"], tread if "x_m" in tread else None, point)
+
+    def log_snapshot_arrays(self, t: float, x0, y0, ux, uy, tread: dict | None = None, point: int | None = None,
+                            dx_m: float | None = None, pitch_m: float | None = None) -> None:
+        """`log_snapshot` from arrays: block positions x0, y0 and displacement ux, uy (m,
+        any equal shapes) and the `Tire.tread_snapshot()` dict (or None)."""
         rr, rec = self._rr, self.rec
         rec.set_time("sim_time", duration=float(t))
-        if point is not None:
-            rec.set_time("point", sequence=int(point))
-        x0 = tire.block_positions().reshape(2, -1).T
-        u = tire.body_displacement().reshape(2, -1).T
-        dx = float(getattr(getattr(tire, "body", None), "dx_m", 0.02))
-        rec.log("lattice/undeformed", rr.Points2D(x0, radii=0.25 * dx))
-        rec.log("lattice/deformed", rr.Points2D(x0 + self.magnification * u, radii=0.25 * dx))
-        rec.log("lattice/max_body_displacement_m", rr.Scalars(tire.max_body_displacement_m()))
-        snap = tire.tread_snapshot()
-        mag = np.hypot(snap["stress_x_Pa"], snap["stress_y_Pa"])
-        if len(mag):
-            self._stress_scale = max(self._stress_scale, float(mag.max()))
-        pitch = float(getattr(getattr(tire, "tread", None), "pitch_m", 0.005))
-        rec.log("footprint/stress", rr.Points2D(np.c_[snap["x_m"], snap["y_m"]], colors=stress_colors(mag, self._stress_scale),
-                                                radii=0.45 * pitch))
-        rec.log("footprint/stress_scale_Pa", rr.Scalars(self._stress_scale))
-        rec.log("footprint/stress_Pa", rr.Scalars(float(mag.max()) if len(mag) else 0.0))
-        rec.log("footprint/pressure_Pa", rr.Scalars(float(np.max(snap["pressure_Pa"])) if len(mag) else 0.0))
+        if self.kind == "sweep":
+            rec.set_time("point", sequence=int(point if point is not None else self._snapshots))
+        self._snapshots += 1
+        x0 = np.c_[np.ravel(x0), np.ravel(y0)]
+        u = np.c_[np.ravel(ux), np.ravel(uy)]
+        if dx_m is None:
+            xs = np.unique(np.round(x0[:, 0], 9))
+            dx_m = float(np.median(np.diff(xs))) if len(xs) > 1 else 0.02
+        rec.log("lattice/undeformed", rr.Points2D(x0, radii=0.25 * dx_m))
+        rec.log("lattice/deformed", rr.Points2D(x0 + self.magnification * u, radii=0.25 * dx_m))
+        rec.log("lattice/max_body_displacement_m", rr.Scalars(float(np.max(np.hypot(u[:, 0], u[:, 1])))))
+        if tread is not None:
+            mag = np.hypot(tread["stress_x_Pa"], tread["stress_y_Pa"])
+            if len(mag):
+                self._stress_scale = max(self._stress_scale, float(mag.max()))
+            pts = np.c_[tread["x_m"], tread["y_m"]]
+            if pitch_m is None:
+                xs = np.unique(np.round(pts[:, 0], 9))
+                pitch_m = float(np.median(np.diff(xs))) if len(xs) > 1 else 0.005
+            rec.log("footprint/stress", rr.Points2D(pts, colors=stress_colors(mag, self._stress_scale),
+                                                    radii=0.45 * pitch_m))
+            rec.log("footprint/stress_scale_Pa", rr.Scalars(self._stress_scale))
+            rec.log("footprint/stress_Pa", rr.Scalars(float(mag.max()) if len(mag) else 0.0))
+            if "pressure_Pa" in tread:
+                p = tread["pressure_Pa"]
+                rec.log("footprint/pressure_Pa", rr.Scalars(float(np.max(p)) if len(p) else 0.0))
         rec.reset_time()
 
     # -- sweeps ------------------------------------------------------------

@@ -208,6 +208,21 @@ def test_sweep_curve(tmp_path):
     (bp,) = RrdReader(str(path)).blueprints()
 
 
+def test_sweep_snapshot_from_npz(tmp_path, vehicle_run):
+    x0, u, snap = vehicle_run.x0, vehicle_run.u, vehicle_run.snap
+    npz = tmp_path / "snapshot_7.npz"
+    np.savez(npz, x0=x0[0], y0=x0[1], ux=u[0], uy=u[1], **snap, t_s=np.float64(0.25))
+    path = tmp_path / "sweep.rrd"
+    with RerunRecorder(path, kind="sweep", magnification=5.0) as rec:
+        rec.log_snapshot_file(npz)
+    t, pos = read_column(path, "/lattice/deformed", "Points2D:positions", "point")
+    assert t == [7]
+    np.testing.assert_allclose(np.array(pos[0]), np.c_[(x0 + 5.0 * u)[0].ravel(), (x0 + 5.0 * u)[1].ravel()],
+                               rtol=1e-5, atol=1e-6)
+    ts, _ = read_column(path, "/footprint/stress", "Points2D:positions", "sim_time")
+    assert ts == [0.25]
+
+
 # -- processes -----------------------------------------------------------------------
 CHILD = textwrap.dedent('''
     import os, signal, sys
