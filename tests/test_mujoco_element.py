@@ -1,0 +1,245 @@
+"""The MuJoCo tire element: kinematics, time keying, registry, errors, and the steady rig curve."""
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from mjtire.mujoco_element import TireElement, TireElementError, installed_elements
+from mjtire.rig import SettleCriterion, steady_state
+from mjtire.tire import Tire
+
+MODELS = Path(__file__).resolve().parent.parent / "models"
+QC = str(MODELS / "quarter_car" / "scene.xml")
+
+
+@pytest.fixture(scope="module")
+def tire():
+    return Tire()
+
+
+def quarter_car(tire, v=20.0, slip=0.0, path=QC):
+    m = mujoco.MjModel.from_xml_path(path)
+    d = mujoco.MjData(m)
+    t = tire.copy()
+    t.reset()
+    el = TireElement(m, d, t)
+    d.qpos[1] = -360 * 9.81 / t.params.radial_stiffness_N_per_m
+    d.qvel[0] = v
+    d.qvel[2] = (1 - slip) * v / t.rolling_radius_m
+    mujoco.mj_forward(m, d)
+    return m, d, el
+
+
+def test_passive_callback_restored():
+    assert mujoco.get_mjcb_passive() is None
+
+
+def test_kinematics_and_load(tire):
+    m, d, el = quarter_car(tire, v=20.0, slip=0.1)
+    k = el.kinematics()
+    assert k.heading == pytest.approx((1, 0, 0))
+    assert k.left == pytest.approx((0, 1, 0))
+    assert k.v_x_mps == pytest.approx(20.0)
+    assert k.omega_radps == pytest.approx(0.9 * 20.0 / el.tire.rolling_radius_m)
+    assert k.camber_rad == pytest.approx(0.0)
+    assert k.normal_load_N == pytest.approx(360 * 9.81, rel=1e-9)
+    d.qpos[1] = 0.01  # lifted off: airborne
+    mujoco.mj_forward(m, d)
+    assert el.kinematics().normal_load_N == 0.0
+
+
+def test_braking_force_acts_backwards_and_spins_wheel_up(tire):
+    m, d, el = quarter_car(tire, v=20.0, slip=0.1)
+    with el.installed():
+        for _ in range(30):
+            d.qvel[2] = 0.9 * d.qvel[0] / el.tire.rolling_radius_m  # hold the slip
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)
+        assert el.last.force.fx_N < 0
+        assert el.last.force_world_N[0] < 0
+        # The passive force pushes the car back and spins the wheel forward (road drags the bottom back).
+        assert d.qfrc_passive[0] < 0 and d.qfrc_passive[2] > 0
+    assert mujoco.get_mjcb_passive() is None
+
+
+def test_constant_slip_matches_rig_steady_state(tire):
+    """The quarter car held at constant speed and slip reproduces the rig's steady mu_x within 2 %."""
+    v, s = 27.0, 0.05
+    m, d, el = quarter_car(tire, v=v, slip=s)
+    load = el.kinematics().normal_load_N
+    crit = SettleCriterion(window_s=0.06, min_time_s=0.12, max_time_s=0.6)
+    ref = steady_state(tire.copy(), v, s, 0.0, load, criterion=crit, fresh=True)
+    n = int(round(ref.time_s / m.opt.timestep))
+    fx = []
+    with el.installed():
+        for _ in range(n):
+            d.qvel[0] = v
+            d.qvel[2] = (1 - s) * v / el.tire.rolling_radius_m
+            mujoco.mj_step(m, d)
+            fx.append(el.last.force.fx_N / el.last.force.fz_N)
+    mu = -float(np.mean(fx[-120:]))  # the rig's result: the mean over its last two windows
+    assert mu == pytest.approx(ref.mu_x, rel=0.02)
+    assert mu > 0.3
+
+
+def test_extra_forward_calls_change_nothing(tire):
+    def run(extra):
+        m, d, el = quarter_car(tire, v=20.0, slip=0.0)
+        with el.installed():
+            m.dof_frictionloss[2] = 800.0
+            for _ in range(60):
+                mujoco.mj_step(m, d)
+                for _ in range(extra):
+                    mujoco.mj_forward(m, d)
+        return d.qpos.copy(), d.qvel.copy(), el.advances
+    a, b = run(0), run(3)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    assert a[2] == 60 and b[2] == 61  # the last mj_forward is at a new time: one advance
+
+
+def test_two_mjdata_alternately_match_each_alone(tire):
+    def setup(torque):
+        m, d, el = quarter_car(tire, v=20.0)
+        m.dof_frictionloss[2] = torque
+        return m, d, el
+    alone = []
+    for torque in (600.0, 1200.0):
+        m, d, el = setup(torque)
+        with el.installed():
+            for _ in range(50):
+                mujoco.mj_step(m, d)
+        alone.append(d.qvel.copy())
+    (m1, d1, e1), (m2, d2, e2) = setup(600.0), setup(1200.0)
+    with e1.installed(), e2.installed():
+        assert installed_elements(d1) == [e1]
+        for _ in range(50):
+            mujoco.mj_step(m1, d1)
+            mujoco.mj_step(m2, d2)
+    assert np.array_equal(d1.qvel, alone[0]) and np.array_equal(d2.qvel, alone[1])
+    assert not np.array_equal(alone[0], alone[1])
+
+
+def test_reset_data_resets_the_tire(tire):
+    m, d, el = quarter_car(tire, v=20.0, slip=0.05)
+    with el.installed():
+        for _ in range(20):
+            mujoco.mj_step(m, d)
+        assert el.tire.t > 0.015
+        mujoco.mj_resetData(m, d)
+        mujoco.mj_forward(m, d)
+        assert el.tire.t == pytest.approx(m.opt.timestep)  # reset at 0, advanced one step
+        assert el.tire.energy.rim_work_J == 0.0 or abs(el.tire.energy.rim_work_J) < 1.0
+
+
+def test_state_copy_roundtrip(tire):
+    m, d, el = quarter_car(tire, v=20.0, slip=0.05)
+    with el.installed():
+        for _ in range(10):
+            mujoco.mj_step(m, d)
+        state, qpos, qvel, t = el.get_state(), d.qpos.copy(), d.qvel.copy(), d.time
+        for _ in range(10):
+            mujoco.mj_step(m, d)
+        ref = d.qvel.copy()
+        el.set_state(state)
+        d.qpos[:], d.qvel[:], d.time = qpos, qvel, t
+        for _ in range(10):
+            mujoco.mj_step(m, d)
+    assert np.array_equal(d.qvel, ref)
+
+
+def test_install_chains_and_restores_previous_callback(tire):
+    calls = []
+
+    def user_cb(m, d):
+        calls.append(d.time)
+
+    m, d, el = quarter_car(tire)
+    mujoco.set_mjcb_passive(user_cb)
+    try:
+        with el.installed():
+            mujoco.mj_step(m, d)
+            assert el.advances == 1
+        assert mujoco.get_mjcb_passive() is user_cb
+        assert len(calls) == 1
+    finally:
+        mujoco.set_mjcb_passive(None)
+
+
+def test_missing_body_and_hinge(tire):
+    m = mujoco.MjModel.from_xml_path(QC)
+    d = mujoco.MjData(m)
+    with pytest.raises(TireElementError, match="no body named 'front_wheel'"):
+        TireElement(m, d, tire, body="front_wheel")
+    with pytest.raises(TireElementError, match="no joint named 'axle'"):
+        TireElement(m, d, tire, hinge="axle")
+
+
+XML = """
+<mujoco>
+  <option timestep="{dt}" integrator="{integ}"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="0 0 1"/>
+    <body name="car" pos="0 0 0.3">
+      <joint type="slide" axis="1 0 0"/>
+      <joint type="slide" axis="0 0 1"/>
+      <inertial pos="0 0 0" mass="350" diaginertia="1 1 1"/>
+      <body name="wheel">
+        <joint name="spin" type="hinge" axis="0 1 0"/>
+        <inertial pos="0 0 0" mass="10" diaginertia="0.2 0.4 0.2"/>
+        <geom name="tyre" type="cylinder" size="0.316 0.1" euler="1.5708 0 0"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_native_contact_refused_or_disabled(tire):
+    m = mujoco.MjModel.from_xml_string(XML.format(dt=0.001, integ="Euler"))
+    d = mujoco.MjData(m)
+    with pytest.raises(TireElementError, match="geom tyre has native contact on"):
+        TireElement(m, d, tire)
+    el = TireElement(m, d, tire, native_contact="disable")
+    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "tyre")
+    assert m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0
+    assert el.hinge == "spin"
+
+
+def test_rk4_and_bad_timestep_refused(tire):
+    m = mujoco.MjModel.from_xml_string(XML.format(dt=0.001, integ="RK4"))
+    with pytest.raises(TireElementError, match="RK4"):
+        TireElement(m, mujoco.MjData(m), tire, native_contact="disable")
+    m = mujoco.MjModel.from_xml_string(XML.format(dt=0.00075, integ="Euler"))
+    with pytest.raises(TireElementError, match="integer multiple of the tire's body step"):
+        TireElement(m, mujoco.MjData(m), tire, native_contact="disable")
+    # RK4 switched on after construction is caught in the callback (the step aborts).
+    m = mujoco.MjModel.from_xml_string(XML.format(dt=0.001, integ="Euler"))
+    d = mujoco.MjData(m)
+    el = TireElement(m, d, tire.copy(), native_contact="disable")
+    with el.installed():
+        m.opt.integrator = mujoco.mjtIntegrator.mjINT_RK4
+        with pytest.raises(TireElementError, match="RK4"):
+            mujoco.mj_step(m, d)
+    assert mujoco.get_mjcb_passive() is None
+
+
+def test_tire_rig_model_holds_the_slip(tire):
+    m = mujoco.MjModel.from_xml_path(str(MODELS / "tire_rig" / "scene.xml"))
+    d = mujoco.MjData(m)
+    t = tire.copy()
+    t.reset()
+    el = TireElement(m, d, t)
+    v, s = 20.0, 0.08
+    R = t.rolling_radius_m
+    d.qpos[1] = -360 * 9.81 / t.params.radial_stiffness_N_per_m
+    d.qvel[0], d.qvel[3] = v, (1 - s) * v / R
+    d.ctrl[:] = (v, (1 - s) * v / R, 0.0)
+    with el.installed():
+        for _ in range(100):
+            mujoco.mj_step(m, d)
+    assert el.last.slip.slip_ratio == pytest.approx(s, abs=2e-3)
+    assert el.last.force.fx_N < -0.3 * el.last.force.fz_N
+    assert not any(w.number for w in d.warning)
