@@ -618,10 +618,20 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     return SweepResult(rows, summary)
 
 
-def _run_pool(tasks, jobs, journal, take, tick, write_curve):
+def _mp_context():
+    """'spawn' (fresh workers: no threads or numba state inherited); 'fork' where
+    spawn cannot re-import the main script (python - < script, python -c)."""
     import multiprocessing
 
-    ex = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=multiprocessing.get_context("spawn"))
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if path and not os.path.exists(path) and "fork" in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context("fork")
+    return multiprocessing.get_context("spawn")
+
+
+def _run_pool(tasks, jobs, journal, take, tick, write_curve):
+    ex = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=_mp_context())
     try:
         pending = {ex.submit(_run_task, t) for t in tasks}
         while pending:

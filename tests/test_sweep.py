@@ -271,3 +271,14 @@ def test_progress_hook(tmp_path, monkeypatch):
     S.run_sweep(S.load_sweep(scenario(tmp_path)), tmp_path / "out", jobs=1)
     assert seen[0] == ("init", 3 + 2, "tiny")  # 3 points and the two points of C_x
     assert sum(n for k, *n in seen if k == "update" for n in n) == 5 and seen[-1] == ("close",)
+
+
+def test_dask_scheduler_matches_processes(tmp_path):
+    pytest.importorskip("dask.distributed")
+    spec = S.load_sweep(scenario(tmp_path, sweep_extra="stiffness = false"))
+    local = S.run_sweep(spec, tmp_path / "p", jobs=2, progress=False).rows
+    dask_spec = S.load_sweep(scenario(tmp_path, sweep_extra='stiffness = false\nscheduler = "dask"'))
+    res = S.run_sweep(dask_spec, tmp_path / "d", jobs=2, progress=False)
+    assert [r["slip"] for r in res.rows] == [r["slip"] for r in local]
+    assert [r["mu_x"] for r in res.rows] == [r["mu_x"] for r in local]  # same chunks, same numbers
+    assert S.run_sweep(dask_spec, tmp_path / "d", jobs=2, progress=False).summary["n_computed"] == 0
