@@ -142,12 +142,19 @@ class _Writer:
         try:
             with os.fdopen(fd, "wb") as f:
                 fig.savefig(f, format="png", dpi=DPI)
+            os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual mode
             os.replace(tmp, target)
         except BaseException:
             Path(tmp).unlink(missing_ok=True)
             raise
         self.written.append(target)
         return target
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _groups(c: dict[str, np.ndarray], x: str, other: str):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import struct
 import sys
 
@@ -93,6 +94,8 @@ def run_plot(dirs, out):
 
 def test_all_figures(dirs, tmp_path, capsys):
     out = tmp_path / "figs"
+    umask = os.umask(0o022)
+    os.umask(umask)
     assert run_plot([dirs["brake_a"], dirs["brake_b"], dirs["corner"], dirs["abs"], dirs["snap"]], out) == 0
     expected = {"mu_slip.png", "mu_theta.png", "mz.png", "abs_abs_known_slip.png", "mu_path_abs_known_slip.png",
                 "lattice_snapshots_2.png", "block_snapshots.png"}
@@ -102,6 +105,7 @@ def test_all_figures(dirs, tmp_path, capsys):
         p = out / name
         assert p.stat().st_size > 10_000, name
         assert png_size(p) == figure_pixels(name), name
+        assert p.stat().st_mode & 0o044 == 0o044 & ~umask, name  # readable like any new file, not 0600
     assert figure_pixels("abs_x.png") == (960, 1080) and figure_pixels("mu_slip.png") == (960, 720)
     printed = capsys.readouterr().out.split()
     assert sorted(printed) == sorted(str(out / n) for n in expected)
