@@ -1,0 +1,136 @@
+"""Benchmark: the ABS scenario's real-time factor and the tire element's cost per MuJoCo step.
+
+    python bench/bench_abs.py [--scenario scenarios/abs_known_slip.toml] [--out bench/results/abs.json]
+                              [--steps 1000] [--set k=v ...]
+
+Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
+- scenario: simulated s per wall s of the whole run (settling, pre-roll, braking).
+- per step: wall time of a bare mj_step on the quarter car, of mj_step with an
+  empty Python passive callback, and of mj_step with the TireElement (27 m/s,
+  brake 1000 N m), each the median of 5 repeats of --steps steps; the tire's
+  own share is timed by calling tire.advance(dt) alone.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def _per_step(fn, steps: int, repeats: int = 5) -> float:
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn(steps)
+        out.append((time.perf_counter() - t0) / steps)
+    return statistics.median(out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "abs_known_slip.toml"))
+    ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "abs.json"))
+    ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--set", dest="overrides", action="append", default=[])
+    args = ap.parse_args(argv)
+
+    import mujoco
+
+    from mjtire.io import write_json_atomic
+    from mjtire.mujoco_element import TireElement
+    from mjtire.scenario import apply_overrides, load_toml
+    from mjtire.tire import Tire, WheelState
+    from mjtire.vehicle import run_vehicle
+
+    try:
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    except (AttributeError, OSError):
+        pass
+
+    # Warm the numba kernels.
+    warm = Tire()
+    warm.synchronize(0.0, WheelState(20.0, 0.0, 60.0, 3500.0))
+    warm.advance(1e-3)
+
+    path = Path(args.scenario)
+    data = apply_overrides(load_toml(path), args.overrides)
+    t0 = time.perf_counter()
+    res = run_vehicle(data, path.parent)
+    wall = time.perf_counter() - t0
+    s = res.summary
+
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "quarter_car" / "scene.xml"))
+    d = mujoco.MjData(m)
+    tire = Tire()
+    el = TireElement(m, d, tire)
+
+    def reset():
+        mujoco.mj_resetData(m, d)
+        d.qpos[1] = -360 * 9.81 / tire.params.radial_stiffness_N_per_m
+        d.qvel[0], d.qvel[2] = 27.0, 27.0 / tire.rolling_radius_m
+        m.dof_frictionloss[2] = 1000.0
+
+    def bare(n):
+        reset()
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+
+    bare_s = _per_step(bare, args.steps)
+    mujoco.set_mjcb_passive(lambda mm, dd: None)
+    try:
+        empty_s = _per_step(bare, args.steps)
+    finally:
+        mujoco.set_mjcb_passive(None)
+    with el.installed():
+        def with_tire(n):
+            reset()
+            el.reset()
+            for _ in range(n):
+                mujoco.mj_step(m, d)
+        tire_s = _per_step(with_tire, args.steps)
+    t2 = Tire()
+    t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))
+
+    def advance_only(n):
+        t2.reset()
+        t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))
+        for _ in range(n):
+            t2.advance(m.opt.timestep)
+    adv_s = _per_step(advance_only, args.steps)
+
+    figures = {
+        "scenario": str(path),
+        "sim_time_s": s["sim_time_s"],
+        "wall_time_s": wall,
+        "real_time_factor": s["sim_time_s"] / wall,
+        "stop_time_s": s["stop_time_s"],
+        "mu_eff": s["mu_eff"],
+        "timestep_s": float(m.opt.timestep),
+        "mj_step_bare_us": bare_s * 1e6,
+        "mj_step_empty_callback_us": empty_s * 1e6,
+        "mj_step_with_tire_us": tire_s * 1e6,
+        "tire_advance_only_us": adv_s * 1e6,
+        "element_overhead_us": (tire_s - bare_s - adv_s) * 1e6,
+        "steps": args.steps,
+        "machine": {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
+                    "processor": platform.processor() or platform.machine(), "cores_used": 1},
+    }
+    for k, v in figures.items():
+        if k != "machine":
+            print(f"{k:28s} {v:.6g}" if isinstance(v, float) else f"{k:28s} {v}")
+    write_json_atomic(args.out, figures)
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
