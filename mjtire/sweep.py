@@ -349,7 +349,7 @@ def point_record(p: PointSpec, pt: rig.SteadyPoint, wall_s: float) -> dict:
 
 
 def run_chunk(task: ChunkTask, on_point: Callable[[dict], None] | None = None,
-              on_snapshot: Callable[[float, Any], None] | None = None) -> list[dict]:
+              on_snapshot: Callable[[float, Any, int], None] | None = None) -> list[dict]:
     """Run a chunk's points in order on one tire; returns their records."""
     from .tire import Tire
 
@@ -362,7 +362,7 @@ def run_chunk(task: ChunkTask, on_point: Callable[[dict], None] | None = None,
         if task.snapshots:
             save_snapshot(Path(task.out_dir) / f"snapshot_{p.index}.npz", tire, p)
             if on_snapshot is not None:
-                on_snapshot(tire.t, tire)
+                on_snapshot(tire.t, tire, p.index)
         if p.index == task.block_history_index:
             rows = record_block_history(tire, p.load_N)
             write_csv_atomic(Path(task.out_dir) / "block_history.csv", BLOCK_HISTORY_COLUMNS, rows)
@@ -595,7 +595,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
             finally:
                 client.close()
         elif jobs == 1:
-            snap = recorder.log_snapshot if recorder is not None else None
+            snap = _snapshot_logger(recorder) if (recorder is not None and spec.snapshots) else None
             for task in tasks:
                 if isinstance(task, StiffnessTask):
                     tick(take(run_stiffness(task)))
@@ -610,12 +610,29 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     finally:
         if bar is not None:
             bar.close()
+    if recorder is not None and spec.snapshots and (use_dask or jobs > 1) and hasattr(recorder, "log_snapshot_file"):
+        for i in sorted(set(records) - reused):  # saved by the workers
+            if (out / f"snapshot_{i}.npz").exists():
+                recorder.log_snapshot_file(out / f"snapshot_{i}.npz", point=i)
     rows = curve_rows(records)
     write_curve()
     summary = summarize(spec, chains, records, cx, time.perf_counter() - t_start, len(records) - len(reused))
     summary["jobs"] = jobs
     write_json_atomic(out / "summary.json", summary)
     return SweepResult(rows, summary)
+
+
+def _snapshot_logger(recorder):
+    """recorder.log_snapshot(t, tire[, point=index]) as a callback (t, tire, index)."""
+    import inspect
+
+    try:
+        takes_point = "point" in inspect.signature(recorder.log_snapshot).parameters
+    except (TypeError, ValueError):
+        takes_point = False
+    if takes_point:
+        return lambda t, tire, i: recorder.log_snapshot(t, tire, point=i)
+    return lambda t, tire, i: recorder.log_snapshot(t, tire)
 
 
 def _mp_context():

@@ -246,6 +246,36 @@ def test_rerun_recorder_hook(tmp_path, monkeypatch):
     assert len(rows) == 3 and set(rows[0]) == set(S.CURVE_COLUMNS)
 
 
+def test_rerun_recorder_snapshots_from_workers(tmp_path, monkeypatch):
+    calls = []
+
+    class FakeRecorder:
+        def __init__(self, path, kind):
+            pass
+
+        def log_snapshot(self, t, tire, point=None):
+            calls.append(("snapshot", point))
+
+        def log_snapshot_file(self, path, point=None, t=None):
+            calls.append(("file", Path(path).name, point))
+
+        def log_curve(self, rows):
+            calls.append(("curve", len(rows)))
+
+        def close(self):
+            calls.append(("close",))
+
+    monkeypatch.setitem(sys.modules, "mjtire.recording", types.SimpleNamespace(RerunRecorder=FakeRecorder))
+    args = _Args(scenario(tmp_path, output="snapshots = true", sweep_extra="stiffness = false"), tmp_path / "o",
+                 rrd=str(tmp_path / "s.rrd"), jobs=2)
+    assert S.sweep_main(args) == 0
+    assert calls == [("file", f"snapshot_{i}.npz", i) for i in range(3)] + [("curve", 3), ("close",)]
+    calls.clear()
+    args.jobs, args.restart = 1, True
+    assert S.sweep_main(args) == 0
+    assert calls == [("snapshot", i) for i in range(3)] + [("curve", 3), ("close",)]
+
+
 def test_rerun_missing_warns(tmp_path, monkeypatch, capsys):
     monkeypatch.setitem(sys.modules, "mjtire.recording", None)
     args = _Args(scenario(tmp_path), tmp_path / "out", rrd=str(tmp_path / "s.rrd"))
