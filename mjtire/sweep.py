@@ -1,5 +1,13 @@
 """Steady-state sweeps: `mjtire sweep SCENARIO.toml --out DIR`.
 
+    mjtire sweep SCENARIO.toml --out DIR [--set key=value ...] [--jobs N] [--restart] [--rrd FILE]
+
+`--set a.b=v` overrides any key by its dotted path (the value read as TOML,
+else as a string); `--jobs N` worker processes (default: the cores, at most
+2); `--restart` ignores the points already in DIR; `--rrd FILE` also writes
+a Rerun recording (if `mjtire.recording` is there).  Library use:
+`run_sweep(load_sweep(path, overrides), out_dir, jobs=...)`.
+
 A sweep scenario (top-level `kind = "sweep"`, optional `name`,
 `description`) has the shared tables `[tire]`, `[footprint]` and
 `[friction]` (see `mjtire.scenario`), and
@@ -410,8 +418,9 @@ def record_block_history(tire, load_N: float, dt_s: float | None = None) -> list
     leading edge (smallest x above the largest half length plus one tread
     pitch, so that the history starts before the column touches).  The tire keeps
     its current kinematics; samples every `dt_s` (default: one body step,
-    clamped to 1e-4..5e-4 s) from there until it is 2 half lengths behind
-    the trailing edge (or one revolution, or 50 ms at a standstill).
+    clamped to 1e-4..5e-4 s) from there until it is 5 pitches behind the
+    trailing edge (or one revolution, or 50 ms at a standstill).  Out of
+    contact `Tire.column_state` reports zero stress.
     """
     row = tire.params.lattice.ny_tread // 2
     n_cols = tire.params.lattice.nx * tire.params.tread.columns_per_block
@@ -427,7 +436,7 @@ def record_block_history(tire, load_N: float, dt_s: float | None = None) -> list
     while True:
         c = tire.column_state(row, col)
         rows.append((tire.t - t0, c["x_m"], c["stress_x_Pa"], c["stress_y_Pa"], c["slid_m"], int(c["in_contact"])))
-        if c["x_m"] < -3.0 * a or tire.t - t0 >= t_max or (len(rows) > 1 and c["x_m"] > rows[-2][1] + a):
+        if c["x_m"] < -a - 5.0 * tire.tread.pitch_m or tire.t - t0 >= t_max or (len(rows) > 1 and c["x_m"] > rows[-2][1] + a):
             break
         tire.advance(dt)
     return rows
