@@ -243,3 +243,47 @@ def test_tire_rig_model_holds_the_slip(tire):
     assert el.last.slip.slip_ratio == pytest.approx(s, abs=2e-3)
     assert el.last.force.fx_N < -0.3 * el.last.force.fz_N
     assert not any(w.number for w in d.warning)
+
+
+TWO = """
+<mujoco>
+  <option timestep="0.001"/>
+  <worldbody>
+    <body name="car" pos="0 0 0.316">
+      <joint type="slide" axis="1 0 0"/>
+      <inertial pos="0 0 0" mass="700" diaginertia="1 1 1"/>
+      <body name="left" pos="0 0.8 0">
+        <joint name="left_spin" type="hinge" axis="0 1 0"/>
+        <inertial pos="0 0 0" mass="10" diaginertia="0.2 0.4 0.2"/>
+      </body>
+      <body name="right" pos="0 -0.8 0">
+        <joint name="right_spin" type="hinge" axis="0 1 0"/>
+        <inertial pos="0 0 0" mass="10" diaginertia="0.2 0.4 0.2"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_two_tires_in_one_model(tire):
+    m = mujoco.MjModel.from_xml_string(TWO)
+    d = mujoco.MjData(m)
+    R = tire.rolling_radius_m
+    tl, tr = tire.copy(), tire.copy()
+    tl.reset(), tr.reset()
+    el, er = TireElement(m, d, tl, body="left"), TireElement(m, d, tr, body="right")
+    d.qpos[0] = 0.0
+    m.body_pos[1][2] = R - 0.01  # both tires compressed by 1 cm: F_N = k * 0.01
+    d.qvel[:] = (20.0, 20.0 / R, 20.0 / R)
+    m.dof_frictionloss[2] = 600.0  # left rolls freely, right brakes
+    with el.installed(), er.installed():
+        assert installed_elements(d) == [el, er]
+        for _ in range(40):
+            mujoco.mj_step(m, d)
+    assert el.advances == er.advances == 40
+    assert el.last.kinematics.normal_load_N == pytest.approx(0.01 * tire.params.radial_stiffness_N_per_m, rel=1e-6)
+    assert abs(el.last.force.fx_N) < 0.2 * abs(er.last.force.fx_N)
+    assert er.last.force.fx_N < -500.0
+    assert el.last.kinematics.centre_m[1] == pytest.approx(0.8) and er.last.kinematics.centre_m[1] == pytest.approx(-0.8)
+    assert mujoco.get_mjcb_passive() is None
