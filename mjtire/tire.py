@@ -288,7 +288,7 @@ class Tire:
 
     def tread_snapshot(self) -> dict[str, np.ndarray]:
         """Columns in contact: positions x, y (m), friction stress (Pa, force on the
-        tread), normal pressure (Pa) and slid distance (m)."""
+        tread), normal pressure (Pa), slid distance (m) and sliding speed (m/s)."""
         mask = self._contact.astype(bool) & (self._last == self._step)
         jt, k = np.nonzero(mask)
         pitch, dx = self.tread.pitch_m, self.body.dx_m
@@ -297,7 +297,8 @@ class Tire:
         x = (x + 0.5 * C) % C - 0.5 * C
         return {"x_m": x, "y_m": self.footprint.row_y_m[jt], "row": jt, "column": k,
                 "stress_x_Pa": self._stress[0, jt, k], "stress_y_Pa": self._stress[1, jt, k],
-                "pressure_Pa": self._load[jt, k] / self.tread.area_m2, "slid_m": self._r[jt, k]}
+                "pressure_Pa": self._load[jt, k] / self.tread.area_m2, "slid_m": self._r[jt, k],
+                "sliding_speed_mps": self._nu[jt, k]}
 
     def column_state(self, row: int, column: int) -> dict[str, float]:
         """One tread column: footprint x (m), friction stress (Pa), slid distance (m), in contact."""

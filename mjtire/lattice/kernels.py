@@ -101,13 +101,20 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
 
 
 @njit
-def column_loads(x_col, half_pitch, a_row, c_row_m, cover, profile):
-    """Raw normal-load weight of a column at x_col (m) in a row [c - a, c + a]."""
+def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
+    """Normal-load weight of a tread column at x_col (m) in a row [c - a, c + a].
+
+    A column carries load while at least half of it is on the road, so that
+    it grips from the moment its centre passes the edge, as a brush bristle
+    does (counting it from first touch would over-predict the slip stiffness
+    by 2 pitch / L).  Its weight is its overlap with the row times the local
+    pressure; the caller rescales the weights to sum to F_N.
+    """
     if a_row <= 0.0 or cover <= 0.0:
         return 0.0
     lo = max(x_col - half_pitch, c_row_m - a_row)
     hi = min(x_col + half_pitch, c_row_m + a_row)
-    if hi <= lo:
+    if hi - lo < 0.5 * min(pitch, 2.0 * a_row):
         return 0.0
     xi = (0.5 * (lo + hi) - c_row_m) / a_row
     npf = profile.shape[0]
@@ -194,7 +201,7 @@ def advance(n_body, body_substeps, dt,
                 for kk in range(kk_lo, kk_hi + 1):
                     k = kk % nc
                     x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
-                    wgt = column_loads(x_col, half_pitch, a, cm, fp_cover[jt], fp_profile[jt])
+                    wgt = column_loads(x_col, half_pitch, pitch, a, cm, fp_cover[jt], fp_profile[jt])
                     load[jt, k] = wgt
                     total += wgt
             scale = normal_load / total if total > 0.0 else 0.0

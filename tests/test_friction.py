@@ -1,0 +1,104 @@
+"""The cold-hot law and the branches: limits, shapes, files."""
+
+import math
+
+import numpy as np
+import pytest
+
+from mjtire.friction import Branches, FrictionLaw, load_branches, placeholder_branches, sliding_speed
+from mjtire.params import FrictionParams, ParameterError
+
+
+@pytest.fixture(scope="module")
+def law():
+    return FrictionLaw.from_params(FrictionParams())
+
+
+def test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot(law):
+    v = np.logspace(-6, 1.5, 40)
+    b = placeholder_branches()
+    cold, hot = b.at(80.0)
+    x = np.log10(v)
+    assert np.allclose(law.mu(v, 0.0), np.interp(x, b.log10_v, cold), atol=2e-3)
+    assert np.allclose(law.mu(v, 1e3 * law.r0_m), np.interp(x, b.log10_v, hot), atol=2e-3)
+    # In between it is the exp(-r / r0) mixture.
+    mid = law.mu(v, law.r0_m)
+    w = math.exp(-1.0)
+    assert np.allclose(mid, w * law.mu(v, 0.0) + (1 - w) * law.mu(v, np.inf), atol=1e-9)
+
+
+def test_placeholder_has_the_published_shape():
+    b = placeholder_branches()
+    cold, hot = b.at(80.0)
+    x = b.log10_v
+    assert np.all(hot <= cold + 1e-12)
+    slow = x < -3.0
+    assert np.allclose(hot[slow], cold[slow], rtol=1e-3)
+    assert np.all(hot[x > -2.0] < 0.97 * cold[x > -2.0])
+    i = int(np.argmax(hot))
+    assert 1.05 < hot[i] < 1.15 and 0.015 < 10 ** x[i] < 0.06
+
+
+def test_ten_degrees_shift_the_cold_branch_by_about_a_decade():
+    b = placeholder_branches()
+    c80, _ = b.at(80.0)
+    c90, _ = b.at(90.0)
+    x = b.log10_v
+    peak80, peak90 = x[np.argmax(c80)], x[np.argmax(c90)]
+    assert 0.7 < peak90 - peak80 < 1.3
+
+
+def test_friction_vanishes_linearly_at_standstill(law):
+    v = np.array([1e-12, 1e-11, 1e-10])
+    mu = law.mu(v, 0.0)
+    assert np.allclose(mu / v, mu[0] / v[0], rtol=1e-9)
+    assert law.mu(0.0, 0.0) == 0.0
+
+
+@pytest.mark.parametrize("w", [1e-9, 1e-4, 0.05, 1.0, 30.0])
+@pytest.mark.parametrize("c", [1e-3, 0.5, 5.0])
+def test_implicit_sliding_speed_solves_its_equation(law, w, c):
+    nu = sliding_speed(w, c, 0.4, law.table, law.log10v_min, law.dlog10v, 0.0)
+    assert 0.0 <= nu <= w
+    mu = 0.4 * law.mu(nu, 0.0) + 0.6 * law.mu(nu, np.inf)
+    assert abs(nu + c * mu - w) < 1e-7 * max(w, 1e-6)
+
+
+def test_sliding_speed_flags_non_finite_input(law):
+    assert sliding_speed(math.nan, 1.0, 0.5, law.table, law.log10v_min, law.dlog10v, 0.0) == -1.0
+
+
+def test_csv_round_trip_and_temperature_interpolation(tmp_path):
+    b = placeholder_branches()
+    path = tmp_path / "b.csv"
+    b.to_csv(path)
+    b2 = load_branches(path)
+    assert b2.D_m == b.D_m
+    assert np.allclose(b2.mu_cold, b.mu_cold, atol=1e-6)
+    c70, h70 = b2.at(70.0)
+    c60, h60 = b2.at(60.0)
+    c80, h80 = b2.at(80.0)
+    assert np.allclose(c70, 0.5 * (c60 + c80))
+
+
+def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
+    x = np.linspace(-8, 1.7, 50)
+    cold = 1.0 + 0.1 * x
+    b = Branches(np.array([80.0]), x, cold[None, :], 0.9 * cold[None, :], D_m=0.005, wlf_C1=10.0, wlf_C2=100.0)
+    c90, _ = b.at(90.0)
+    shift = -10.0 * 10 / 110
+    assert np.allclose(c90[5:-5], (1.0 + 0.1 * (x + shift))[5:-5])
+
+
+@pytest.mark.parametrize("text, fragment", [
+    ("T_C,v,mu_cold,mu_hot\n80,1,1,1\n", "header"),
+    ("T_C,v_mps,mu_cold,mu_hot\n80,abc,1,1\n", ":2:"),
+    ("T_C,v_mps,mu_cold,mu_hot\n80,-1,1,1\n", "v > 0"),
+    ("T_C,v_mps,mu_cold,mu_hot\n80,2,1,1\n80,1,1,1\n", "increase"),
+])
+def test_bad_branches_file_names_the_problem(tmp_path, text, fragment):
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(ParameterError) as err:
+        load_branches(p)
+    assert err.value.field == "friction.branches_csv" and fragment in str(err.value)

@@ -1,0 +1,199 @@
+"""Physics of the lattice tire on the rig: limits, symmetries, closed forms, convergence."""
+
+import dataclasses
+import dataclasses as dc
+import math
+
+import numpy as np
+import pytest
+
+from mjtire import Tire, TireError, TireParams, WheelState
+from mjtire.friction import Branches
+from mjtire.lattice.modes import lowest_mode
+from mjtire.rig import SettleCriterion, TireTestRig, cornering_stiffness, slip_stiffness, steady_state
+
+QUICK = SettleCriterion(max_time_s=0.6)
+
+
+@pytest.fixture(scope="module")
+def tire():
+    return Tire()
+
+
+def with_footprint(shape: str) -> Tire:
+    p = TireParams()
+    return Tire(p.replace(footprint=dc.replace(p.footprint, shape=shape)))
+
+
+def test_free_rolling_gives_no_longitudinal_force(tire):
+    pt = steady_state(tire, 27.0, 0.0, 0.0, 2000.0, QUICK, fresh=True)
+    assert pt.settled
+    assert abs(pt.mu_x) < 0.02
+    assert abs(pt.mu_y) < 1e-9 and abs(pt.mz_Nm) < 1e-9
+
+
+def test_small_slip_sticks_at_the_inlet_and_slides_at_the_exit(tire):
+    s, v = 0.01, 27.0
+    steady_state(tire, v, s, 0.0, 2000.0, QUICK, fresh=True)
+    snap = tire.tread_snapshot()
+    half = tire.footprint.half_lengths_m(2000.0).max()
+    inner = (snap["row"] == tire.params.lattice.ny_tread // 2) & (np.abs(snap["x_m"]) < half - tire.tread.pitch_m)
+    x, nu, tau = snap["x_m"][inner], snap["sliding_speed_mps"][inner], -snap["stress_x_Pa"][inner]
+    front, rear = x > 0.3 * half, x < -0.4 * half
+    assert front.sum() >= 4 and rear.sum() >= 4
+    assert np.all(nu[front] < 1e-6)  # stuck: rubber creeps at nm/s
+    assert np.all(nu[rear] > 1e-5)  # sliding
+    order = np.argsort(-x)
+    assert np.all(np.diff(nu[order][rear[order]]) > 0)  # ever faster towards the exit
+    assert np.all(np.diff(tau[order][front[order]]) > 0)  # stuck bristles load up (brush)
+
+
+def test_locked_wheel_slides_on_the_hot_branch(tire):
+    v = 27.0
+    tire.reset()
+    tire.synchronize(0.0, WheelState(v, 0.0, 0.0, 2000.0))
+    tire.advance(0.2)
+    forces = [tire.advance(1e-3) for _ in range(round(3e3 / tire.rotational_mode.frequency_Hz))]
+    mu_hot = tire.friction.mu(v, np.inf)
+    assert abs(np.mean([f.mu_x for f in forces]) - mu_hot) < 0.01 * mu_hot  # rim: mean over 3 periods
+    assert abs(-forces[-1].road_fx_N / 2000.0 - mu_hot) < 1e-3 * mu_hot
+
+
+def test_standstill_is_finite_and_force_free(tire):
+    tire.reset()
+    tire.synchronize(0.0, WheelState(0.0, 0.0, 0.0, 3000.0))
+    for _ in range(50):
+        f = tire.advance(1e-3)
+    assert f.fx_N == 0.0 and f.fy_N == 0.0 and f.fz_N == 3000.0
+
+
+def test_stopping_from_speed_to_rest_stays_finite(tire):
+    """A wheel braked through lock to standstill: no singularity at v = 0."""
+    tire.reset()
+    rig = TireTestRig(tire, speed=lambda t: max(10.0 - 40.0 * t, 0.0), normal_load=2000.0, slip=None,
+                      omega=lambda t: max(10.0 - 60.0 * t, 0.0) / tire.rolling_radius_m)
+    res = rig.run(0.4)
+    assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.3 * 2000.0)
+    # At rest the tread holds its shear (rubber creeps at nm/s): the force is frozen, not noisy.
+    assert abs(res.fx_N[-1] - res.fx_N[-50]) < 0.01 * abs(res.fx_N[-1]) + 1.0
+
+
+def test_non_finite_wheel_state_is_refused(tire):
+    with pytest.raises(TireError, match="non-finite"):
+        tire.synchronize(0.0, WheelState(math.nan, 0.0, 0.0, 2000.0))
+
+
+@pytest.mark.parametrize("shape", ["rectangle", "ellipse"])
+def test_cornering_is_antisymmetric_for_symmetric_footprints(shape):
+    t = with_footprint(shape)
+    th = math.radians(2.0)
+    a = steady_state(t, 27.0, 0.0, th, 2000.0, QUICK, fresh=True)
+    b = steady_state(t, 27.0, 0.0, -th, 2000.0, QUICK, fresh=True)
+    assert a.mu_y > 0.1
+    assert abs(a.mu_y + b.mu_y) < 1e-3 * abs(a.mu_y)
+    assert abs(a.mz_Nm + b.mz_Nm) < 1e-3 * abs(a.mz_Nm) + 1e-6
+    assert a.mz_Nm > 0  # self-aligning: turns the heading towards the velocity
+
+
+@pytest.mark.parametrize("shape, expect_moment", [("rectangle", False), ("ellipse", False), ("trapezoid", True)])
+def test_aligning_moment_under_pure_braking_only_for_asymmetric_footprint(shape, expect_moment):
+    t = with_footprint(shape)
+    pt = steady_state(t, 27.0, 0.05, 0.0, 2000.0, QUICK, fresh=True)
+    if expect_moment:
+        assert abs(pt.mz_Nm) > 5.0
+    else:
+        assert abs(pt.mz_Nm) < 1e-6
+
+
+def test_stiff_body_constant_mu_agrees_with_brush_model(tmp_path):
+    """Rigid carcass + constant friction = the brush model with uniform pressure."""
+    x = np.linspace(-8.0, 2.0, 11)
+    mu0 = 0.9
+    flat = np.full((1, len(x)), mu0)
+    path = tmp_path / "flat.csv"
+    Branches(np.array([80.0]), x, flat, flat, D_m=0.005).to_csv(path)
+    p = TireParams()
+    stiff = {f.name: getattr(p.lattice, f.name) * 1e3 for f in dc.fields(p.lattice) if f.name.endswith("_N_per_m")}
+    # An elastic tread (Kelvin-Voigt damping would add tau v_R to every bristle's lever).
+    p = p.replace(lattice=dc.replace(p.lattice, **stiff), friction=dc.replace(p.friction, branches_csv=str(path)),
+                  tread=dc.replace(p.tread, damping_s=1e-6))
+    t = Tire(p)
+    G, h = p.tread.shear_modulus_top_Pa, p.tread.height_m
+    w, pr, load, v = p.footprint.width_m, p.footprint.pressure_Pa, 2000.0, 10.0
+    L = load / (pr * w)
+    k_b = G / h
+    for s in (0.002, 0.005, 0.01, 0.03):
+        sigma = s / (1.0 - s)  # slip velocity over rolling velocity
+        xs = mu0 * pr / (k_b * sigma)  # length of the adhesion zone
+        fx = w * (k_b * sigma * xs ** 2 / 2 + mu0 * pr * (L - xs)) if xs < L else w * k_b * sigma * L ** 2 / 2
+        pt = steady_state(t, v, s, 0.0, load, QUICK)
+        assert abs(-pt.fx_N - fx) < 0.02 * fx, (s, -pt.fx_N, fx)
+
+
+def test_free_vibration_matches_the_modal_analysis():
+    """Belt flicked against the rim: frequency and decay of the rotational mode."""
+    t = Tire()
+    mode = lowest_mode(t.body, 0)
+    t._bv[0, :, t.body.tread_rows] = 0.1  # uniform circumferential belt velocity
+    t.synchronize(0.0, WheelState(0.0))
+    dt = 1e-4
+    f = np.array([t.advance(dt).fx_N for _ in range(2000)])
+    crossings = np.nonzero((f[:-1] < 0) & (f[1:] >= 0))[0]
+    period = np.mean(np.diff(crossings)) * dt
+    assert abs(1.0 / period - mode.frequency_Hz) < 0.01 * mode.frequency_Hz
+    peaks = [np.max(f[a:b]) for a, b in zip(crossings[:-1], crossings[1:])]
+    zeta = np.log(peaks[0] / peaks[-1]) / (2 * np.pi * (len(peaks) - 1))
+    assert abs(zeta - mode.damping_ratio) < 0.1 * mode.damping_ratio
+
+
+def test_default_modes_meet_their_targets(tire):
+    rot, lat = tire.rotational_mode, tire.lateral_mode
+    assert 30 <= rot.frequency_Hz <= 50 and 40 <= lat.frequency_Hz <= 60
+    assert 0.02 <= rot.damping_ratio <= 0.08 and 0.02 <= lat.damping_ratio <= 0.08
+
+
+def test_energy_ledger_of_a_sliding_wheel():
+    """Locked at speed: friction power is |F_road| v, and the rim feeds exactly that."""
+    t = Tire()
+    v = 15.0
+    t.synchronize(0.0, WheelState(v, 0.0, 0.0, 2000.0))
+    t.advance(0.2)
+    e0 = dataclasses.replace(t.energy)
+    road, rim = 0.0, 0.0
+    for _ in range(100):
+        f = t.advance(1e-3)
+        road += -f.road_fx_N * v * 1e-3
+        rim += -f.fx_N * v * 1e-3
+    friction = t.energy.friction_J - e0.friction_J
+    assert abs(friction - road) < 1e-3 * road
+    assert abs((t.energy.rim_work_J - e0.rim_work_J) - rim) < 1e-9 * rim
+    assert abs(rim - friction) < 0.01 * friction
+
+
+@pytest.mark.slow
+def test_slip_and_cornering_stiffness_meet_their_targets():
+    """Targets at 4 kN and 0.15 MPa (see TireParams)."""
+    p = TireParams()
+    t = Tire(p.replace(footprint=dc.replace(p.footprint, pressure_Pa=1.5e5)))
+    cx = slip_stiffness(t, 27.0, 4000.0, criterion=QUICK)
+    ca = cornering_stiffness(t, 27.0, 4000.0, criterion=QUICK)
+    assert 20.0 <= cx / 4000.0 <= 30.0
+    assert 50e3 <= ca <= 100e3
+
+
+@pytest.mark.slow
+def test_mu_max_converges_under_step_and_mesh_refinement():
+    p = TireParams()
+    variants = {
+        "base": p,
+        "half step": p.replace(dt_s=p.dt_s / 2, body_substeps=2 * p.body_substeps),
+        "finer tread": p.replace(tread=dc.replace(p.tread, columns_per_block=2 * p.tread.columns_per_block)),
+        "finer body": p.replace(lattice=dc.replace(p.lattice, nx=2 * p.lattice.nx, ny_tread=2 * p.lattice.ny_tread),
+                                tread=dc.replace(p.tread, columns_per_block=p.tread.columns_per_block // 2)),
+    }
+    mu_max = {}
+    for name, params in variants.items():
+        t = Tire(params)
+        mu_max[name] = max(steady_state(t, 27.0, s, 0.0, 2000.0, QUICK).mu_x for s in (0.045, 0.05, 0.055))
+    for name, value in mu_max.items():
+        assert abs(value - mu_max["base"]) < 0.01 * mu_max["base"], mu_max
