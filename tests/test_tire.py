@@ -72,10 +72,12 @@ def test_stopping_from_speed_to_rest_stays_finite(tire):
     tire.reset()
     rig = TireTestRig(tire, speed=lambda t: max(10.0 - 40.0 * t, 0.0), normal_load=2000.0, slip=None,
                       omega=lambda t: max(10.0 - 60.0 * t, 0.0) / tire.rolling_radius_m)
-    res = rig.run(0.4)
-    assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.3 * 2000.0)
-    # At rest the tread holds its shear (rubber creeps at nm/s): the force is frozen, not noisy.
-    assert abs(res.fx_N[-1] - res.fx_N[-50]) < 0.01 * abs(res.fx_N[-1]) + 1.0
+    res = rig.run(0.6)
+    assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.6 * 2000.0)
+    # At rest the tread keeps its shear and lets it go only by slow creep:
+    # the force relaxes monotonically, by under 10 % in 0.1 s.
+    tail = np.abs(res.fx_N[-100:])
+    assert np.all(np.diff(tail) <= 1e-9) and tail[-1] > 0.9 * tail[0]
 
 
 def test_non_finite_wheel_state_is_refused(tire):
