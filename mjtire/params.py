@@ -9,14 +9,21 @@ the mesh refines the same tire.  For the default 100 x 10 mesh the springs are
 listed in `LatticeParams.springs` docstring and in README.md.
 
 Default passenger tire (205/55 R16-like) and the targets it was chosen for
-(measured by `bench/targets.py`, figures in README.md):
+(checked by tests/test_tire.py; figures in README.md):
 
-- longitudinal slip stiffness 20-30 F_N per unit slip near 4 kN (0.25 MPa),
-- cornering stiffness 50-100 kN/rad at 4 kN,
-- lowest in-plane rotational mode 30-50 Hz, lowest lateral mode 40-60 Hz,
-  both with damping ratios of a few percent,
+- longitudinal slip stiffness 20-30 F_N per unit slip near 4 kN (22.8 at
+  4 kN and 0.15 MPa mean footprint pressure),
+- cornering stiffness 50-100 kN/rad at 4 kN (69 kN/rad, same conditions),
+- lowest in-plane rotational mode 30-50 Hz (36.2 Hz), lowest lateral mode
+  40-60 Hz (49.9 Hz), damping ratios of a few percent (5.6 %, 5.5 %),
 - mu-slip curve at 27 m/s, 80 C, 2000 N, 0.1 MPa (rectangle) peaking near
-  mu 1.1 at a slip of 0.05-0.06.
+  mu 1.1 at a slip of 0.05-0.06 (1.14 at 0.05).
+
+The tread's effective shear modulus sets the slip of the mu-slip peak
+(blocks stick longer on a softer tread) and the slip stiffness; D sets how
+long a block rides on the cold branch and with it the peak's height.  Both
+targets hold together only with the footprint pressure of the stiffness
+target at 0.15 MPa, as in the paper's size study (0.1-0.3 MPa).
 """
 
 from __future__ import annotations
@@ -103,7 +110,7 @@ class LatticeParams(_Params):
     """k of the tread area: circumferential and lateral stretching of the belt."""
     tread_elongation_damping_s: float = 5.0e-5
     """gamma = k * this, for the tread area's elongation springs."""
-    tread_bending_N_per_m: float = 1.5e5
+    tread_bending_N_per_m: float = 4.0e5
     """k' of the tread area: in-plane shear (x) and lateral bending (y) of the belt."""
     tread_bending_damping_s: float = 2.0e-4
     sidewall_elongation_N_per_m: float = 1.7e4

@@ -57,7 +57,7 @@ import numpy as np
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .mujoco_element import TireElement, TireElementError
 from .scenario import MODELS_DIR, ScenarioError, apply_overrides, check_keys, load_toml, number, resolve_path, tire_params
-from .tire import Tire
+from .tire import Tire, TireError
 
 G = 9.80665
 COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "mu_eff",
@@ -293,73 +293,75 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     ke0 = None
     step = 0
     n_steps = 0
-    with element.installed():
-        for _ in range(n_pre):
-            mujoco.mj_step(model, data)
-        mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
-        t_brake0 = data.time
-        v0 = float(element.kinematics().v_c_mps)
-        x0 = float(data.qpos[x_qpos])
-        rim0 = tire.energy.rim_work_J
-        ke0 = _kinetic(model, data)
-        while True:
-            t = data.time - t_brake0
-            kin = element.last.kinematics if element.last is not None else element.kinematics()
-            slip = element.last.slip.slip_ratio if element.last is not None else 0.0
-            # The braking friction: the road's friction force summed over the footprint.
-            fx = float(element.last.force.road_fx_N) if element.last is not None else 0.0
-            if setup.brake_mode == "abs":
-                meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(data.qvel[hinge_dof]),
-                                      car_speed_mps=kin.v_c_mps if controller.name != "wheel_decel" else None)
-                if kin.v_c_mps >= min_speed or min_speed == 0.0:
-                    command = controller.update(t, meas)
+    try:
+        with element.installed():
+            for _ in range(n_pre):
+                mujoco.mj_step(model, data)
+            mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
+            t_brake0 = data.time
+            v0 = float(element.kinematics().v_c_mps)
+            x0 = float(data.qpos[x_qpos])
+            rim0 = tire.energy.rim_work_J
+            ke0 = _kinetic(model, data)
+            while True:
+                t = data.time - t_brake0
+                kin = element.last.kinematics if element.last is not None else element.kinematics()
+                slip = element.last.slip.slip_ratio if element.last is not None else 0.0
+                # The braking friction: the road's friction force summed over the footprint.
+                fx = float(element.last.force.road_fx_N) if element.last is not None else 0.0
+                if setup.brake_mode == "abs":
+                    meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(data.qvel[hinge_dof]),
+                                          car_speed_mps=kin.v_c_mps if controller.name != "wheel_decel" else None)
+                    if kin.v_c_mps >= min_speed or min_speed == 0.0:
+                        command = controller.update(t, meas)
+                    else:
+                        if held is None:
+                            held = float(setup.abs.get("hold_torque_Nm", controller.torque_Nm))
+                        command = held
+                elif setup.brake_mode == "torque":
+                    command = setup.brake_torque_Nm
                 else:
-                    if held is None:
-                        held = float(setup.abs.get("hold_torque_Nm", controller.torque_Nm))
-                    command = held
-            elif setup.brake_mode == "torque":
-                command = setup.brake_torque_Nm
-            else:
-                command = setup.lock_torque_Nm
-            model.dof_frictionloss[hinge_dof] = command
-            w_before = float(data.qvel[hinge_dof])
-            mujoco.mj_step(model, data)
-            n_steps += 1
-            w_after = float(data.qvel[hinge_dof])
-            brake_torque = -float(data.qfrc_constraint[hinge_dof])  # > 0 opposing forward spin
-            brake_work += brake_torque * 0.5 * (w_before + w_after) * dt
-            step += 1
-            last = element.last
-            s = last.slip.slip_ratio
-            if s > LOCKUP_SLIP and not above:
-                lockups += 1
-            above = s > LOCKUP_SLIP
-            v_now = float(data.qvel[x_dof])
-            t_now = data.time - t_brake0
-            done = False
-            if v_stop is not None and (v_now <= v_stop if not at_rest else abs(v_now) < 0.01):
-                done, stop_reason = True, "speed"
-            if t_now >= t_limit - 1e-12:
-                done, stop_reason = True, ("time" if not done else stop_reason)
-            if step % out_every == 0 or done:
-                f = last.force
-                fz = float(f.fz_N)
-                row = (t_now, last.slip.v_c_mps, last.slip.v_R_mps, s, abs(brake_torque), float(f.fx_N), float(f.fy_N),
-                       fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0), w_after,
-                       float(data.qpos[x_qpos]) - x0, command)
-                rows.append(row)
-                if recorder is not None:
-                    recorder.log_step(t_now, dict(zip(COLUMNS, row)), data, element)
-                if progress is not None and est_total > 0 and math.isfinite(est_total):
-                    progress(min(t_now / est_total, 1.0))
-            if done:
-                break
-            if not math.isfinite(v_now):
-                raise ScenarioError("model", f"car speed went non-finite at t = {t_now:.4f} s")
-        _fail_on_warnings(data)
+                    command = setup.lock_torque_Nm
+                model.dof_frictionloss[hinge_dof] = command
+                w_before = float(data.qvel[hinge_dof])
+                mujoco.mj_step(model, data)
+                n_steps += 1
+                w_after = float(data.qvel[hinge_dof])
+                brake_torque = -float(data.qfrc_constraint[hinge_dof])  # > 0 opposing forward spin
+                brake_work += brake_torque * 0.5 * (w_before + w_after) * dt
+                step += 1
+                last = element.last
+                s = last.slip.slip_ratio
+                if s > LOCKUP_SLIP and not above:
+                    lockups += 1
+                above = s > LOCKUP_SLIP
+                v_now = float(data.qvel[x_dof])
+                t_now = data.time - t_brake0
+                done = False
+                if v_stop is not None and (v_now <= v_stop if not at_rest else abs(v_now) < 0.01):
+                    done, stop_reason = True, "speed"
+                if t_now >= t_limit - 1e-12:
+                    done, stop_reason = True, ("time" if not done else stop_reason)
+                if step % out_every == 0 or done:
+                    f = last.force
+                    fz = float(f.fz_N)
+                    row = (t_now, last.slip.v_c_mps, last.slip.v_R_mps, s, abs(brake_torque), float(f.fx_N), float(f.fy_N),
+                           fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0), w_after,
+                           float(data.qpos[x_qpos]) - x0, command)
+                    rows.append(row)
+                    if recorder is not None:
+                        recorder.log_step(t_now, dict(zip(COLUMNS, row)), data, element)
+                    if progress is not None and est_total > 0 and math.isfinite(est_total):
+                        progress(min(t_now / est_total, 1.0))
+                if done:
+                    break
+                if not math.isfinite(v_now):
+                    raise TireError(f"car speed went non-finite at t = {t_now:.4f} s")
+            _fail_on_warnings(data)
+    finally:
+        if recorder is not None:
+            recorder.close()  # writes the footer even when the run fails
     mujoco.mj_forward(model, data)
-    if recorder is not None:
-        recorder.close()
     if progress is not None:
         progress(1.0)
     wall = time.perf_counter() - wall0
@@ -409,7 +411,10 @@ def run_main(args) -> int:
     recorder = None
     if getattr(args, "rrd", None):
         recorder = _make_recorder(args.rrd, data)
-    result = run_vehicle(data, path.parent, recorder=recorder)
+    from .progress import progress_bar
+
+    with progress_bar(None, path.stem) as bar:
+        result = run_vehicle(data, path.parent, recorder=recorder, progress=bar.set)
     out = Path(args.out)
     write_csv_atomic(out / "timeseries.csv", result.columns, result.rows.tolist())
     write_json_atomic(out / "summary.json", result.summary)

@@ -107,22 +107,46 @@ def macroasperity_q(q: np.ndarray, P: np.ndarray) -> float:
     """Macroasperity wavevector q_m (1/m).
 
     With ``zeta = q/q0``, ``log P(zeta)`` first drops steeply (the large-scale
-    contact breaks up just above q0) and then turns into a slow, nearly power-law
-    decay. MODEL.md's definition is taken literally: q_m is where
-    ``d^2 log P / d(log zeta)^2`` has its first (positive) maximum, i.e. the convex
-    knee that ends the steep initial drop. Second differences on a fine log grid,
-    lightly smoothed. Returns q1 if there is no interior maximum.
+    contact breaks up over the long-wavelength part of the spectrum) and then turns
+    into a slow, nearly power-law decay. q_m is where ``d^2 log P / d(log zeta)^2``
+    has its first maximum (MODEL.md section 3): the convex knee that ends the steep
+    initial drop.
+
+    One reading is left out: the spectrum starts abruptly at q0 (C jumps from 0 to
+    C0), so P falls from 1 within a few per cent of q0 and ``d^2 log P`` has a
+    spike right at the lower edge, a cut-off artefact (it moves with the arbitrary
+    q0 and gives P(q_m) ~ 0.8, i.e. "macroasperity contacts" that cover most of the
+    nominal area). That edge peak is skipped: the search starts where the edge
+    transient, a monotonic decay of ``d^2 log P`` after its first positive peak, ends
+    (its first local minimum), and q_m is the first local maximum after it. For a
+    self-affine road with a roll-off this is the roll-off corner q_r (the end of the
+    plateau, where P stops falling steeply). Without a later maximum (no roll-off,
+    ``qr = q0``) the edge peak is returned, as before.
+
+    Second differences on the given grid if it is uniform in log q (else after
+    resampling to a fine uniform log grid), lightly smoothed. Returns q1 if there is no maximum at all.
     """
     x = np.log(q)
     y = np.log(np.maximum(P, 1e-300))
-    xf = np.linspace(x[0], x[-1], max(4 * x.size, 4000))
-    yf = np.interp(xf, x, y)
+    dx = np.diff(x)
+    if x.size >= 1000 and np.allclose(dx, dx[0], rtol=1e-6, atol=0.0):
+        xf, yf = x, y  # already uniform in log q: resampling would only add kinks
+    else:
+        xf = np.linspace(x[0], x[-1], max(4 * x.size, 4000))
+        yf = np.interp(xf, x, y)
     h = xf[1] - xf[0]
     d2 = np.zeros_like(yf)
     d2[1:-1] = (yf[2:] - 2 * yf[1:-1] + yf[:-2]) / (h * h)
     # light smoothing (a 5-point moving average) against interpolation kinks
     d2 = np.convolve(d2, np.ones(5) / 5, mode="same")
-    for k in range(3, xf.size - 3):
-        if d2[k] > 0 and d2[k] >= d2[k - 1] and d2[k] > d2[k + 1]:
-            return float(np.exp(xf[k]))
-    return float(q[-1])
+    n = xf.size
+    maxima = [k for k in range(3, n - 3) if d2[k] > 0 and d2[k] >= d2[k - 1] and d2[k] > d2[k + 1]]
+    if not maxima:
+        return float(q[-1])
+    k0 = maxima[0]
+    # end of the edge transient: first local minimum of d2 after the edge peak
+    k = k0 + 1
+    while k < n - 3 and d2[k + 1] <= d2[k]:
+        k += 1
+    later = [m for m in maxima if m > k]
+    return float(np.exp(xf[later[0]] if later else xf[k0]))
