@@ -249,7 +249,10 @@ class TireParams(_Params):
     footprint: FootprintParams = field(default_factory=FootprintParams)
     dt_s: float = 1.0e-4
     """Halving it changes mu_max by 0.8 % (backward Euler in the tread is first order)."""
-    body_substeps: int = 2
+    body_substeps: int = 5
+    """Body step 5e-4 s: mu changes by < 0.3 % against 1e-4 s.  The tread's
+    reaction reaches the body one body step late, which is stable while the
+    tread-on-block frequency times the body step stays below ~1.5 (checked)."""
     radial_stiffness_N_per_m: float = 2.2e5
     """Vertical tire spring used by the MuJoCo element for F_N."""
     radial_damping_Ns_per_m: float = 300.0

@@ -103,28 +103,27 @@ def P_of_q(G: np.ndarray) -> np.ndarray:
         return np.where(G > 0, erf(1.0 / (2.0 * np.sqrt(np.maximum(G, 1e-300)))), 1.0)
 
 
-def macroasperity_q(q: np.ndarray, P: np.ndarray) -> float:
+def macroasperity_q(q: np.ndarray, P: np.ndarray, edge: float = 1.05) -> float:
     """Macroasperity wavevector q_m (1/m).
 
     With ``zeta = q/q0``, ``log P(zeta)`` first drops steeply (the large-scale
     contact breaks up over the long-wavelength part of the spectrum) and then turns
     into a slow, nearly power-law decay. q_m is where ``d^2 log P / d(log zeta)^2``
     has its first maximum (MODEL.md section 3): the convex knee that ends the steep
-    initial drop.
+    initial drop. For a self-affine road with a roll-off this is the roll-off
+    corner q_r (the end of the plateau, where G(q) stops growing as q^4).
 
     One reading is left out: the spectrum starts abruptly at q0 (C jumps from 0 to
-    C0), so P falls from 1 within a few per cent of q0 and ``d^2 log P`` has a
-    spike right at the lower edge, a cut-off artefact (it moves with the arbitrary
-    q0 and gives P(q_m) ~ 0.8, i.e. "macroasperity contacts" that cover most of the
-    nominal area). That edge peak is skipped: the search starts where the edge
-    transient, a monotonic decay of ``d^2 log P`` after its first positive peak, ends
-    (its first local minimum), and q_m is the first local maximum after it. For a
-    self-affine road with a roll-off this is the roll-off corner q_r (the end of the
-    plateau, where P stops falling steeply). Without a later maximum (no roll-off,
-    ``qr = q0``) the edge peak is returned, as before.
+    C0), and when the plateau is rough P can fall from 1 to ~0.8 within a few per
+    cent of q0, which puts a spike of ``d^2 log P`` right at the lower edge. That
+    is a cut-off artefact (it moves with the arbitrary q0 and would make the
+    "macroasperity contacts" cover most of the nominal area), so maxima below
+    ``edge * q0`` are skipped when a later maximum exists; without one (no
+    roll-off, ``qr = q0``) the edge maximum is returned.
 
     Second differences on the given grid if it is uniform in log q (else after
-    resampling to a fine uniform log grid), lightly smoothed. Returns q1 if there is no maximum at all.
+    resampling to a fine uniform log grid), lightly smoothed. Returns q1 if there
+    is no maximum at all.
     """
     x = np.log(q)
     y = np.log(np.maximum(P, 1e-300))
@@ -139,14 +138,8 @@ def macroasperity_q(q: np.ndarray, P: np.ndarray) -> float:
     d2[1:-1] = (yf[2:] - 2 * yf[1:-1] + yf[:-2]) / (h * h)
     # light smoothing (a 5-point moving average) against interpolation kinks
     d2 = np.convolve(d2, np.ones(5) / 5, mode="same")
-    n = xf.size
-    maxima = [k for k in range(3, n - 3) if d2[k] > 0 and d2[k] >= d2[k - 1] and d2[k] > d2[k + 1]]
+    maxima = [k for k in range(3, xf.size - 3) if d2[k] > 0 and d2[k] >= d2[k - 1] and d2[k] > d2[k + 1]]
     if not maxima:
         return float(q[-1])
-    k0 = maxima[0]
-    # end of the edge transient: first local minimum of d2 after the edge peak
-    k = k0 + 1
-    while k < n - 3 and d2[k + 1] <= d2[k]:
-        k += 1
-    later = [m for m in maxima if m > k]
-    return float(np.exp(xf[later[0]] if later else xf[k0]))
+    inner = [k for k in maxima if xf[k] > x[0] + np.log(edge)]
+    return float(np.exp(xf[inner[0]] if inner else xf[maxima[0]]))
