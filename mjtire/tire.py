@@ -121,8 +121,8 @@ class Tire:
         nc, ns = nx * tr.columns_per_block, tr.n_slices
         self._bu = np.zeros((2, nx, ny))
         self._bv = np.zeros((2, nx, ny))
-        self._tu = np.zeros((2, nt, nc, ns))
-        self._tv = np.zeros((2, nt, nc, ns))
+        self._tu = np.zeros((2, nt, ns, nc))
+        self._tv = np.zeros((2, nt, ns, nc))
         self._r = np.zeros((nt, nc))
         self._nu = np.zeros((nt, nc))
         self._last = np.full((nt, nc), -10, np.int64)
@@ -135,7 +135,10 @@ class Tire:
         self._rhs = np.zeros((nx, ny))
         self._dv = np.zeros((nx, ny))
         self._work = np.zeros((nx, ny))
-        self._col_u = np.zeros(ns)
+        self._s_ub = np.zeros((2, nc))
+        self._s_vb = np.zeros((2, nc))
+        self._s_u = np.zeros((2, ns, nc))
+        self._s_f = np.zeros((2, nc))
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
         self.reset()
@@ -190,7 +193,7 @@ class Tire:
         """An independent tire in the same state (shares only the immutable layout)."""
         other = copy.copy(self)
         for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress",
-                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_col_u", "_out"):
+                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_f", "_out"):
             setattr(other, k, getattr(self, k).copy())
         other.energy = copy.copy(self.energy)
         return other
@@ -243,7 +246,7 @@ class Tire:
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
                   self._tu, self._tv, self._r, self._nu, self._last, self._contact, self._load, self._stress,
-                  self._col_u,
+                  self._s_ub, self._s_vb, self._s_u, self._s_f,
                   tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,

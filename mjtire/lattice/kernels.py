@@ -129,11 +129,140 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
 
 
 @njit
+def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
+              bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
+              t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+              att_i0, att_w, jb, y_row, scale,
+              fric_table, lv0, dlv, r0, pitch, dx, area,
+              v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
+              s_ub, s_vb, s_u, s_f, out):
+    """One tread step for the n consecutive columns ka.. of tread row jt.
+
+    Backward Euler for each column with the body's motion as boundary, the
+    friction on the bottom slice solved implicitly (see `sliding_speed`).
+    The column sweeps run across columns in the inner loop (vectorized);
+    the friction solve is per column.  Returns -1, or the column whose
+    friction solve saw non-finite input.
+    """
+    nx = bu.shape[1]
+    ns = tu.shape[2]
+    g_b = green[ns - 1]
+    # Body motion at each column's attachment, fresh columns, loads.
+    for q in range(n):
+        k = ka + q
+        i0 = att_i0[k]
+        i1 = i0 + 1 if i0 + 1 < nx else 0
+        w1 = att_w[k]
+        w0 = 1.0 - w1
+        for d in range(2):
+            s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
+            s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+        if last[jt, k] != step - 1:
+            # Fresh column: at rest on the body, unstressed.
+            for d in range(2):
+                ub = s_ub[d, q] - s_vb[d, q] * h
+                for l in range(ns):
+                    tu[d, jt, l, k] = ub
+                    tv[d, jt, l, k] = s_vb[d, q]
+            contact[jt, k] = 0
+            r[jt, k] = 0.0
+            nu_prev[jt, k] = 0.0
+        last[jt, k] = step
+        nload = load[jt, k] * scale
+        load[jt, k] = nload
+        if nload > 0.0 and contact[jt, k] == 0:
+            r[jt, k] = 0.0  # a block entering the footprint starts cold
+        contact[jt, k] = 1 if nload > 0.0 else 0
+    # Unconstrained step: right-hand side built inside the Thomas forward sweep.
+    for d in range(2):
+        a_in = a_slip_x if d == 0 else a_slip_y
+        for l in range(ns):
+            ml = t_mass[l]
+            cl = t_c[l]
+            cl1 = t_c[l + 1] if l + 1 < ns else 0.0
+            lb = l + 1 if l + 1 < ns else l
+            sub_l = t_sub[l]
+            inv_l = t_fac_inv[l]
+            if l == 0:
+                for q in range(n):
+                    k = ka + q
+                    u0 = tu[d, jt, 0, k]
+                    cu = cl * u0 + cl1 * (u0 - tu[d, jt, lb, k])
+                    rhs = ml * ((u0 + h * tv[d, jt, 0, k]) * inv_h2 - a_in) + cu * inv_h
+                    rhs += t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
+                    s_u[d, 0, q] = rhs * inv_l
+            else:
+                for q in range(n):
+                    k = ka + q
+                    u0 = tu[d, jt, l, k]
+                    cu = cl * (u0 - tu[d, jt, l - 1, k]) + cl1 * (u0 - tu[d, jt, lb, k])
+                    rhs = ml * ((u0 + h * tv[d, jt, l, k]) * inv_h2 - a_in) + cu * inv_h
+                    s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
+        for l in range(ns - 2, -1, -1):
+            fc = t_fac_c[l]
+            for q in range(n):
+                s_u[d, l, q] -= fc * s_u[d, l + 1, q]
+    # Friction on the bottom slices in contact.
+    for q in range(n):
+        k = ka + q
+        fx = 0.0
+        fy = 0.0
+        nload = load[jt, k]
+        if nload > 0.0:
+            w_tx = v_slip_x + (s_u[0, ns - 1, q] - tu[0, jt, ns - 1, k]) * inv_h
+            w_ty = v_slip_y + (s_u[1, ns - 1, q] - tu[1, jt, ns - 1, k]) * inv_h
+            wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
+            # Cold weight at mid-step slid distance (predicted with the
+            # previous step's speed): second order in the step.
+            cw = math.exp(-(r[jt, k] + 0.5 * h * nu_prev[jt, k]) / r0)
+            nu = sliding_speed(wt, g_b * nload * inv_h, cw, fric_table, lv0, dlv, nu_prev[jt, k])
+            if nu < 0.0:
+                return k
+            if wt > 0.0:
+                # From nu + (g_b / h) mu N = wt: no second mu lookup.
+                fmag = (wt - nu) * h / g_b
+                fx = -fmag * w_tx / wt
+                fy = -fmag * w_ty / wt
+                out[OUT_FRICTION_WORK] += fmag * nu * h
+            r[jt, k] += nu * h
+            nu_prev[jt, k] = nu
+            out[OUT_CONTACT_COLUMNS] += 1.0
+            if nu > 1e-3:
+                out[OUT_SLIDING_FRACTION] += 1.0
+            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
+            out[OUT_ROAD_X] += fx
+            out[OUT_ROAD_Y] += fy
+            out[OUT_MZ] += x_col * fy - y_row * fx
+        s_f[0, q] = fx
+        s_f[1, q] = fy
+        stress[0, jt, k] = fx / area
+        stress[1, jt, k] = fy / area
+    # Final state and the top springs' reaction on the body.
+    for d in range(2):
+        for l in range(ns):
+            gl = green[l]
+            for q in range(n):
+                k = ka + q
+                u1 = s_u[d, l, q] + s_f[d, q] * gl
+                tv[d, jt, l, k] = (u1 - tu[d, jt, l, k]) * inv_h
+                tu[d, jt, l, k] = u1
+        for q in range(n):
+            k = ka + q
+            ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
+            i0 = att_i0[k]
+            i1 = i0 + 1 if i0 + 1 < nx else 0
+            w1 = att_w[k]
+            f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
+            f_tread[d, i1, jb] += w1 * ftop / body_substeps
+    return -1
+
+
+@njit
 def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, r, nu_prev, last, contact, load, stress, col_u,
+            tu, tv, r, nu_prev, last, contact, load, stress, s_ub, s_vb, s_u, s_f,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
@@ -144,7 +273,8 @@ def advance(n_body, body_substeps, dt,
     """Advance the tire by n_body body steps at constant wheel kinematics.
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
-    tu, tv (2, nt, Nc, n): tread slices; r (nt, Nc) slid distance;
+    tu, tv (2, nt, n, Nc): tread slices (columns innermost, so that the
+    column sweeps vectorize across columns); r (nt, Nc) slid distance;
     last (nt, Nc) the tread step at which a column was last integrated (a
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
@@ -153,7 +283,7 @@ def advance(n_body, body_substeps, dt,
     through the footprint.  Results go to `out` (see OUT_* indices).
     """
     nx, ny = bu.shape[1], bu.shape[2]
-    nt, nc, ns = tu.shape[1], tu.shape[2], tu.shape[3]
+    nt, ns, nc = tu.shape[1], tu.shape[2], tu.shape[3]
     circ = nx * dx
     h = dt
     inv_h = 1.0 / h
@@ -177,11 +307,6 @@ def advance(n_body, body_substeps, dt,
     half_pitch = 0.5 * pitch
     sum_rim_x = 0.0
     sum_rim_y = 0.0
-    sum_road_x = 0.0
-    sum_road_y = 0.0
-    sum_mz = 0.0
-    n_contact_sum = 0.0
-    n_slide_sum = 0.0
     for nb in range(n_body):
         for d in range(2):
             for i in range(nx):
@@ -205,112 +330,31 @@ def advance(n_body, body_substeps, dt,
                     load[jt, k] = wgt
                     total += wgt
             scale = normal_load / total if total > 0.0 else 0.0
-            # Pass 2: dynamics of every column in the window.
+            # Pass 2: dynamics of every column in the window, row by row, in
+            # runs of consecutive columns (the window may wrap around k = 0).
+            n_win = kk_hi - kk_lo + 1
+            k_start = kk_lo % nc
+            first = min(n_win, nc - k_start)
             for jt in range(nt):
-                jb = tread_rows[jt]
-                y_row = row_y[jt]
-                for kk in range(kk_lo, kk_hi + 1):
-                    k = kk % nc
-                    x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
-                    i0 = att_i0[k]
-                    i1 = i0 + 1 if i0 + 1 < nx else 0
-                    w1 = att_w[k]
-                    w0 = 1.0 - w1
-                    if last[jt, k] != step - 1:
-                        # Fresh column: at rest on the body, unstressed.
-                        for d in range(2):
-                            ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * (tau - h)) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * (tau - h))
-                            vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
-                            for l in range(ns):
-                                tu[d, jt, k, l] = ub
-                                tv[d, jt, k, l] = vb
-                        contact[jt, k] = 0
-                        r[jt, k] = 0.0
-                        nu_prev[jt, k] = 0.0
-                    last[jt, k] = step
-                    nload = load[jt, k] * scale
-                    load[jt, k] = nload
-                    in_contact = nload > 0.0
-                    if in_contact and contact[jt, k] == 0:
-                        r[jt, k] = 0.0  # a block entering the footprint starts cold
-                    contact[jt, k] = 1 if in_contact else 0
-                    # Unconstrained backward-Euler step for x and y: the
-                    # right-hand side is built inside the Thomas forward sweep.
-                    w_tx = 0.0
-                    w_ty = 0.0
-                    for d in range(2):
-                        ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
-                        vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
-                        a_in = a_slip_x if d == 0 else a_slip_y
-                        col = tu[d, jt, k]
-                        vel = tv[d, jt, k]
-                        prev = 0.0
-                        u_above = 0.0
-                        for l in range(ns):
-                            u0 = col[l]
-                            cu = t_c[l] * (u0 - u_above)
-                            if l + 1 < ns:
-                                cu += t_c[l + 1] * (u0 - col[l + 1])
-                            rhs_l = t_mass[l] * ((u0 + h * vel[l]) * inv_h2 - a_in) + cu * inv_h
-                            if l == 0:
-                                rhs_l += t_k[0] * ub + t_c[0] * vb
-                            prev = (rhs_l - t_sub[l] * prev) * t_fac_inv[l]
-                            col_u[l] = prev
-                            u_above = u0
-                        for l in range(ns - 2, -1, -1):
-                            col_u[l] -= t_fac_c[l] * col_u[l + 1]
-                        for l in range(ns):
-                            vel[l] = col_u[l]  # holds u* until friction is known
-                        w_t = (v_slip_x if d == 0 else v_slip_y) + (col_u[ns - 1] - col[ns - 1]) * inv_h
-                        if d == 0:
-                            w_tx = w_t
-                        else:
-                            w_ty = w_t
-                    fx = 0.0
-                    fy = 0.0
-                    fmag = 0.0
-                    if in_contact:
-                        wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
-                        # Cold weight at mid-step slid distance (predicted with the
-                        # previous step's speed): second order in the step.
-                        cw = math.exp(-(r[jt, k] + 0.5 * h * nu_prev[jt, k]) / r0)
-                        nu = sliding_speed(wt, g_b * nload / h, cw, fric_table, lv0, dlv, nu_prev[jt, k])
-                        if nu < 0.0:
-                            out[OUT_ERROR] = ERR_FRICTION
-                            out[OUT_ERR_ROW] = jt
-                            out[OUT_ERR_COL] = k
-                            out[OUT_ERR_SUBSTEP] = step
-                            return
-                        if wt > 0.0:
-                            # From nu + (g_b / h) mu N = wt: no second mu lookup.
-                            fmag = (wt - nu) * h / g_b
-                            fx = -fmag * w_tx / wt
-                            fy = -fmag * w_ty / wt
-                            out[OUT_FRICTION_WORK] += fmag * nu * h
-                        r[jt, k] += nu * h
-                        nu_prev[jt, k] = nu
-                        n_contact_sum += 1.0
-                        if nu > 1e-3:
-                            n_slide_sum += 1.0
-                    for d in range(2):
-                        f = fx if d == 0 else fy
-                        ub = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
-                        vb = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
-                        col = tu[d, jt, k]
-                        vel = tv[d, jt, k]
-                        for l in range(ns):
-                            u1 = vel[l] + f * green[l]
-                            vel[l] = (u1 - col[l]) * inv_h
-                            col[l] = u1
-                        # Reaction of the top spring on the body, shared by the two blocks.
-                        ftop = t_k[0] * (col[0] - ub) + t_c[0] * (vel[0] - vb)
-                        f_tread[d, i0, jb] += w0 * ftop / body_substeps
-                        f_tread[d, i1, jb] += w1 * ftop / body_substeps
-                    stress[0, jt, k] = fx / area
-                    stress[1, jt, k] = fy / area
-                    sum_road_x += fx
-                    sum_road_y += fy
-                    sum_mz += x_col * fy - y_row * fx
+                for seg in range(2):
+                    ka = k_start if seg == 0 else 0
+                    n = first if seg == 0 else n_win - first
+                    if n <= 0:
+                        continue
+                    kk0 = kk_lo if seg == 0 else kk_lo + first
+                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
+                                    bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
+                                    t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+                                    att_i0, att_w, tread_rows[jt], row_y[jt], scale,
+                                    fric_table, lv0, dlv, r0, pitch, dx, area,
+                                    v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
+                                    s_ub, s_vb, s_u, s_f, out)
+                    if err >= 0:
+                        out[OUT_ERROR] = ERR_FRICTION
+                        out[OUT_ERR_ROW] = jt
+                        out[OUT_ERR_COL] = err
+                        out[OUT_ERR_SUBSTEP] = step
+                        return
         # Body: trapezoidal step under the tread's mean reaction and inertia.
         for d in range(2):
             a_in = a_slip_x if d == 0 else a_slip_y
@@ -353,10 +397,11 @@ def advance(n_body, body_substeps, dt,
     n_tread = n_body * body_substeps
     out[OUT_RIM_X] = sum_rim_x / n_body
     out[OUT_RIM_Y] = sum_rim_y / n_body
-    out[OUT_ROAD_X] = sum_road_x / n_tread
-    out[OUT_ROAD_Y] = sum_road_y / n_tread
-    out[OUT_MZ] = sum_mz / n_tread
+    n_contact = out[OUT_CONTACT_COLUMNS]
+    out[OUT_ROAD_X] /= n_tread
+    out[OUT_ROAD_Y] /= n_tread
+    out[OUT_MZ] /= n_tread
     out[OUT_ROLL] = roll
     out[OUT_STEP] = step
-    out[OUT_CONTACT_COLUMNS] = n_contact_sum / n_tread
-    out[OUT_SLIDING_FRACTION] = n_slide_sum / n_contact_sum if n_contact_sum > 0 else 0.0
+    out[OUT_CONTACT_COLUMNS] = n_contact / n_tread
+    out[OUT_SLIDING_FRACTION] = out[OUT_SLIDING_FRACTION] / n_contact if n_contact > 0 else 0.0

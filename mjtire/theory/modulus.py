@@ -241,13 +241,13 @@ def prony_from_spectrum(E_rubbery_Pa: float, E_glassy_Pa: float, E_knee_Pa: floa
 
 
 def passenger_tread() -> PronyModulus:
-    """Default filled SBR-like passenger tread compound (see docs/theory.md).
+    """Default filled passenger tread compound (see docs/theory.md).
 
-    Rubbery modulus 3 MPa, glassy 1 GPa. WLF shift with T_ref = -40 C (about the
-    glass transition), C1 = 17.44, C2 = 51.6 K (the "universal" constants). Relaxation
-    spectrum (at T_ref): glass-transition branch alpha = 0.6 below tau = 1e4 s, a broad
-    filler tail alpha = 0.15 from 1e4 s to 1e16 s with E' about 20 MPa at the knee;
-    tan delta about 0.25 over the tail and a peak of about 0.7 (10 Hz peak near -25 C).
+    Rubbery modulus 3 MPa, glassy 1 GPa. Arrhenius shift referenced to 20 C with an
+    apparent activation energy Ea = 200 kJ/mol (0.85 decades per 10 C at 80 C; fitted
+    for the tire range 60-100 C, not valid near T_g). Relaxation spectrum (at 20 C):
+    glass-transition branch alpha = 0.6 below tau = 10^2.7 s, a broad filler tail
+    alpha = 0.2 (tan delta about 0.3) up to 10^14.7 s with E' about 20 MPa at the knee.
     """
-    shift = WLFShift(T_ref_C=-40.0, C1=17.44, C2_K=51.6)
-    return prony_from_spectrum(3.0e6, 1.0e9, 20.0e6, 4.0, 0.6, 0.15, 16.0, shift)
+    shift = ArrheniusShift(T_ref_C=20.0, Ea_J_per_mol=200.0e3)
+    return prony_from_spectrum(3.0e6, 1.0e9, 20.0e6, 2.7, 0.6, 0.2, 14.7, shift)

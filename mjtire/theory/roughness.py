@@ -259,6 +259,7 @@ def load_table(path: str, q1_per_m: float | None = None) -> TabulatedRoughness:
 
 
 def passenger_asphalt() -> SelfAffineRoughness:
-    """The default asphalt road (see docs/theory.md): H = 0.8, h_rms = 0.5 mm,
-    q0 = 1e3 1/m (roll-off qr = 2e3 1/m), q1 = 3e6 1/m (yield cut-off)."""
-    return SelfAffineRoughness(H=0.8, h_rms_m=0.5e-3, q0_per_m=1.0e3, q1_per_m=3.0e6, qr_per_m=2.0e3)
+    """The default asphalt road (see docs/theory.md): H = 0.7, h_rms = 0.16 mm,
+    q0 = 300 1/m, roll-off qr = 800 1/m (aggregate, 7.9 mm), q1 = 3e6 1/m (yield
+    cut-off); rms slope 1.8."""
+    return SelfAffineRoughness(H=0.7, h_rms_m=0.16e-3, q0_per_m=300.0, q1_per_m=3.0e6, qr_per_m=800.0)
