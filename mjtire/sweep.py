@@ -60,6 +60,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import dataclasses
 import math
 import os
 import sys
@@ -417,18 +418,26 @@ def record_block_history(tire, load_N: float, dt_s: float | None = None) -> list
     The column is in the middle tread row, the first one wholly ahead of the
     leading edge (smallest x above the largest half length plus one tread
     pitch, so that the history starts before the column touches).  The tire keeps
-    its current kinematics; samples every `dt_s` (default: one body step,
-    clamped to 1e-4..5e-4 s) from there until it is 5 pitches behind the
-    trailing edge (or one revolution, or 50 ms at a standstill).  Out of
-    contact `Tire.column_state` reports zero stress.
+    its current kinematics; samples every `dt_s` (default: every tread step,
+    on a copy of the tire whose body steps with the tread) from there until
+    it is 5 pitches behind the trailing edge (or one revolution, or 50 ms at
+    a standstill).  The stress is the shear in the block's bottom layer
+    (`Tire.column_state`): the friction stress while it grips, its ringing
+    after it leaves.
     """
+    # Sample every tread step: continue on a copy whose body steps with the tread.
+    from .tire import Tire
+
+    fine = Tire(dataclasses.replace(tire.params, body_substeps=1))
+    fine.set_state(tire.get_state())
+    tire = fine
     row = tire.params.lattice.ny_tread // 2
     n_cols = tire.params.lattice.nx * tire.params.tread.columns_per_block
     a = float(np.max(tire.footprint.half_lengths_m(load_N)))
     xs = np.array([tire.column_state(row, k)["x_m"] for k in range(n_cols)])
     ahead = np.nonzero(xs > a + tire.tread.pitch_m)[0]
     col = int(ahead[np.argmin(xs[ahead])]) if len(ahead) else int(np.argmax(xs))
-    dt = dt_s if dt_s is not None else min(max(tire.body_dt, 1e-4), 5e-4)
+    dt = dt_s if dt_s is not None else tire.params.dt_s
     v_R = abs(tire.slip.v_R_mps)
     t_max = min(tire.params.lattice.circumference_m / v_R, 0.25) if v_R > 1e-3 else 0.05
     t0 = tire.t

@@ -315,14 +315,25 @@ class Tire:
                 "sliding_speed_mps": self._nu[jt, k]}
 
     def column_state(self, row: int, column: int) -> dict[str, float]:
-        """One tread column: footprint x (m), friction stress (Pa), slid distance (m), in contact."""
+        """One tread column: footprint x (m), the shear stress in its bottom layer
+        (Pa; equals the friction stress while it grips, and shows its ringing
+        after it leaves the footprint), slid distance (m), in contact."""
         pitch, dx = self.tread.pitch_m, self.body.dx_m
         C = self.params.lattice.circumference_m
         x = ((column + 0.5) * pitch - 0.5 * dx - self._roll + 0.5 * C) % C - 0.5 * C
         live = self._last[row, column] == self._step
-        return {"x_m": x, "stress_x_Pa": self._stress[0, row, column] if live else 0.0,
-                "stress_y_Pa": self._stress[1, row, column] if live else 0.0,
-                "slid_m": self._r[row, column] if live else 0.0,
+        shear = [0.0, 0.0]
+        ns = self.params.tread.n_slices
+        if live:
+            for d in range(2):
+                if ns >= 2:
+                    u, v = self._tu[d, row, -2:, column], self._tv[d, row, -2:, column]
+                    f = self.tread.k[-1] * (u[1] - u[0]) + self.tread.c[-1] * (v[1] - v[0])
+                    shear[d] = float(f / self.tread.area_m2)
+                else:
+                    shear[d] = float(self._stress[d, row, column])
+        return {"x_m": float(x), "stress_x_Pa": shear[0], "stress_y_Pa": shear[1],
+                "slid_m": float(self._r[row, column]) if live else 0.0,
                 "in_contact": bool(live and self._contact[row, column])}
 
     def body_energy_J(self) -> float:
