@@ -28,7 +28,8 @@ def _parser() -> argparse.ArgumentParser:
     sw.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
     sw.add_argument("--rrd", default=None, help="also write a Rerun recording")
     sw.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores, at most 2)")
-    sw.add_argument("--dask", default=None, metavar="ADDRESS", help="run the points on a Dask scheduler (pip install 'mjtire[dask]')")
+    sw.add_argument("--dask", default=None, metavar="ADDRESS",
+                    help="run the points on a Dask scheduler (pip install 'mjtire[dask]')")
     sw.add_argument("--restart", action="store_true", help="ignore the points already done in DIR")
 
     rn = sub.add_parser("run", help="a kind = 'vehicle' scenario in MuJoCo (e.g. ABS braking)")

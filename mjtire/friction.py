@@ -206,12 +206,12 @@ class FrictionLaw:
     temperature_C: float
 
     @classmethod
-    def from_params(cls, p: FrictionParams) -> "FrictionLaw":
+    def from_params(cls, p: FrictionParams) -> FrictionLaw:
         branches = load_branches(p.branches_csv) if p.branches_csv else load_branches(compound_path(p.compound))
         return cls.from_branches(branches, p)
 
     @classmethod
-    def from_branches(cls, branches: Branches, p: FrictionParams) -> "FrictionLaw":
+    def from_branches(cls, branches: Branches, p: FrictionParams) -> FrictionLaw:
         D = p.D_m if p.D_m is not None else branches.D_m
         if D is None:
             raise ParameterError("friction.D_m", "not given and the branches file has no '# D_m = ...' line")

@@ -125,7 +125,7 @@ class ElementState:
 
 # -- the process-global dispatcher ------------------------------------------
 
-_registry: "weakref.WeakKeyDictionary[mujoco.MjData, list[TireElement]]" = weakref.WeakKeyDictionary()
+_registry: weakref.WeakKeyDictionary[mujoco.MjData, list[TireElement]] = weakref.WeakKeyDictionary()
 _previous_callback = None
 _installed_count = 0
 
@@ -155,7 +155,7 @@ def _release() -> None:
         _previous_callback = None
 
 
-def installed_elements(data: mujoco.MjData) -> list["TireElement"]:
+def installed_elements(data: mujoco.MjData) -> list[TireElement]:
     """The elements currently installed on this MjData."""
     return list(_registry.get(data, ()))
 
@@ -241,7 +241,7 @@ class TireElement:
                                    "that applies the tire force")
 
     # -- installation ------------------------------------------------------
-    def install(self) -> "TireElement":
+    def install(self) -> TireElement:
         """Register on self.data and make sure the dispatcher is the passive callback."""
         if self._installed:
             return self

@@ -281,7 +281,7 @@ class TireParams(_Params):
         obj.validate(prefix)
         return obj
 
-    def replace(self, **sections) -> "TireParams":
+    def replace(self, **sections) -> TireParams:
         """A copy with some sections or scalars replaced."""
         return dataclasses.replace(self, **sections)
 

@@ -258,7 +258,7 @@ class RerunRecorder:
         rec.log("lattice/undeformed", rr.Points2D.from_fields(colors=[[160, 160, 160]]), static=True)
         rec.log("lattice/deformed", rr.Points2D.from_fields(colors=[[31, 119, 180]]), static=True)
         if self.kind == "vehicle":
-            for name, cols in _SERIES_VIEWS:
+            for _, cols in _SERIES_VIEWS:
                 for c in cols:
                     rec.log(f"timeseries/{c}", rr.SeriesLines(names=[c]), static=True)
             for c in ("stress_x_Pa", "stress_y_Pa"):
@@ -529,7 +529,7 @@ def _is_number(v) -> bool:
         return False
 
 
-def make_recorder(path: str | os.PathLike | None, kind: str = "vehicle", **options) -> "Recorder":
+def make_recorder(path: str | os.PathLike | None, kind: str = "vehicle", **options) -> Recorder:
     """`RerunRecorder(path)` when a path is given (e.g. from ``--rrd``), else a `NullRecorder`."""
     if path is None:
         return NullRecorder()

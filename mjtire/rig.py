@@ -21,8 +21,8 @@ passes first, the point is returned with settled = False.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import numpy as np
 

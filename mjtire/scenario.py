@@ -108,9 +108,11 @@ def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
     foot = dict(check_keys(data.get("footprint"), {f for f in FootprintParams.__dataclass_fields__}, "footprint"))
     if foot.get("pressure_map_csv"):
         foot["pressure_map_csv"] = str(resolve_path(foot["pressure_map_csv"], base_dir, "footprint.pressure_map_csv"))
+    lattice = check_keys(tire.pop("lattice", None), set(LatticeParams.__dataclass_fields__), "tire.lattice")
+    tread = check_keys(tire.pop("tread", None), set(TreadParams.__dataclass_fields__), "tire.tread")
     merged = {
-        "lattice": {**base.lattice.to_dict(), **check_keys(tire.pop("lattice", None), set(LatticeParams.__dataclass_fields__), "tire.lattice")},
-        "tread": {**base.tread.to_dict(), **check_keys(tire.pop("tread", None), set(TreadParams.__dataclass_fields__), "tire.tread")},
+        "lattice": {**base.lattice.to_dict(), **lattice},
+        "tread": {**base.tread.to_dict(), **tread},
         "friction": {**base.friction.to_dict(), **check_keys(fric, set(FrictionParams.__dataclass_fields__), "friction")},
         "footprint": {**base.footprint.to_dict(), **foot},
     }

@@ -189,7 +189,7 @@ class Tire:
         self.energy = copy.copy(state["energy"])
         self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
 
-    def copy(self) -> "Tire":
+    def copy(self) -> Tire:
         """An independent tire in the same state (shares only the immutable layout)."""
         other = copy.copy(self)
         for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress",

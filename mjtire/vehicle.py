@@ -47,16 +47,26 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import mujoco
 import numpy as np
 
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .mujoco_element import TireElement, TireElementError
-from .scenario import MODELS_DIR, ScenarioError, apply_overrides, check_keys, load_toml, number, resolve_path, tire_params
+from .scenario import (
+    MODELS_DIR,
+    ScenarioError,
+    apply_overrides,
+    check_keys,
+    load_toml,
+    number,
+    resolve_path,
+    tire_params,
+)
 from .tire import Tire, TireError
 
 G = 9.80665

@@ -1,6 +1,5 @@
 """The MuJoCo tire element: kinematics, time keying, registry, errors, and the steady rig curve."""
 
-import math
 from pathlib import Path
 
 import mujoco

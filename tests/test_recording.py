@@ -18,8 +18,7 @@ import pyarrow as pa  # noqa: E402  (rerun's dependency)
 from rerun.chunk import RrdReader  # noqa: E402
 
 from mjtire.io import write_csv_atomic  # noqa: E402
-from mjtire.recording import (TIMESERIES_COLUMNS, NullRecorder, Recorder, RerunRecorder,  # noqa: E402
-                              make_recorder, stress_colors)
+from mjtire.recording import TIMESERIES_COLUMNS, NullRecorder, Recorder, RerunRecorder, make_recorder, stress_colors  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -183,7 +182,7 @@ def test_tread_block_against_time(vehicle_run):
 # -- sweeps ------------------------------------------------------------------------
 def sweep_rows():
     rows = []
-    for i, s in enumerate(np.linspace(0.0, 0.3, 7)):
+    for s in np.linspace(0.0, 0.3, 7):
         mu = 1.1 * np.sin(1.9 * np.arctan(12 * s))
         rows.append({"slip": s, "slip_angle_deg": 0.0, "mu_x": mu, "mu_y": 0.0, "Fx_N": -mu * 3500,
                      "Fy_N": 0.0, "Mz_Nm": -3.0 * s, "Fz_N": 3500.0, "speed_mps": 27.0, "load_N": 3500.0})

@@ -1,6 +1,5 @@
 """Every shipped scenario loads and resolves; the sweep studies are all there."""
 import math
-from pathlib import Path
 
 import pytest
 

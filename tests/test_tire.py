@@ -197,5 +197,5 @@ def test_mu_max_converges_under_step_and_mesh_refinement():
     for name, params in variants.items():
         t = Tire(params)
         mu_max[name] = max(steady_state(t, 27.0, s, 0.0, 2000.0, QUICK).mu_x for s in (0.045, 0.05, 0.055))
-    for name, value in mu_max.items():
+    for value in mu_max.values():
         assert abs(value - mu_max["base"]) < 0.01 * mu_max["base"], mu_max

@@ -1,7 +1,6 @@
 """Vehicle runs: balances over a braking run, standstill, scenarios and the CLI's errors."""
 
 import json
-import math
 import subprocess
 import sys
 from pathlib import Path
@@ -131,7 +130,8 @@ def test_bad_inputs_raise_scenario_errors(tmp_path):
         run_vehicle(scenario(model__body="front_wheel"), SCEN)
     contact = tmp_path / "contact.xml"
     contact.write_text((ROOT / "models/quarter_car/quarter_car.xml").read_text()
-                       .replace('<geom name="tire" class="tire"/>', '<geom name="tire" class="tire" contype="1" conaffinity="1"/>'))
+                       .replace('<geom name="tire" class="tire"/>',
+                                '<geom name="tire" class="tire" contype="1" conaffinity="1"/>'))
     with pytest.raises(ScenarioError, match="geom tire has native contact on"):
         run_vehicle(scenario(model__mjcf=str(contact)), SCEN)
 

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .._jit import njit
 from ..friction import sliding_speed
 
@@ -283,13 +281,12 @@ def advance(n_body, body_substeps, dt,
     through the footprint.  Results go to `out` (see OUT_* indices).
     """
     nx, ny = bu.shape[1], bu.shape[2]
-    nt, ns, nc = tu.shape[1], tu.shape[2], tu.shape[3]
+    nt, nc = tu.shape[1], tu.shape[3]
     circ = nx * dx
     h = dt
     inv_h = 1.0 / h
     inv_h2 = inv_h * inv_h
     hb = dt * body_substeps
-    g_b = green[ns - 1]
     for q in range(OUT_SIZE):
         out[q] = 0.0
     roll = roll0
@@ -307,7 +304,7 @@ def advance(n_body, body_substeps, dt,
     half_pitch = 0.5 * pitch
     sum_rim_x = 0.0
     sum_rim_y = 0.0
-    for nb in range(n_body):
+    for _ in range(n_body):
         for d in range(2):
             for i in range(nx):
                 for j in range(ny):
