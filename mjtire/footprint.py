@@ -46,11 +46,6 @@ class FootprintGeometry:
     def half_lengths_m(self, normal_load_N: float) -> np.ndarray:
         return self.alpha * self.length_scale_m(normal_load_N)
 
-    def contact_length_m(self, normal_load_N: float) -> float:
-        """Length of the longest row in contact."""
-        a = self.half_lengths_m(normal_load_N)
-        return float(2.0 * np.max(np.where(self.cover > 0, a, 0.0)))
-
 
 def tread_row_y(lattice: LatticeParams) -> np.ndarray:
     """Lateral position of each tread row's centre line (m)."""

@@ -4,9 +4,14 @@ The lattice of MODEL.md section 4 has eight spring and damper values: for the
 tread area and for the sidewalls, an elongation stiffness k with damping gamma
 and a bending stiffness k' with damping gamma'.  They are given here as mesh
 independent membrane moduli (N/m) and damping times (s), from which the
-springs of any mesh follow (see `LatticeParams.springs`), so that refining
-the mesh refines the same tire.  For the default 100 x 10 mesh the springs are
-listed in `LatticeParams.springs` docstring and in README.md.
+springs of any mesh follow (`mjtire.lattice.layout.body_layout`), so that
+refining the mesh refines the same tire.  For the default 100 x 10 mesh
+(`Tire().body.describe_springs()`):
+
+    tread    k  = 6.72e6 N/m   gamma  = 336 N s/m   (x, along the circumference)
+    tread    k' = 2.38e5 N/m   gamma' = 47.6 N s/m  (x, between tread rows)
+    sidewall k  = 9.21e3 N/m   gamma  = 3.22 N s/m  (y, across the sidewall)
+    sidewall k' = 4.87e3 N/m   gamma' = 2.44 N s/m  (x, across the sidewall)
 
 Default passenger tire (205/55 R16-like) and the targets it was chosen for
 (checked by tests/test_tire.py; figures in README.md):
@@ -43,19 +48,30 @@ class ParameterError(ValueError):
         self.problem = problem
 
 
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def _positive(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+    if not (_is_number(value) and value > 0):
         raise ParameterError(name, f"must be a positive number, got {value!r}")
 
 
 def _nonneg(name: str, value: float) -> None:
-    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+    if not (_is_number(value) and value >= 0):
         raise ParameterError(name, f"must be a non-negative number, got {value!r}")
 
 
 def _posint(name: str, value: int, minimum: int = 1) -> None:
     if not (isinstance(value, int) and not isinstance(value, bool) and value >= minimum):
         raise ParameterError(name, f"must be an integer >= {minimum}, got {value!r}")
+
+
+def _coerce(field: dataclasses.Field, value):
+    """TOML integers where floats are expected (pressure_Pa = 100000) become floats."""
+    if field.type.startswith("float") and isinstance(value, int) and not isinstance(value, bool):
+        return float(value)
+    return value
 
 
 class _Params:
@@ -68,10 +84,7 @@ class _Params:
         for key, value in data.items():
             if key not in names:
                 raise ParameterError(prefix + key, f"unknown key (known: {', '.join(sorted(names))})")
-            default = getattr(cls, key, None) if not callable(getattr(cls, key, None)) else None
-            if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
-                value = float(value)
-            kwargs[key] = value
+            kwargs[key] = _coerce(names[key], value)
         try:
             obj = cls(**kwargs)
         except TypeError as exc:  # wrong types reach the dataclass
@@ -193,7 +206,7 @@ class FrictionParams(_Params):
         if self.D_m is not None:
             _positive(prefix + "D_m", self.D_m)
         _positive(prefix + "r0_over_D", self.r0_over_D)
-        if not (isinstance(self.temperature_C, (int, float)) and -60.0 <= self.temperature_C <= 250.0):
+        if not (_is_number(self.temperature_C) and -60.0 <= self.temperature_C <= 250.0):
             raise ParameterError(prefix + "temperature_C", f"must be within -60..250 C, got {self.temperature_C!r}")
         if not isinstance(self.compound, str) or not self.compound:
             raise ParameterError(prefix + "compound", "must be a non-empty string")
@@ -229,7 +242,7 @@ class FootprintParams(_Params):
         _positive(prefix + "width_m", self.width_m)
         _positive(prefix + "pressure_Pa", self.pressure_Pa)
         _positive(prefix + "trapezoid_ratio", self.trapezoid_ratio)
-        if not (isinstance(self.inlet_gradient, (int, float)) and -0.9 <= self.inlet_gradient <= 0.9):
+        if not (_is_number(self.inlet_gradient) and -0.9 <= self.inlet_gradient <= 0.9):
             raise ParameterError(prefix + "inlet_gradient", f"must be within -0.9..0.9, got {self.inlet_gradient!r}")
         if self.shape == "map" and not self.pressure_map_csv:
             raise ParameterError(prefix + "pressure_map_csv", "is required for shape = 'map'")
@@ -271,12 +284,12 @@ class TireParams(_Params):
                 sections[name] = sub.from_dict(value, prefix + name + ".")
             else:
                 raise ParameterError(prefix + name, "must be a table")
-        scalar_names = {f.name for f in dataclasses.fields(cls)} - set(cls._SECTIONS)
+        scalar_fields = {f.name: f for f in dataclasses.fields(cls) if f.name not in cls._SECTIONS}
         for key in data:
-            if key not in scalar_names:
-                known = sorted(scalar_names | set(cls._SECTIONS))
+            if key not in scalar_fields:
+                known = sorted(set(scalar_fields) | set(cls._SECTIONS))
                 raise ParameterError(prefix + key, f"unknown key (known: {', '.join(known)})")
-        scalars = {k: (float(v) if isinstance(getattr(cls, k), float) and isinstance(v, int) else v) for k, v in data.items()}
+        scalars = {k: _coerce(scalar_fields[k], v) for k, v in data.items()}
         obj = cls(**sections, **scalars)
         obj.validate(prefix)
         return obj

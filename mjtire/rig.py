@@ -184,20 +184,6 @@ def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad
                        load_N, settled, tire.t - t0, tire.max_body_displacement_m())
 
 
-def sweep_points(tire: Tire, speed_mps: float, load_N: float, slips, slip_angles_rad,
-                 criterion: SettleCriterion = SettleCriterion(), progress: Callable[[SteadyPoint], None] | None = None
-                 ) -> list[SteadyPoint]:
-    """Steady points over the (slip, slip angle) pairs, in order, with continuation."""
-    points = []
-    tire.reset()
-    for s, th in zip(slips, slip_angles_rad):
-        pt = steady_state(tire, speed_mps, s, th, load_N, criterion)
-        points.append(pt)
-        if progress is not None:
-            progress(pt)
-    return points
-
-
 @dataclass(frozen=True)
 class CurveFigures:
     """Derived figures of a curve (None where they do not apply)."""
