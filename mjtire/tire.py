@@ -102,6 +102,10 @@ class EnergyLedger:
 class Tire:
     """A Persson lattice tire.  See the module docstring for conventions."""
 
+    # Arrays that evolve (state) and the kernel's scratch space.
+    _STATE = ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress")
+    _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_f", "_out")
+
     def __init__(self, params: TireParams | None = None):
         self.params = p = params or TireParams()
         p.validate()
@@ -155,10 +159,9 @@ class Tire:
     # -- state -----------------------------------------------------------
     def reset(self, t: float = 0.0) -> None:
         """Undeformed tire at rest, time t."""
-        for a in (self._bu, self._bv, self._tu, self._tv, self._r, self._nu, self._load, self._stress):
-            a.fill(0.0)
-        self._contact.fill(0)
-        self._last.fill(-10)
+        for k in self._STATE:
+            getattr(self, k).fill(0)
+        self._last.fill(-10)  # no column was integrated in the previous step
         self.t = float(t)
         self._step = 0
         self._roll = 0.0
@@ -172,8 +175,7 @@ class Tire:
 
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
-        keys = ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress")
-        state = {k: getattr(self, k).copy() for k in keys}
+        state = {k: getattr(self, k).copy() for k in self._STATE}
         state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder,
                      wheel=self.wheel, prev_slip_v=self._prev_slip_v, force=self.force,
                      energy=copy.copy(self.energy), contact_columns=self.contact_columns,
@@ -181,7 +183,7 @@ class Tire:
         return state
 
     def set_state(self, state: dict) -> None:
-        for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress"):
+        for k in self._STATE:
             getattr(self, k)[...] = state[k]
         self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
         self._remainder, self.wheel = state["remainder"], state["wheel"]
@@ -192,8 +194,7 @@ class Tire:
     def copy(self) -> Tire:
         """An independent tire in the same state (shares only the immutable layout)."""
         other = copy.copy(self)
-        for k in ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress",
-                  "_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_f", "_out"):
+        for k in self._STATE + self._SCRATCH:
             setattr(other, k, getattr(self, k).copy())
         other.energy = copy.copy(self.energy)
         return other

@@ -199,3 +199,15 @@ def test_mu_max_converges_under_step_and_mesh_refinement():
         mu_max[name] = max(steady_state(t, 27.0, s, 0.0, 2000.0, QUICK).mu_x for s in (0.045, 0.05, 0.055))
     for value in mu_max.values():
         assert abs(value - mu_max["base"]) < 0.01 * mu_max["base"], mu_max
+
+
+def test_copies_and_restored_states_continue_bit_identically(tire):
+    steady_state(tire, 20.0, 0.05, math.radians(1.0), 2000.0, QUICK, fresh=True)
+    fork = tire.copy()
+    saved = tire.get_state()
+    a = [tire.advance(1e-3) for _ in range(20)]
+    b = [fork.advance(1e-3) for _ in range(20)]
+    assert a == b
+    tire.set_state(saved)
+    c = [tire.advance(1e-3) for _ in range(20)]
+    assert a == c
