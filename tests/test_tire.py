@@ -211,3 +211,14 @@ def test_copies_and_restored_states_continue_bit_identically(tire):
     tire.set_state(saved)
     c = [tire.advance(1e-3) for _ in range(20)]
     assert a == c
+
+
+@pytest.mark.parametrize("speed, slip", [(50.0, 0.05), (50.0, 1.0), (0.5, 0.2)])
+def test_stable_across_the_speed_range(tire, speed, slip):
+    tire.reset()
+    res = TireTestRig(tire, speed=speed, normal_load=2000.0, slip=slip).run(0.3)
+    assert np.all(np.isfinite(res.fx_N))
+    tail = slice(-round(3e3 / tire.rotational_mode.frequency_Hz), None)
+    mu_rim, mu_road = res.mu_x[tail].mean(), (-res.road_fx_N[tail] / 2000.0).mean()
+    assert 0.2 < mu_road < 1.5
+    assert abs(mu_rim - mu_road) < 0.02
