@@ -98,12 +98,24 @@ def test_branch_grids_converge():
     assert np.allclose(bc.mu_hot, bf.mu_hot, rtol=1e-2)
 
 
-@pytest.mark.xfail(reason="with the stronger flash heating of the 2nd default compound the transient "
-                          "flash temperature (lagged source, transient.py) overshoots (>1000 K) once the block "
-                          "breaks loose at s >= 0.07; open: an implicit/sub-stepped heat source", strict=False)
+def test_transient_flash_stable_and_saturates_at_80C(theory):
+    # strong heating (the tire's 80 C, 5 m/s): the implicit source must not overshoot;
+    # T_q rises with slid distance and saturates at the hot branch's flash temperature
+    v = 5.0
+    mu_hot, dT, _ = theory.hot_state(v, 80.0, tol_K=1e-3)
+    mu_cold = theory.mu_cold([v], 80.0)[0]
+    t, x, mu, dTt = constant_speed_history(theory, v, 80.0, 1.5 * theory.D_m, 150)
+    assert mu[0] > mu_hot + 0.5 * (mu_cold - mu_hot)  # starts near the cold branch
+    assert np.all(dTt[x < 0.5 * theory.D_m][1:] >= dTt[x < 0.5 * theory.D_m][:-1])
+    assert dTt.max() < 1.1 * dT.max()
+    assert abs(mu[-1] - mu_hot) < 0.01 * mu_hot
+    assert abs(dTt[-1] - dT.max()) < 0.02 * dT.max()
+
+
 def test_single_block_converges_in_time_and_agrees_with_law(theory):
-    slips = (0.005, 0.05, 0.09)  # beyond ~0.1 the 80 C hot branch falls steeply with v (stick-slip roots)
-    # at the tire's 80 C (at 60 C the default compound's friction peak sits at 0.02 m/s)
+    slips = (0.005, 0.05, 0.09)
+    # at the tire's 80 C (at 60 C the default compound's friction peak sits at 0.02 m/s);
+    # at s = 0.05 and 0.09 the block breaks loose (slip event) once flash heating weakens friction
     r1 = single_block_check(theory, SingleBlockParams(T0_C=80.0, n_steps=300, slips=slips))
     r2 = single_block_check(theory, SingleBlockParams(T0_C=80.0, n_steps=600, slips=slips))
     assert np.allclose(r1.mu_full, r2.mu_full, rtol=0.02, atol=0.005)
@@ -111,7 +123,12 @@ def test_single_block_converges_in_time_and_agrees_with_law(theory):
     # small slip: the block barely slides, both laws give the same friction
     assert abs(r2.mu_full[0] - r2.mu_law[0]) < 1e-3
     assert r2.max_abs_difference < 0.15
-    assert np.all(np.diff(r2.mu_full) > 0)
+    assert r2.mu_full[1] > r2.mu_full[0] and r2.mu_full[1] > r2.mu_full[2]  # peak near s = 0.05
+    # no runaway: the slip event's flash temperature stays bounded and T_q relaxes after it
+    for dT in r2.dT_full:
+        assert np.all(np.isfinite(dT)) and dT.max() < 400.0
+        j = int(np.argmax(dT))
+        assert dT.max() < 1.0 or j + 3 >= dT.size or np.all(np.diff(dT[j:j + 4]) < 0)
 
 
 def test_1d_to_2d_conversion_power_law():

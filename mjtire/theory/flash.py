@@ -16,7 +16,8 @@ with the matrix of :func:`steady_kernel`.
 
 Time-dependent (single block): f is piecewise constant on each time step; the
 exponential is integrated exactly over each step and Gamma is taken at the step's
-mid position (:func:`history_heat`).
+mid position, or at the mid positions of sub-intervals when the step slides farther
+than 0.02 D (:func:`history_heat`, :func:`interval_weights`).
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ import numpy as np
 
 from ._jit import jit
 
-__all__ = ["h_gamma", "Hh", "k_grid", "steady_kernel", "history_heat"]
+__all__ = ["h_gamma", "Hh", "k_grid", "steady_kernel", "history_heat", "interval_weights"]
 
 
 def h_gamma(w) -> np.ndarray:
@@ -92,13 +93,47 @@ def _h_scalar(w):
     return 1.0 - (2.0 / math.pi) * (w * math.sqrt(1.0 - w * w) + math.asin(w))
 
 
+# an interval whose slid distance exceeds _SUB * D is split into equal sub-intervals
+# (Gamma at each one's mid position): a slip event can move the block by ~D in one step
+_SUB = 0.02
+_NSUB_MAX = 400
+
+
+@jit
+def interval_weights(t0, t1, x0, x1, t_now, x_now, D, ck, g, out):
+    """``out[k] += g[k] * int_{t0}^{t1} Gamma(t_now, t') exp(-ck (t_now - t')) dt'`` for
+    one interval with x linear in t' from x0 to x1 (Gamma by the midpoint rule on
+    sub-intervals of at most ``_SUB * D`` slid distance, the exponential exactly)."""
+    if (x_now - x1) >= D:
+        return
+    nk = ck.shape[0]
+    dx = x1 - x0
+    nsub = 1
+    if dx > _SUB * D:
+        nsub = min(int(dx / (_SUB * D)) + 1, _NSUB_MAX)
+    h = (t1 - t0) / nsub
+    for s in range(nsub):
+        gam = _h_scalar((x_now - (x0 + (s + 0.5) * dx / nsub)) / D)
+        if gam <= 0.0:
+            continue
+        tau1 = t_now - (t0 + (s + 1) * h)
+        for m in range(nk):
+            c = ck[m]
+            cdt = c * h
+            if cdt < 1e-8:
+                e = h * math.exp(-c * tau1)
+            else:
+                e = math.exp(-c * tau1) * (-math.expm1(-cdt)) / c
+            out[m] += gam * e * g[m]
+
+
 @jit
 def history_heat(n, t, x, g, t_now, x_now, ck, out):
     """Heat term per k for the time-dependent flash temperature.
 
     Intervals ``[t[j], t[j+1]]``, ``j < n``, carry ``g[j, :] = sum_q' B(q', k) f_j(q') wq'``
-    (K/s per k). Writes ``out[k] = sum_j Gamma_j int_{interval j} exp(-ck (t_now - t')) dt' g[j, k]``
-    with ``ck = Dth k^2`` and Gamma_j at the interval's mid position.
+    (K/s per k). Writes ``out[k] = sum_j int_{interval j} Gamma(t_now, t') exp(-ck (t_now - t')) dt' g[j, k]``
+    with ``ck = Dth k^2`` (:func:`interval_weights`; ``x_now = [x, D]``).
     The temperature is then ``T_q = T0 + sum_k A(q, k) wk/pi out[k]``.
     """
     nk = ck.shape[0]
@@ -107,17 +142,4 @@ def history_heat(n, t, x, g, t_now, x_now, ck, out):
     D = x_now[1]
     xn = x_now[0]
     for j in range(n):
-        xm = 0.5 * (x[j] + x[j + 1])
-        gam = _h_scalar((xn - xm) / D)
-        if gam <= 0.0:
-            continue
-        tau1 = t_now - t[j + 1]
-        dt = t[j + 1] - t[j]
-        for m in range(nk):
-            c = ck[m]
-            cdt = c * dt
-            if cdt < 1e-8:
-                e = dt * math.exp(-c * tau1)
-            else:
-                e = math.exp(-c * tau1) * (-math.expm1(-cdt)) / c
-            out[m] += gam * e * g[j, m]
+        interval_weights(t[j], t[j + 1], x[j], x[j + 1], t_now, xn, D, ck, g[j], out)

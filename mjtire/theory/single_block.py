@@ -19,13 +19,22 @@ Two friction laws:
 
 * full theory: mu from :func:`mjtire.theory.friction.contact_kernel` with the
   flash temperature T_q(t) of the block's own sliding history
-  (:class:`mjtire.theory.transient.TransientFlash`); the step's T_q is fixed while
-  v is found by bisection in log v (at fixed T_q, mu rises with v);
+  (:class:`mjtire.theory.transient.TransientFlash`). Each step is implicit in both
+  v and T_q: the step's own heat source enters its end temperature, T_q(v) is the
+  fixed point ``T = T_hist + S(v) f(v, T)`` at each trial speed, and v is the
+  smallest root of ``k (u + (v_s - v) dt) - sigma mu(v, T_q(v))`` at or above the
+  previous step's speed (scanned from 1e-14 m/s when the block slows down);
 * cold-hot law (MODEL.md section 2): ``mu = mu_cold(v) exp(-r/r0) + mu_hot(v)
   (1 - exp(-r/r0))``, ``r`` the slid distance, ``r0 = r0_over_D * D``; branch tables
   from the same theory at T0; the smallest root in v is taken (stick before slip).
 
 The mu-slip point of a run is ``int tau dt / int sigma dt`` over the passage.
+
+Slip events: once flash heating makes friction fall with speed, the massless
+bottom breaks loose and slides several mm within a single step (both laws). The
+step's speed is then ~mm/dt and its peak flash temperature grows slowly as dt
+shrinks (~170/200/230 K at 300/600/1200 steps, s = 0.07, 27 m/s, 80 C), but it
+lasts one step: the mu-slip points change by ~1 % per doubling of ``n_steps``.
 """
 from __future__ import annotations
 
@@ -33,7 +42,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .friction import contact_kernel
 from .transient import TransientFlash
 
 __all__ = ["SingleBlockParams", "SingleBlockResult", "single_block_check", "DEFAULT_SLIPS"]
@@ -136,36 +144,6 @@ def _solve_law(k, u, vs, dt, sig, r, r0, lv_tab, cold_tab, hot_tab):
     return 10 ** (0.5 * (lo + hi))
 
 
-def _solve_full(theory, k, u, vs, dt, sig, la):
-    """Root v of k (u + (vs - v) dt) - sig mu(v; T_q fixed) by bisection in log v."""
-    vmax = vs + u / dt
-    gr = theory.grid
-    tb = theory.table
-    lam = np.empty_like(gr.q)
-    P = np.empty_like(gr.q)
-
-    def mu_of(v):
-        return contact_kernel(gr.q, gr.wq, gr.C, v, la, gr.cphi, gr.wphi, tb.lw0, tb.dlw,
-                              tb.E_storage, tb.E_loss, theory.s0eff, lam, P)
-
-    if sig <= 0 or vmax <= _V_MIN:
-        v = max(vmax, _V_MIN)
-        mu_of(v)
-        return max(vmax, 0.0), lam, P
-    if k * (u + (vs - _V_MIN) * dt) - sig * mu_of(_V_MIN) <= 0:
-        return _V_MIN, lam.copy(), P.copy()
-    lo, hi = np.log10(_V_MIN), np.log10(vmax)
-    for _ in range(48):
-        mid = 0.5 * (lo + hi)
-        if k * (u + (vs - 10 ** mid) * dt) - sig * mu_of(10 ** mid) > 0:
-            lo = mid
-        else:
-            hi = mid
-    v = 10 ** (0.5 * (lo + hi))
-    mu_of(v)
-    return v, lam, P
-
-
 def single_block_check(theory, params: SingleBlockParams | None = None, n_table: int = 100) -> SingleBlockResult:
     """Run the single-block comparison (full time-dependent theory vs cold-hot law)
     for every slip in ``params.slips``."""
@@ -205,10 +183,7 @@ def single_block_check(theory, params: SingleBlockParams | None = None, n_table:
         v_f = np.empty(n)
         dT = np.empty(n)
         for i in range(n):
-            T = tf.temperature(dt, v_prev)
-            la = np.asarray(shift.log10_aT(T), float).copy()
-            v, lam, P = _solve_full(theory, k, u, vs, dt, sig[i], la)
-            tf.commit(v, dt, lam, P)
+            v, _, T = tf.block_step(k, u, vs, dt, sig[i], v_prev)
             u = u + (vs - v) * dt
             tau_f[i] = k * u
             v_f[i] = v
