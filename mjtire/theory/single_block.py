@@ -54,7 +54,10 @@ class SingleBlockParams:
     """``v_c_mps`` car speed (m/s), ``T0_C`` background temperature (C),
     ``footprint_length_m`` (m), ``pressure_Pa`` mean pressure (Pa),
     ``pressure_profile`` 'uniform' or 'parabolic', ``k_Pa_per_m`` shear stiffness
-    per unit area (Pa/m), ``n_steps`` time steps per passage, ``r0_over_D``."""
+    per unit area (Pa/m), ``n_steps`` time steps per passage, ``r0_over_D``;
+    ``eta_Pa_s_per_m`` an optional damping on the sliding speed (radiation damping
+    ``rho c_s / 2`` of the quasi-dynamic approximation; 0, the default, is the massless
+    bottom): ``k u = sigma mu + eta v``, the recorded stress is the friction ``k u - eta v``."""
 
     v_c_mps: float = 27.0
     T0_C: float = 60.0
@@ -65,6 +68,7 @@ class SingleBlockParams:
     n_steps: int = 600
     r0_over_D: float = 0.2
     slips: tuple = DEFAULT_SLIPS
+    eta_Pa_s_per_m: float = 0.0
 
     def validate(self) -> None:
         for n in ("v_c_mps", "footprint_length_m", "pressure_Pa", "k_Pa_per_m", "r0_over_D"):
@@ -72,6 +76,8 @@ class SingleBlockParams:
                 raise ValueError(f"{n}: must be positive")
         if self.pressure_profile not in ("uniform", "parabolic"):
             raise ValueError("pressure_profile: must be 'uniform' or 'parabolic'")
+        if not (self.eta_Pa_s_per_m >= 0):
+            raise ValueError("eta_Pa_s_per_m: must be >= 0")
         if int(self.n_steps) < 10:
             raise ValueError("n_steps: must be >= 10")
         if any(not (0 < s < 1) for s in self.slips):
@@ -113,9 +119,9 @@ def _pressure(p: SingleBlockParams, xi: np.ndarray) -> np.ndarray:
 _V_MIN = 1e-14
 
 
-def _solve_law(k, u, vs, dt, sig, r, r0, lv_tab, cold_tab, hot_tab):
-    """Smallest root v of k (u + (vs - v) dt) - sig mu_law(v, r + v dt)."""
-    vmax = vs + u / dt
+def _solve_law(k, u, vs, dt, sig, r, r0, lv_tab, cold_tab, hot_tab, eta=0.0):
+    """Smallest root v of k (u + (vs - v) dt) - eta v - sig mu_law(v, r + v dt)."""
+    vmax = (k * (u + vs * dt)) / (k * dt + eta)
     if sig <= 0 or vmax <= _V_MIN:
         return max(vmax, 0.0)
 
@@ -124,7 +130,7 @@ def _solve_law(k, u, vs, dt, sig, r, r0, lv_tab, cold_tab, hot_tab):
         rr = r + v * dt
         e = np.exp(-rr / r0)
         mu = np.interp(lv, lv_tab, cold_tab) * e + np.interp(lv, lv_tab, hot_tab) * (1 - e)
-        return k * (u + (vs - v) * dt) - sig * mu
+        return k * (u + (vs - v) * dt) - eta * v - sig * mu
 
     cand = np.geomspace(_V_MIN, vmax, 160)
     gv = np.array([g(c) for c in cand])
@@ -170,10 +176,10 @@ def single_block_check(theory, params: SingleBlockParams | None = None, n_table:
         tau_l = np.empty(n)
         v_l = np.empty(n)
         for i in range(n):
-            v = _solve_law(k, u, vs, dt, sig[i], r, r0, lv_tab, br.mu_cold, br.mu_hot)
+            v = _solve_law(k, u, vs, dt, sig[i], r, r0, lv_tab, br.mu_cold, br.mu_hot, p.eta_Pa_s_per_m)
             u = u + (vs - v) * dt
             r += v * dt
-            tau_l[i] = k * u
+            tau_l[i] = k * u - p.eta_Pa_s_per_m * v
             v_l[i] = v
         # full theory
         tf = TransientFlash(theory, p.T0_C, n)
@@ -183,9 +189,9 @@ def single_block_check(theory, params: SingleBlockParams | None = None, n_table:
         v_f = np.empty(n)
         dT = np.empty(n)
         for i in range(n):
-            v, _, T = tf.block_step(k, u, vs, dt, sig[i], v_prev)
+            v, _, T = tf.block_step(k, u, vs, dt, sig[i], v_prev, p.eta_Pa_s_per_m)
             u = u + (vs - v) * dt
-            tau_f[i] = k * u
+            tau_f[i] = k * u - p.eta_Pa_s_per_m * v
             v_f[i] = v
             dT[i] = float(np.max(T) - p.T0_C)
             v_prev = v

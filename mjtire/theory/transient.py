@@ -279,10 +279,16 @@ class TransientFlash:
         self._commit(v, dt)
         return mu, self.T.copy()
 
-    def block_step(self, kspr: float, u: float, vs: float, dt: float, sig: float, v_prev: float):
+    def block_step(self, kspr: float, u: float, vs: float, dt: float, sig: float, v_prev: float,
+                   eta: float = 0.0):
         """One step of the single block (see :mod:`mjtire.theory.single_block`):
         spring ``kspr`` (Pa/m), shear displacement u (m) at the step's start, belt
-        sliding speed vs (m/s), local pressure sig (Pa). Returns (v, mu, T_q [C])."""
+        sliding speed vs (m/s), local pressure sig (Pa), damping ``eta`` (Pa s/m) on the
+        sliding speed. Returns (v, mu, T_q [C])."""
+        if eta > 0.0:
+            # k (u + (vs - v) dt) - eta v = k' (u' - v dt) with k' = k + eta/dt
+            ke = kspr + eta / dt
+            u, vs, kspr = kspr * (u + vs * dt) / ke, 0.0, ke
         if sig <= 0.0:
             v = max(vs + u / dt, 0.0)
             self._gbuf[:] = 0.0
