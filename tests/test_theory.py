@@ -131,6 +131,11 @@ def test_single_block_converges_in_time_and_agrees_with_law(theory):
         assert dT.max() < 1.0 or j + 3 >= dT.size or np.all(np.diff(dT[j:j + 4]) < 0)
 
 
+def test_single_block_rejects_negative_damping(theory):
+    with pytest.raises(ValueError, match="eta_Pa_s_per_m"):
+        single_block_check(theory, SingleBlockParams(eta_Pa_s_per_m=-1.0, slips=(0.01,)))
+
+
 def test_1d_to_2d_conversion_power_law():
     H = 0.8
     q = np.geomspace(1e3, 1e7, 300)
