@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from ._jit import njit
+from .io import write_text_atomic
 from .params import FrictionParams, ParameterError
 
 DATA_DIR = Path(__file__).parent / "data"
@@ -72,8 +73,9 @@ class Branches:
     mu_hot: np.ndarray
     D_m: float | None = None
     T_ref_C: float | None = None
-    wlf_C1: float = PLACEHOLDER["wlf_C1"]
-    wlf_C2: float = PLACEHOLDER["wlf_C2"]
+    wlf_C1: float | None = None
+    """WLF constants for temperatures outside the tables (None: the placeholder's)."""
+    wlf_C2: float | None = None
     source: str = ""
 
     def at(self, T_C: float) -> tuple[np.ndarray, np.ndarray]:
@@ -85,7 +87,9 @@ class Branches:
             return ((1 - w) * self.mu_cold[k] + w * self.mu_cold[k + 1],
                     (1 - w) * self.mu_hot[k] + w * self.mu_hot[k + 1])
         k = int(np.argmin(np.abs(T - T_C)))
-        shift = wlf_log10_shift(T_C, T[k], self.wlf_C1, self.wlf_C2)
+        C1 = PLACEHOLDER["wlf_C1"] if self.wlf_C1 is None else self.wlf_C1
+        C2 = PLACEHOLDER["wlf_C2"] if self.wlf_C2 is None else self.wlf_C2
+        shift = wlf_log10_shift(T_C, T[k], C1, C2)
         # mu(v, T) = mu_T[k](v a_T): sample the table at log10 v + shift.
         x = self.log10_v + shift
         return (np.interp(x, self.log10_v, self.mu_cold[k]), np.interp(x, self.log10_v, self.mu_hot[k]))
@@ -95,12 +99,11 @@ class Branches:
         lines = [f"# source = {self.source}" if self.source else "# mjtire branches"]
         for key in ("D_m", "T_ref_C", "wlf_C1", "wlf_C2"):
             if getattr(self, key) is not None:
-                lines.append(f"# {key} = {getattr(self, key)!r}")
+                lines.append(f"# {key} = {float(getattr(self, key))!r}")
         lines.append("T_C,v_mps,mu_cold,mu_hot")
         for i, T in enumerate(self.temperatures_C):
             for x, c, h in zip(self.log10_v, self.mu_cold[i], self.mu_hot[i]):
                 lines.append(f"{T:g},{10 ** x:.6e},{c:.6f},{h:.6f}")
-        from .io import write_text_atomic
         write_text_atomic(path, "\n".join(lines) + "\n")
 
 
@@ -149,11 +152,10 @@ def load_branches(path: str | os.PathLike) -> Branches:
             raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within T = {T:g} C")
         cold.append(np.interp(grid, x, block[:, 2]))
         hot.append(np.interp(grid, x, block[:, 3]))
-    fl = lambda k, d=None: float(meta[k]) if k in meta else d  # noqa: E731
+    fl = lambda k: float(meta[k]) if k in meta else None  # noqa: E731
     try:
         return Branches(temps, grid, np.array(cold), np.array(hot), D_m=fl("D_m"), T_ref_C=fl("T_ref_C"),
-                        wlf_C1=fl("wlf_C1", PLACEHOLDER["wlf_C1"]), wlf_C2=fl("wlf_C2", PLACEHOLDER["wlf_C2"]),
-                        source=meta.get("source", str(path)))
+                        wlf_C1=fl("wlf_C1"), wlf_C2=fl("wlf_C2"), source=meta.get("source", str(path)))
     except ValueError as exc:
         raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
 

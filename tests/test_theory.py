@@ -5,9 +5,18 @@ import os
 import numpy as np
 import pytest
 
-from mjtire.theory import (FrictionTheory, SelfAffineRoughness, SingleBlockParams, TabulatedModulus, WLFShift,
-                           from_profile_2d, passenger_asphalt, passenger_tread, single_block_check)
-from mjtire.theory.branches_io import read_branches_csv
+from mjtire.friction import load_branches
+from mjtire.theory import (
+    FrictionTheory,
+    SelfAffineRoughness,
+    SingleBlockParams,
+    TabulatedModulus,
+    WLFShift,
+    from_profile_2d,
+    passenger_asphalt,
+    passenger_tread,
+    single_block_check,
+)
 from mjtire.theory.cli import branches_main
 from mjtire.theory.contact import G_of_q, P_of_q, make_grid, spectral_integrals
 from mjtire.theory.roughness import convert_1d_to_2d
@@ -148,10 +157,15 @@ def test_2d_periodogram_keeps_rms():
     rng = np.random.default_rng(1)
     h = rng.normal(size=(128, 128)) * 1e-4
     t = from_profile_2d(h, 1e-4, per_decade=40)
-    q = np.asarray(t.q_per_m)
     # Parseval: sum over the discrete q grid of C * (2 pi / L)^2 equals var(h); check the binned integral loosely
     hr = t.h_rms()
     assert 0.7 * h.std() < hr < 1.3 * h.std()
+
+
+def _rows(b):
+    """Columns T_C, v_mps, mu_cold, mu_hot of a loaded branches file."""
+    return np.vstack([np.column_stack([np.full(len(b.log10_v), T), 10 ** b.log10_v, b.mu_cold[i], b.mu_hot[i]])
+                      for i, T in enumerate(b.temperatures_C)])
 
 
 def test_branches_cli_writes_contract_csv(tmp_path):
@@ -162,8 +176,9 @@ def test_branches_cli_writes_contract_csv(tmp_path):
     p.write_text(spec)
     out = tmp_path / "b.csv"
     assert branches_main(str(p), str(out)) == 0
-    meta, a = read_branches_csv(str(out))
-    assert float(meta["D_m"]) > 0 and meta["T_ref_C"] == "20"
+    b = load_branches(out)  # the tire's own reader accepts it
+    a = _rows(b)
+    assert b.D_m > 0 and b.T_ref_C == 20.0
     assert open(out).read().count("T_C,v_mps,mu_cold,mu_hot") == 1
     assert set(a[:, 0]) == {60.0, 80.0}
     for T in (60.0, 80.0):
@@ -209,8 +224,9 @@ def _assert_hot_below_cold_on_rubbery_side(b):
 
 
 def test_shipped_csv_matches_contract():
-    meta, a = read_branches_csv(os.path.join(ROOT, "mjtire", "data", "theory", "passenger_asphalt.csv"))
-    assert 1e-3 <= float(meta["D_m"]) <= 1e-2
+    b = load_branches(os.path.join(ROOT, "mjtire", "data", "theory", "passenger_asphalt.csv"))
+    a = _rows(b)
+    assert 1e-3 <= b.D_m <= 1e-2
     assert sorted(set(a[:, 0])) == [60.0, 70.0, 80.0, 90.0, 100.0]
     for T in set(a[:, 0]):
         _assert_hot_below_cold_on_rubbery_side(a[a[:, 0] == T])

@@ -7,9 +7,17 @@ cold and hot friction branches (:mod:`.friction`), the flash temperature
 (:mod:`.single_block`), the branches CSV writer and CLI (:mod:`.branches_io`,
 :mod:`.cli`) and figures (:mod:`.figures`, matplotlib imported lazily).
 """
+from .friction import Branches, FrictionTheory, Thermal
+from .modulus import (
+    ArrheniusShift,
+    PronyModulus,
+    TabulatedModulus,
+    WLFShift,
+    load_dma_table,
+    passenger_tread,
+    prony_from_spectrum,
+)
 from .roughness import SelfAffineRoughness, TabulatedRoughness, from_profile_1d, from_profile_2d, load_table, passenger_asphalt
-from .modulus import WLFShift, ArrheniusShift, PronyModulus, TabulatedModulus, passenger_tread, prony_from_spectrum, load_dma_table
-from .friction import FrictionTheory, Thermal, Branches
 from .single_block import SingleBlockParams, SingleBlockResult, single_block_check
 
 __all__ = [

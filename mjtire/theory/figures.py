@@ -1,8 +1,6 @@
 """Figures for mjtire.theory (matplotlib imported lazily, Agg backend)."""
 from __future__ import annotations
 
-import numpy as np
-
 __all__ = ["single_block_figure", "branches_figure"]
 
 

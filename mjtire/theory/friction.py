@@ -21,12 +21,12 @@ the cold contact at ``D_ref_T_C`` and ``D_ref_v_mps`` unless given.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from ._jit import jit
-from .contact import Grid, make_grid, macroasperity_q
+from .contact import Grid, macroasperity_q, make_grid
 from .flash import k_grid, steady_kernel
 
 __all__ = ["Thermal", "FrictionTheory", "Branches"]
@@ -140,7 +140,6 @@ class FrictionTheory:
         self.k, self.wk = k_grid(self.grid.q[0], self.grid.q[-1], k_per_decade)
         self.D_ref_T_C = D_ref_T_C
         self.D_ref_v_mps = D_ref_v_mps
-        self._D = D_m
         self._qm = None if D_m is None else 2 * np.pi / D_m
 
     # -- contact at given per-q temperatures ---------------------------------
@@ -166,14 +165,12 @@ class FrictionTheory:
                            self.table.lw0, self.table.dlw, self.table.E_storage, self.table.E_loss,
                            self.s0eff, lam, P)
             self._qm = macroasperity_q(fine.q, P)
-            self._D = 2 * np.pi / self._qm
         return self._qm
 
     @property
     def D_m(self) -> float:
         """Macroasperity diameter D = 2 pi / q_m (m)."""
-        self.q_m
-        return float(self._D)
+        return float(2 * np.pi / self.q_m)
 
     def P_at_qm(self, P: np.ndarray) -> float:
         return float(np.interp(np.log(self.q_m), np.log(self.grid.q), P))
@@ -196,7 +193,7 @@ class FrictionTheory:
         beta = 0.7
         last = np.inf
         it = 0
-        for it in range(1, max_iter + 1):
+        for it in range(1, max_iter + 1):  # noqa: B007 (returned: the iteration count)
             mu, lam, P = self.contact(v, T)
             Tn = T0_C + Mw @ self.heat_source(v, lam, P)
             res = np.max(np.abs(Tn - T))

@@ -160,7 +160,6 @@ def single_block_check(theory, params: SingleBlockParams | None = None, n_table:
     v_tab = np.logspace(np.log10(_V_MIN), np.log10(max(p.v_c_mps, 1.0) * 1.2), n_table)
     br = theory.branches(v_tab, p.T0_C)
     lv_tab = np.log10(v_tab)
-    shift = theory.modulus.shift
     res = SingleBlockResult(p, np.asarray(p.slips, float), D, r0)
     mu_full, mu_law = [], []
     n = int(p.n_steps)

@@ -57,7 +57,7 @@ def _self_consistent(v, Th, es, Aw, BTw, hc, iqm, fqm, q, wq, C, cphi, wphi, lw0
     beta = 0.7
     last = 1e300
     mu = 0.0
-    for it in range(maxit):
+    for _ in range(maxit):
         for i in range(nq):
             x = (T[i] - T_lo) / dTt
             if x <= 0.0:
@@ -170,7 +170,7 @@ def _solve_speed(kspr, u, vs, dt, sig, v_prev, D, ck, ones, Th, es, Aw, BTw, hc,
     c = b
     fc = fb
     ftol = 1e-9 * sig
-    for it in range(100):
+    for _ in range(100):
         if b - a < 1e-10 or abs(fb) < ftol:
             break
         c = (a * fb - b * fa) / (fb - fa)
