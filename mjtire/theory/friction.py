@@ -26,7 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import jit
-from .contact import Grid, macroasperity_q, make_grid
+from .contact import Grid, _spectral, macroasperity_q, make_grid
 from .flash import k_grid, steady_kernel
 
 __all__ = ["Thermal", "FrictionTheory", "Branches"]
@@ -52,47 +52,21 @@ class Thermal:
 
 
 @jit
-def _interp_table(lw, lw0, dlw, tab):
-    x = (lw - lw0) / dlw
-    n = tab.shape[0]
-    if x <= 0.0:
-        return tab[0]
-    if x >= n - 1:
-        return tab[n - 1]
-    i = int(x)
-    f = x - i
-    return tab[i] * (1.0 - f) + tab[i + 1] * f
-
-
-@jit
 def contact_kernel(q, wq, C, v, log_aT, cphi, wphi, lw0, dlw, Ep, Epp, s0eff, lam, P):
     """mu at speed v (m/s) with per-q shift log_aT; fills Lambda (lam) and P.
     ``s0eff = (1 - nu^2) sigma0`` in Pa."""
+    _spectral(q, v, log_aT, cphi, wphi, lw0, dlw, Ep, Epp, lam, P)  # P holds Psi(q) for now
     nq = q.shape[0]
-    lv = math.log10(v)
     G = 0.0
     prev = 0.0
     mu = 0.0
     for i in range(nq):
-        base = math.log10(q[i]) + lv + log_aT[i]
-        s1 = 0.0
-        s2 = 0.0
-        for j in range(cphi.shape[0]):
-            lw = base + math.log10(cphi[j])
-            e1 = _interp_table(lw, lw0, dlw, Ep)
-            e2 = _interp_table(lw, lw0, dlw, Epp)
-            s1 += wphi[j] * cphi[j] * e2
-            s2 += wphi[j] * (e1 * e1 + e2 * e2)
-        lam[i] = s1
-        cur = q[i] ** 3 * C[i] * s2 / (s0eff * s0eff) / 8.0
+        cur = q[i] ** 3 * C[i] * P[i] / (s0eff * s0eff) / 8.0
         if i > 0:
             G += 0.5 * (cur + prev) * (q[i] - q[i - 1])
         prev = cur
-        if G > 0.0:
-            P[i] = math.erf(1.0 / (2.0 * math.sqrt(G)))
-        else:
-            P[i] = 1.0
-        mu += 0.5 * wq[i] * q[i] ** 3 * C[i] * P[i] * s1 / s0eff
+        P[i] = math.erf(1.0 / (2.0 * math.sqrt(G))) if G > 0.0 else 1.0
+        mu += 0.5 * wq[i] * q[i] ** 3 * C[i] * P[i] * lam[i] / s0eff
     return mu
 
 
