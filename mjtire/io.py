@@ -54,3 +54,33 @@ def _jsonable(obj):
     if isinstance(obj, Path):
         return str(obj)
     raise TypeError(f"not JSON serializable: {type(obj).__name__}")
+
+
+def read_numeric_columns(path: str | os.PathLike, n_columns: int, what: str):
+    """The first n_columns of a comma or whitespace separated numeric table.
+
+    '#' starts a comment; one header line before the data is skipped.  Any
+    other row that is not n_columns numbers raises ValueError naming `what`,
+    the file and the line.
+    """
+    import numpy as np
+
+    rows: list[list[float]] = []
+    header_seen = False
+    with open(path) as fh:
+        for n, line in enumerate(fh, start=1):
+            s = line.split("#", 1)[0].strip()
+            if not s:
+                continue
+            parts = s.replace(",", " ").split()
+            try:
+                if len(parts) < n_columns:
+                    raise ValueError
+                rows.append([float(x) for x in parts[:n_columns]])
+            except ValueError:
+                if rows or header_seen:
+                    raise ValueError(f"{what}: {path}:{n}: expected {n_columns} numbers, got {s!r}") from None
+                header_seen = True
+    if not rows:
+        raise ValueError(f"{what}: {path}: no data rows")
+    return np.asarray(rows, float)

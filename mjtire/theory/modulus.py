@@ -23,6 +23,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..io import read_numeric_columns
+
 __all__ = [
     "WLFShift",
     "ArrheniusShift",
@@ -90,8 +92,21 @@ class ModulusTable:
 _LW_MIN, _LW_MAX, _PER_DEC = -40.0, 40.0, 40
 
 
+class _MasterCurve:
+    """E(omega, T) and the kernels' table from a subclass's E_ref(omega) and shift."""
+
+    def E(self, omega, T_C) -> np.ndarray:
+        """Complex modulus (Pa) at angular frequency omega (rad/s), temperature T_C (C)."""
+        return self.E_ref(np.asarray(omega, float) * 10.0 ** self.shift.log10_aT(T_C))
+
+    def table(self) -> ModulusTable:
+        lw = np.arange(_LW_MIN, _LW_MAX + 0.5 / _PER_DEC, 1.0 / _PER_DEC)
+        E = self.E_ref(10.0 ** lw)
+        return ModulusTable(float(lw[0]), 1.0 / _PER_DEC, np.ascontiguousarray(E.real), np.ascontiguousarray(E.imag))
+
+
 @dataclass(frozen=True)
-class PronyModulus:
+class PronyModulus(_MasterCurve):
     """Generalized Maxwell (Prony) master curve at ``shift.T_ref_C``.
 
     ``E_inf_Pa`` rubbery modulus, ``E_i_Pa`` and ``tau_i_s`` the Maxwell
@@ -124,18 +139,10 @@ class PronyModulus:
         iwt = 1j * w * tau
         return self.E_inf_Pa + np.sum(np.asarray(self.E_i_Pa, float) * iwt / (1 + iwt), axis=-1)
 
-    def E(self, omega, T_C) -> np.ndarray:
-        """Complex modulus (Pa) at angular frequency omega (rad/s), temperature T_C (C)."""
-        return self.E_ref(np.asarray(omega, float) * 10.0 ** self.shift.log10_aT(T_C))
-
-    def table(self) -> ModulusTable:
-        lw = np.arange(_LW_MIN, _LW_MAX + 0.5 / _PER_DEC, 1.0 / _PER_DEC)
-        E = self.E_ref(10.0 ** lw)
-        return ModulusTable(float(lw[0]), 1.0 / _PER_DEC, np.ascontiguousarray(E.real), np.ascontiguousarray(E.imag))
 
 
 @dataclass(frozen=True)
-class TabulatedModulus:
+class TabulatedModulus(_MasterCurve):
     """Measured DMA master curve at ``shift.T_ref_C``.
 
     ``omega_rad_s`` increasing (rad/s), ``E_storage_Pa`` and ``E_loss_Pa`` (Pa).
@@ -177,32 +184,11 @@ class TabulatedModulus:
         Epp = np.where(np.max(self.E_loss_Pa) > 0, 10 ** le2i, 0.0)
         return Ep + 1j * Epp
 
-    def E(self, omega, T_C) -> np.ndarray:
-        return self.E_ref(np.asarray(omega, float) * 10.0 ** self.shift.log10_aT(T_C))
-
-    def table(self) -> ModulusTable:
-        lw = np.arange(_LW_MIN, _LW_MAX + 0.5 / _PER_DEC, 1.0 / _PER_DEC)
-        E = self.E_ref(10.0 ** lw)
-        return ModulusTable(float(lw[0]), 1.0 / _PER_DEC, np.ascontiguousarray(E.real), np.ascontiguousarray(E.imag))
-
 
 def load_dma_table(path: str, shift) -> TabulatedModulus:
     """Load a DMA master curve: columns ``omega [rad/s], E' [Pa], E'' [Pa]`` at
     ``shift.T_ref_C`` (comma/whitespace separated, ``#`` comments, optional header)."""
-    rows = []
-    with open(path) as fh:
-        for line in fh:
-            s = line.split("#", 1)[0].strip()
-            if not s:
-                continue
-            parts = s.replace(",", " ").split()
-            try:
-                rows.append(tuple(float(p) for p in parts[:3]))
-            except ValueError:
-                continue
-    a = np.asarray(rows, float)
-    if a.ndim != 2 or a.shape[1] != 3:
-        raise ValueError("dma_table: needs three columns omega, E', E''")
+    a = read_numeric_columns(path, 3, "dma_table")
     m = TabulatedModulus(tuple(a[:, 0]), tuple(a[:, 1]), tuple(a[:, 2]), shift)
     m.validate()
     return m

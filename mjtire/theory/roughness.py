@@ -21,6 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..io import read_numeric_columns
+
 __all__ = [
     "SelfAffineRoughness",
     "TabulatedRoughness",
@@ -241,18 +243,7 @@ def from_profile_2d(h_m, dx_m: float, dy_m: float | None = None, per_decade: int
 def load_table(path: str, q1_per_m: float | None = None) -> TabulatedRoughness:
     """Load a (q [1/m], C [m^4]) table: two columns, comma or whitespace separated,
     ``#`` comments, an optional header row."""
-    rows = []
-    with open(path) as fh:
-        for line in fh:
-            s = line.split("#", 1)[0].strip()
-            if not s:
-                continue
-            parts = s.replace(",", " ").split()
-            try:
-                rows.append((float(parts[0]), float(parts[1])))
-            except (ValueError, IndexError):
-                continue  # header
-    a = np.asarray(rows, float)
+    a = read_numeric_columns(path, 2, "roughness table")
     t = TabulatedRoughness(tuple(a[:, 0]), tuple(a[:, 1]), q1_per_m=q1_per_m)
     t.validate()
     return t
