@@ -329,7 +329,7 @@ def advance(n_body, body_substeps, dt,
             scale = normal_load / total if total > 0.0 else 0.0
             # Pass 2: dynamics of every column in the window, row by row, in
             # runs of consecutive columns (the window may wrap around k = 0).
-            n_win = kk_hi - kk_lo + 1
+            n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
             k_start = kk_lo % nc
             first = min(n_win, nc - k_start)
             for jt in range(nt):
