@@ -5,7 +5,7 @@
 `--set a.b=v` overrides any key by its dotted path (the value read as TOML,
 else as a string); `--jobs N` worker processes (default: the cores, at most
 2); `--restart` ignores the points already in DIR; `--rrd FILE` also writes
-a Rerun recording (if `mjtire.recording` is there).  Library use:
+a Rerun recording (`mjtire.recording`).  Library use:
 `run_sweep(load_sweep(path, overrides), out_dir, jobs=...)`.
 
 A sweep scenario (top-level `kind = "sweep"`, optional `name`,
@@ -17,7 +17,7 @@ A sweep scenario (top-level `kind = "sweep"`, optional `name`,
     load_N = 2000.0                  # likewise
     slip = {start = 0, stop = 0.3, num = 31}
     slip_angle_deg = 0.0
-    settle = {window_s = 0.035, min_time_s = 0.105, max_time_s = 1.0, tol = 2e-3}
+    settle = {window_s = 0.083, min_time_s = 0.1, max_time_s = 1.0, tol = 2e-3}
     stiffness = true                 # C_x by rig.slip_stiffness (only if the slip varies)
     scheduler = "processes"          # or "dask" (needs dask.distributed)
     dask_address = "tcp://host:8786" # optional, with scheduler = "dask"
@@ -512,10 +512,8 @@ def summarize(spec: SweepSpec, chains: list[list[PointSpec]], records: dict[int,
 
 
 def _progress(total: int, desc: str):
-    try:
-        from .progress import progress_bar
-    except ImportError:
-        return None
+    from .progress import progress_bar
+
     return progress_bar(total, desc)
 
 
@@ -614,7 +612,10 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
             finally:
                 client.close()
         elif jobs == 1:
-            snap = _snapshot_logger(recorder) if (recorder is not None and spec.snapshots) else None
+            snap = None
+            if recorder is not None and spec.snapshots:
+                def snap(t, tire, i):
+                    recorder.log_snapshot(t, tire, point=i)
             for task in tasks:
                 if isinstance(task, StiffnessTask):
                     tick(take(run_stiffness(task)))
@@ -629,7 +630,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     finally:
         if bar is not None:
             bar.close()
-    if recorder is not None and spec.snapshots and (use_dask or jobs > 1) and hasattr(recorder, "log_snapshot_file"):
+    if recorder is not None and spec.snapshots and (use_dask or jobs > 1):
         for i in sorted(set(records) - reused):  # saved by the workers
             if (out / f"snapshot_{i}.npz").exists():
                 recorder.log_snapshot_file(out / f"snapshot_{i}.npz", point=i)
@@ -639,19 +640,6 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     summary["jobs"] = jobs
     write_json_atomic(out / "summary.json", summary)
     return SweepResult(rows, summary)
-
-
-def _snapshot_logger(recorder):
-    """recorder.log_snapshot(t, tire[, point=index]) as a callback (t, tire, index)."""
-    import inspect
-
-    try:
-        takes_point = "point" in inspect.signature(recorder.log_snapshot).parameters
-    except (TypeError, ValueError):
-        takes_point = False
-    if takes_point:
-        return lambda t, tire, i: recorder.log_snapshot(t, tire, point=i)
-    return lambda t, tire, i: recorder.log_snapshot(t, tire)
 
 
 def _mp_context():
@@ -683,21 +671,14 @@ def _run_pool(tasks, jobs, journal, take, tick, write_curve):
     tick(take(journal.read_new()))
 
 
-def _recorder(path: str | None):
-    if not path:
-        return None
-    try:
-        from .recording import RerunRecorder
-    except ImportError:
-        print("warning: mjtire.recording is not available; no Rerun recording written", file=sys.stderr)
-        return None
-    return RerunRecorder(path, kind="sweep")
-
-
 def sweep_main(args) -> int:
     """The `mjtire sweep` verb (args: scenario, out, overrides, rrd, jobs, restart[, dask])."""
     spec = load_sweep(args.scenario, args.overrides or [])
-    recorder = _recorder(getattr(args, "rrd", None))
+    recorder = None
+    if getattr(args, "rrd", None):
+        from .recording import RerunRecorder
+
+        recorder = RerunRecorder(args.rrd, kind="sweep")
     try:
         result = run_sweep(spec, args.out, jobs=args.jobs, restart=bool(getattr(args, "restart", False)),
                            recorder=recorder, dask_address=getattr(args, "dask", None))

@@ -231,7 +231,7 @@ def test_rerun_recorder_hook(tmp_path, monkeypatch):
         def log_curve(self, rows):
             calls.append(("curve", rows))
 
-        def log_snapshot(self, t, tire):
+        def log_snapshot(self, t, tire, point=None):
             calls.append(("snapshot", t))
 
         def close(self):
@@ -274,14 +274,6 @@ def test_rerun_recorder_snapshots_from_workers(tmp_path, monkeypatch):
     args.jobs, args.restart = 1, True
     assert S.sweep_main(args) == 0
     assert calls == [("snapshot", i) for i in range(3)] + [("curve", 3), ("close",)]
-
-
-def test_rerun_missing_warns(tmp_path, monkeypatch, capsys):
-    monkeypatch.setitem(sys.modules, "mjtire.recording", None)
-    args = _Args(scenario(tmp_path), tmp_path / "out", rrd=str(tmp_path / "s.rrd"))
-    assert S.sweep_main(args) == 0
-    err = capsys.readouterr().err
-    assert "warning" in err and len(err.strip().splitlines()) == 1
 
 
 def test_progress_hook(tmp_path, monkeypatch):
