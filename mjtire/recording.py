@@ -39,9 +39,8 @@ Entities of a vehicle recording (time line ``sim_time``, a duration):
   (largest pressure, largest |sigma|).
 - ``tread_block/<key>``: one tread column's ``Tire.column_state`` at every
   step (x_m, stress_x_Pa, stress_y_Pa, slid_m, in_contact), the column
-  chosen at the first step: middle tread row, the first column ahead of
-  the footprint's leading edge (0.1 m ahead of its centre when not yet in
-  contact; ``tread_block/about`` says which).
+  chosen at the first step (`Tire.column_ahead`: middle tread row, the next
+  column to enter the footprint; ``tread_block/about`` says which).
 
 A sweep recording has the curve: static ``LineStrips2D`` of (slip, mu_x),
 (slip angle in degrees, mu_y), (slip, Mz) and (slip angle, Mz) under
@@ -349,17 +348,11 @@ class RerunRecorder:
         self.log_step(t, row, data, element)
 
     def _choose_column(self, tire) -> tuple[int, int]:
-        nt, nc = tire._r.shape if hasattr(tire, "_r") else (tire.params.lattice.ny_tread, 1)
-        row = nt // 2
-        snap = tire.tread_snapshot()
-        # Not yet in contact: take the leading edge 0.1 m ahead of the centre.
-        lead = float(np.max(snap["x_m"])) if len(snap["x_m"]) else 0.1
-        xs = np.array([tire.column_state(row, k)["x_m"] for k in range(nc)])
-        ahead = np.where(xs > lead + 1e-9)[0]
-        k = int(ahead[np.argmin(xs[ahead])]) if len(ahead) else int(np.argmax(xs))
+        row, k = tire.column_ahead()
+        x = float(tire.column_x_m(k))
         self.rec.log("tread_block/about", self._rr.TextDocument(
-            f"Tread column: row {row}, column {k}; at the first step x = {xs[k]:.4f} m, "
-            f"footprint leading edge at {lead:.4f} m."), static=True)
+            f"Tread column: row {row}, column {k}, the next to enter the footprint; at the first step "
+            f"x = {x:.4f} m."), static=True)
         return row, k
 
     def _log_block(self, t: float, tire) -> None:

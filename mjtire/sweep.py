@@ -432,12 +432,8 @@ def record_block_history(tire, load_N: float, dt_s: float | None = None) -> list
     fine = Tire(dataclasses.replace(tire.params, body_substeps=1))
     fine.set_state(tire.get_state())
     tire = fine
-    row = tire.params.lattice.ny_tread // 2
-    n_cols = tire.params.lattice.nx * tire.params.tread.columns_per_block
     a = float(np.max(tire.footprint.half_lengths_m(load_N)))
-    xs = np.array([tire.column_state(row, k)["x_m"] for k in range(n_cols)])
-    ahead = np.nonzero(xs > a + tire.tread.pitch_m)[0]
-    col = int(ahead[np.argmin(xs[ahead])]) if len(ahead) else int(np.argmax(xs))
+    row, col = tire.column_ahead()
     dt = dt_s if dt_s is not None else tire.params.dt_s
     v_R = abs(tire.slip.v_R_mps)
     t_max = min(tire.params.lattice.circumference_m / v_R, 0.25) if v_R > 1e-3 else 0.05

@@ -306,22 +306,33 @@ class Tire:
         tread), normal pressure (Pa), slid distance (m) and sliding speed (m/s)."""
         mask = self._contact.astype(bool) & (self._last == self._step)
         jt, k = np.nonzero(mask)
-        pitch, dx = self.tread.pitch_m, self.body.dx_m
-        x = (k + 0.5) * pitch - 0.5 * dx - self._roll
-        C = self.params.lattice.circumference_m
-        x = (x + 0.5 * C) % C - 0.5 * C
-        return {"x_m": x, "y_m": self.footprint.row_y_m[jt], "row": jt, "column": k,
+        return {"x_m": self.column_x_m(k), "y_m": self.footprint.row_y_m[jt], "row": jt, "column": k,
                 "stress_x_Pa": self._stress[0, jt, k], "stress_y_Pa": self._stress[1, jt, k],
                 "pressure_Pa": self._load[jt, k] / self.tread.area_m2, "slid_m": self._r[jt, k],
                 "sliding_speed_mps": self._nu[jt, k]}
+
+    def column_x_m(self, columns=None) -> np.ndarray:
+        """Footprint x (m, > 0 ahead of the centre) of tread columns (default: all)."""
+        k = np.arange(self._r.shape[1]) if columns is None else np.asarray(columns)
+        C = self.params.lattice.circumference_m
+        x = (k + 0.5) * self.tread.pitch_m - 0.5 * self.body.dx_m - self._roll
+        return (x + 0.5 * C) % C - 0.5 * C
+
+    def column_ahead(self, row: int | None = None) -> tuple[int, int]:
+        """(row, column) of the tread column next to enter the footprint when
+        rolling forward: wholly ahead of the leading edge, in `row` (default
+        the middle tread row)."""
+        row = self.params.lattice.ny_tread // 2 if row is None else row
+        lead = float(np.max(self.footprint.half_lengths_m(self.wheel.normal_load_N))) + self.tread.pitch_m
+        x = self.column_x_m()
+        ahead = np.nonzero(x > lead)[0]
+        return row, int(ahead[np.argmin(x[ahead])]) if len(ahead) else int(np.argmax(x))
 
     def column_state(self, row: int, column: int) -> dict[str, float]:
         """One tread column: footprint x (m), the shear stress in its bottom layer
         (Pa; equals the friction stress while it grips, and shows its ringing
         after it leaves the footprint), slid distance (m), in contact."""
-        pitch, dx = self.tread.pitch_m, self.body.dx_m
-        C = self.params.lattice.circumference_m
-        x = ((column + 0.5) * pitch - 0.5 * dx - self._roll + 0.5 * C) % C - 0.5 * C
+        x = self.column_x_m(column)
         live = self._last[row, column] == self._step
         shear = [0.0, 0.0]
         ns = self.params.tread.n_slices
