@@ -48,7 +48,7 @@ Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
   style of dm_control's `callback_context`).  Compile models before
   installing: MuJoCo's compiler fails while a Python callback is installed.
 - `model.opt.timestep` must be an integer multiple of the tire's body step
-  (`tire.body_dt`, 2e-4 s by default).
+  (`tire.body_dt`, 5e-4 s by default).
 - A copied MjData (`copy.copy(d)`) is not registered: it gets no tire force
   unless an element is created for it.
 

@@ -38,6 +38,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 
 class ParameterError(ValueError):
     """A parameter is out of range or malformed.  `field` names it."""
@@ -46,6 +48,9 @@ class ParameterError(ValueError):
         super().__init__(f"{field_name}: {problem}")
         self.field = field_name
         self.problem = problem
+
+    def __reduce__(self):  # picklable, so that a worker process can report it
+        return (type(self), (self.field, self.problem))
 
 
 def _is_number(value) -> bool:
@@ -294,6 +299,25 @@ class TireParams(_Params):
         obj.validate(prefix)
         return obj
 
+    @property
+    def body_dt_s(self) -> float:
+        return self.dt_s * self.body_substeps
+
+    def tread_on_block_frequency_radps(self) -> float:
+        """Frequency of a tread-area body block on its tread columns held at the road.
+
+        The tread's reaction reaches the body one body step late (the staggered
+        coupling of `mjtire.lattice.kernels`); that is stable while this
+        frequency times the body step stays below ~1.5.
+        """
+        lat, tr = self.lattice, self.tread
+        area = lat.circumference_m / lat.nx * lat.tread_width_m / lat.ny_tread  # one block's tread
+        frac = (np.arange(tr.n_slices) + 0.5) / tr.n_slices
+        G = tr.shear_modulus_top_Pa + (tr.shear_modulus_bottom_Pa - tr.shear_modulus_top_Pa) * frac
+        k_series = area / (tr.height_m / tr.n_slices * np.sum(1.0 / G))
+        m_block = lat.mass_tread_kg / (lat.nx * lat.ny_tread)
+        return float(math.sqrt(k_series / m_block))
+
     def replace(self, **sections) -> TireParams:
         """A copy with some sections or scalars replaced."""
         return dataclasses.replace(self, **sections)
@@ -307,6 +331,11 @@ class TireParams(_Params):
         if self.dt_s > 1e-3:
             raise ParameterError(prefix + "dt_s", f"{self.dt_s} s is too coarse for the tread (use <= 1e-3)")
         _posint(prefix + "body_substeps", self.body_substeps, 1)
+        omega = self.tread_on_block_frequency_radps()
+        if omega * self.body_dt_s > 1.5:
+            raise ParameterError(prefix + "body_substeps",
+                                 f"body step {self.body_dt_s:g} s is too long for this tread (tread-on-block "
+                                 f"frequency {omega:.0f} rad/s; need a body step < {1.5 / omega:.2g} s)")
         _positive(prefix + "radial_stiffness_N_per_m", self.radial_stiffness_N_per_m)
         _nonneg(prefix + "radial_damping_Ns_per_m", self.radial_damping_Ns_per_m)
 

@@ -28,7 +28,7 @@ from .friction import FrictionLaw
 from .lattice import kernels as K
 from .lattice.layout import body_layout, body_operator, column_attachment, tread_layout
 from .lattice.modes import lowest_mode
-from .params import ParameterError, TireParams
+from .params import TireParams
 
 
 class TireError(RuntimeError):
@@ -113,10 +113,9 @@ class Tire:
         self.friction = FrictionLaw.from_params(p.friction)
         self.footprint = footprint_geometry(p.footprint, lat)
         self.body = body_layout(lat)
-        self.body_dt = p.dt_s * p.body_substeps
+        self.body_dt = p.body_dt_s
         self._op = body_operator(self.body, lat.nx, self.body_dt)
         self.tread = tread_layout(tr, lat, p.dt_s)
-        self._check_coupling()
         self._att_i0, self._att_w = column_attachment(lat, tr)
         self.rolling_radius_m = lat.radius_m
         self.rotational_mode = lowest_mode(self.body, 0)
@@ -146,15 +145,6 @@ class Tire:
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
         self.reset()
-
-    def _check_coupling(self) -> None:
-        """Refuse a body step too long for the staggered tread-body coupling."""
-        k_column = 1.0 / np.sum(1.0 / self.tread.k)
-        m_block = float(np.min(self.body.mass[self.body.tread_rows]))
-        omega = math.sqrt(self.params.tread.columns_per_block * k_column / m_block)
-        if omega * self.body_dt > 1.5:
-            raise ParameterError("tire.body_substeps", f"body step {self.body_dt:g} s is too long for this tread "
-                                 f"(tread-on-block frequency {omega:.0f} rad/s; need step < {1.5 / omega:.2g} s)")
 
     # -- state -----------------------------------------------------------
     def reset(self, t: float = 0.0) -> None:

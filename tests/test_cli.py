@@ -66,6 +66,8 @@ def test_bad_key_subprocess_one_line_exit_2(tmp_path, override, field):
     ("tire.preset=truck", "tire.preset"),
     ("sweep.slip.num=0", "sweep.slip"),
     ("friction.branches_csv=nope.csv", "friction.branches_csv"),
+    ("tire.body_substeps=20", "tire.body_substeps"),  # too long a body step for the coupling
+    ("tire.tread.n_slices=0", "tire.tread.n_slices"),
 ])
 def test_bad_values_main_exit_2(tmp_path, capsys, override, field):
     rc = main(["sweep", str(tiny(tmp_path)), "--out", str(tmp_path / "o"), "--set", override])

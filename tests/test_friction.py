@@ -102,3 +102,11 @@ def test_bad_branches_file_names_the_problem(tmp_path, text, fragment):
     with pytest.raises(ParameterError) as err:
         load_branches(p)
     assert err.value.field == "friction.branches_csv" and fragment in str(err.value)
+
+
+def test_parameter_errors_survive_pickling():
+    """Worker processes report them to the CLI (concurrent.futures pickles exceptions)."""
+    import pickle
+
+    err = pickle.loads(pickle.dumps(ParameterError("tire.dt_s", "too coarse")))
+    assert (err.field, err.problem, str(err)) == ("tire.dt_s", "too coarse", "tire.dt_s: too coarse")
