@@ -222,3 +222,12 @@ def test_stable_across_the_speed_range(tire, speed, slip):
     mu_rim, mu_road = res.mu_x[tail].mean(), (-res.road_fx_N[tail] / 2000.0).mean()
     assert 0.2 < mu_road < 1.5
     assert abs(mu_rim - mu_road) < 0.02
+
+
+def test_a_state_gone_non_finite_stops_with_where_and_when():
+    t = Tire()
+    t.synchronize(0.0, WheelState(20.0, 0.0, 19.0 / t.rolling_radius_m, 2000.0))
+    t.advance(0.01)
+    t._bu[0, 0, t.body.tread_rows[2]] = math.nan  # corrupt one block under the footprint
+    with pytest.raises(TireError, match=r"non-finite at t = 0\.01\d* s in (tread row \d+, column \d+|body lattice)"):
+        t.advance(0.01)
