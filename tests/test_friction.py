@@ -110,3 +110,11 @@ def test_parameter_errors_survive_pickling():
 
     err = pickle.loads(pickle.dumps(ParameterError("tire.dt_s", "too coarse")))
     assert (err.field, err.problem, str(err)) == ("tire.dt_s", "too coarse", "tire.dt_s: too coarse")
+
+
+def test_the_theory_compound_is_shipped_and_loads():
+    law = FrictionLaw.from_params(FrictionParams(compound="theory/passenger_asphalt"))
+    v = np.logspace(-4, 1, 200)
+    hot = law.mu(v, np.inf)
+    assert 1.0 < hot.max() < 1.2 and 0.01 < v[np.argmax(hot)] < 0.1
+    assert 0.005 < law.D_m < 0.01
