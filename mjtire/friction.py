@@ -37,9 +37,11 @@ from .params import FrictionParams, ParameterError
 
 DATA_DIR = Path(__file__).parent / "data"
 
-# Placeholder passenger compound at T_ref = 80 C (used until the full theory,
-# mjtire.theory, derives one).  It has the published shape: equal branches
-# below 1e-3 m/s, hot below cold above, hot maximum 1.10 at 0.032 m/s.
+# Placeholder passenger compound at T_ref = 80 C (the default until mjtire.theory
+# derived one; still shipped as compound "placeholder").  It has the published
+# shape: equal branches below 1e-3 m/s, hot below cold above, hot maximum 1.10
+# at 0.032 m/s.  D = 10 mm puts the default tire's mu-slip peak (27 m/s, 80 C,
+# 2000 N, 0.1 MPa, rectangle) at 1.14, s = 0.05.
 PLACEHOLDER = dict(base=0.35, amplitude=1.6, centre_log10v=0.0, width_decades=1.5,
                    hot_onset_log10v=-3.0, hot_scale_decades=2.0, hot_power=4.25, hot_ratio_fast=0.34,
                    T_ref_C=80.0, wlf_C1=12.0, wlf_C2=120.0, D_m=0.010)
@@ -178,12 +180,18 @@ def placeholder_branches() -> Branches:
                     wlf_C1=p["wlf_C1"], wlf_C2=p["wlf_C2"], source="mjtire placeholder passenger compound")
 
 
+# Shipped compounds: name -> branches file in mjtire/data.
+COMPOUNDS = {
+    "passenger": "theory/passenger_asphalt.csv",  # derived by mjtire.theory (docs/theory.md)
+    "placeholder": "placeholder.csv",  # the published shape, before the theory (PLACEHOLDER)
+}
+
+
 def compound_path(name: str) -> Path:
-    path = DATA_DIR / f"{name}.csv"
-    if not path.is_file():
-        known = sorted(p.stem for p in DATA_DIR.glob("*.csv"))
-        raise ParameterError("friction.compound", f"unknown compound {name!r} (known: {', '.join(known)})")
-    return path
+    """The branches file of a shipped compound (see COMPOUNDS)."""
+    if name not in COMPOUNDS:
+        raise ParameterError("friction.compound", f"unknown compound {name!r} (known: {', '.join(COMPOUNDS)})")
+    return DATA_DIR / COMPOUNDS[name]
 
 
 # Uniform log10 v grid of the resampled tables used by the kernels.

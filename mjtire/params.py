@@ -194,9 +194,11 @@ class TreadParams(_Params):
 class FrictionParams(_Params):
     """The cold-hot friction law (MODEL.md section 2).
 
-    `compound` names a shipped branches file in mjtire/data (without .csv);
-    `branches_csv` a user's file (see `mjtire.friction.load_branches` for the
-    columns).  Either gives mu_cold and mu_hot against log10 v and T0.
+    `compound` names a shipped compound (`mjtire.friction.COMPOUNDS`:
+    "passenger", from the full theory for a tread compound on asphalt, or
+    "placeholder"); `branches_csv` a user's file (see
+    `mjtire.friction.load_branches` for the columns).  Either gives mu_cold
+    and mu_hot against log10 v and T0.
     """
 
     compound: str = "passenger"

@@ -11,7 +11,7 @@ from mjtire.params import FrictionParams, ParameterError
 
 @pytest.fixture(scope="module")
 def law():
-    return FrictionLaw.from_params(FrictionParams())
+    return FrictionLaw.from_params(FrictionParams(compound="placeholder"))
 
 
 def test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot(law):
@@ -112,8 +112,8 @@ def test_parameter_errors_survive_pickling():
     assert (err.field, err.problem, str(err)) == ("tire.dt_s", "too coarse", "tire.dt_s: too coarse")
 
 
-def test_the_theory_compound_is_shipped_and_loads():
-    law = FrictionLaw.from_params(FrictionParams(compound="theory/passenger_asphalt"))
+def test_the_default_compound_is_the_theory_one():
+    law = FrictionLaw.from_params(FrictionParams(compound="passenger"))
     v = np.logspace(-4, 1, 200)
     hot = law.mu(v, np.inf)
     assert 1.0 < hot.max() < 1.2 and 0.01 < v[np.argmax(hot)] < 0.1

@@ -33,16 +33,16 @@ def test_free_rolling_gives_no_longitudinal_force(tire):
 
 
 def test_small_slip_sticks_at_the_inlet_and_slides_at_the_exit(tire):
-    s, v = 0.01, 27.0
+    s, v = 0.015, 27.0
     steady_state(tire, v, s, 0.0, 2000.0, QUICK, fresh=True)
     snap = tire.tread_snapshot()
     half = tire.footprint.half_lengths_m(2000.0).max()
     inner = (snap["row"] == tire.params.lattice.ny_tread // 2) & (np.abs(snap["x_m"]) < half - tire.tread.pitch_m)
     x, nu, tau = snap["x_m"][inner], snap["sliding_speed_mps"][inner], -snap["stress_x_Pa"][inner]
-    front, rear = x > 0.3 * half, x < -0.4 * half
+    front, rear = x > 0.5 * half, x < -0.5 * half
     assert front.sum() >= 4 and rear.sum() >= 4
-    assert np.all(nu[front] < 1e-6)  # stuck: rubber creeps at nm/s
-    assert np.all(nu[rear] > 1e-5)  # sliding
+    assert np.all(nu[front] < 1e-7)  # stuck: rubber creeps at nm/s
+    assert np.all(nu[rear] > 1e-4)  # sliding, a thousand times faster
     order = np.argsort(-x)
     assert np.all(np.diff(nu[order][rear[order]]) > 0)  # ever faster towards the exit
     assert np.all(np.diff(tau[order][front[order]]) > 0)  # stuck bristles load up (brush)

@@ -127,6 +127,34 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
 
 
 @njit
+def release_columns(kk_from, kk_to, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows):
+    """Columns kk_from..kk_to that were integrated in the previous step but have
+    left the window rejoin the body: their momentum relative to it goes to the
+    body blocks as an impulse (spread over the body step), so that dropping a
+    column that still rings conserves momentum; its remaining elastic energy
+    counts as dissipated (its damping would have taken it)."""
+    nx = bv.shape[1]
+    nt, ns, nc = tv.shape[1], tv.shape[2], tv.shape[3]
+    for jt in range(nt):
+        jb = tread_rows[jt]
+        for kk in range(kk_from, kk_to + 1):
+            k = kk % nc
+            if last[jt, k] != step - 1:
+                continue
+            last[jt, k] = -10
+            i0 = att_i0[k]
+            i1 = i0 + 1 if i0 + 1 < nx else 0
+            w1 = att_w[k]
+            for d in range(2):
+                vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                p = 0.0
+                for l in range(ns):
+                    p += t_mass[l] * (tv[d, jt, l, k] - vb)
+                f_tread[d, i0, jb] += (1.0 - w1) * p / hb
+                f_tread[d, i1, jb] += w1 * p / hb
+
+
+@njit
 def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
               bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
@@ -327,6 +355,10 @@ def advance(n_body, body_substeps, dt,
                     load[jt, k] = wgt
                     total += wgt
             scale = normal_load / total if total > 0.0 else 0.0
+            # Columns just outside the window (it moves by < margin columns a step).
+            margin = 3 + int(abs(v_roll) * h / pitch)
+            release_columns(kk_lo - margin, kk_lo - 1, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
+            release_columns(kk_hi + 1, kk_hi + margin, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
             # Pass 2: dynamics of every column in the window, row by row, in
             # runs of consecutive columns (the window may wrap around k = 0).
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
