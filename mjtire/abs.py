@@ -24,6 +24,17 @@ zero (nor above `max_torque_Nm`).
   than `hold_decel_mps2`, holds while the wheel spins back up, and re-applies
   once the spin-up is over (a_w > -hold_decel_mps2).
 
+Sampling: with `sampling = "instant"` (the default, as MODEL.md states the
+rules) a decision at t_n sees the measurement at t_n; with `sampling =
+"mean"` it sees the mean of the measurements passed to `update` since the
+previous decision, as an ECU filters its signals.  The gradient rule (b)
+compares successive values, and instantaneous samples every 30 ms alias the
+tire's ~36 Hz belt-rim oscillation, so that it chooses almost at random
+(quarter car, 27 -> 10 m/s: mu_eff 0.20 instant, 0.56 mean); the shipped
+abs_gradient scenario uses "mean".  For (a) the mean's half-period lag costs
+more than the noise (0.75 instant, 0.60 mean), and (c) differentiates omega
+itself, so both keep "instant".
+
 The control period must be an integer multiple of the physics step; pass
 `physics_dt_s` to have that checked (`AbsError` otherwise).  Measurements of
 car speed are used by (a) and (b) only through the slip the caller derives;
@@ -74,7 +85,10 @@ class AbsController:
     name = "base"
 
     def __init__(self, torque_step_Nm: float = 200.0, period_s: float = 0.03, physics_dt_s: float | None = None,
-                 initial_torque_Nm: float = 0.0, max_torque_Nm: float = math.inf):
+                 initial_torque_Nm: float = 0.0, max_torque_Nm: float = math.inf, sampling: str = "instant"):
+        if sampling not in ("mean", "instant"):
+            raise AbsError(f"sampling must be 'mean' or 'instant', got {sampling!r}")
+        self.sampling = sampling
         if not (torque_step_Nm > 0 and math.isfinite(torque_step_Nm)):
             raise AbsError(f"torque_step_Nm must be a positive number, got {torque_step_Nm!r}")
         if not (initial_torque_Nm >= 0 and math.isfinite(initial_torque_Nm)):
@@ -95,14 +109,30 @@ class AbsController:
         self._t_next: float | None = None
         self._n = 0
         self.decisions = 0
+        self._sums = [0.0, 0.0, 0.0, 0.0]
+        self._count = 0
+
+    def _sampled(self, m: AbsMeasurement) -> AbsMeasurement:
+        """The measurement a decision sees (see the module docstring), and a fresh period."""
+        if self.sampling == "instant" or self._count == 0:
+            out = m
+        else:
+            s, f, w, v = (x / self._count for x in self._sums)
+            out = AbsMeasurement(s, f, w, v if m.car_speed_mps is not None else None)
+        self._sums = [0.0, 0.0, 0.0, 0.0]
+        self._count = 0
+        return out
 
     def update(self, t: float, m: AbsMeasurement) -> float:
         """The brake torque (N m, >= 0) to apply from t on."""
         if self._t_next is None:
             self._t0 = float(t)
             self._t_next = float(t)
+        for i, x in enumerate((m.slip, m.braking_force_N, m.omega_radps, m.car_speed_mps or 0.0)):
+            self._sums[i] += x
+        self._count += 1
         if t >= self._t_next - 1e-9 * self.period_s - 1e-12:
-            new = self._decide(t, m)
+            new = self._decide(t, self._sampled(m))
             self.torque_Nm = min(max(float(new), 0.0), self.max_torque_Nm)
             self._n += 1
             self._t_next = self._t0 + self._n * self.period_s

@@ -17,7 +17,8 @@ Scenario contract (tables; unknown keys are errors):
   lock_torque_Nm (20000) for "lock".
 - `[abs]` algorithm = "known_slip" | "gradient" | "wheel_decel",
   torque_step_Nm (200), period_s (0.03), target_slip (0.05, known_slip),
-  initial_torque_Nm (0), min_speed_mps (0: below this car speed the ABS
+  initial_torque_Nm (0), sampling ("instant" or "mean": what a decision sees,
+  see mjtire.abs), min_speed_mps (0: below this car speed the ABS
   stops deciding and the brake holds `hold_torque_Nm`, default its last
   torque; production ABS hands over near standstill), and for wheel_decel
   release_decel_mps2, hold_decel_mps2, release_steps, reapply_fraction.
@@ -77,7 +78,7 @@ LOCKUP_SLIP = 0.5
 _TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction"}
 _ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_torque_Nm", "min_speed_mps",
              "hold_torque_Nm", "max_torque_Nm", "release_decel_mps2", "hold_decel_mps2", "release_steps",
-             "reapply_fraction"}
+             "reapply_fraction", "sampling"}
 
 
 @dataclass
@@ -150,7 +151,9 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
         alg = ab.get("algorithm", "known_slip")
         if alg not in ALGORITHMS:
             raise ScenarioError("abs.algorithm", f"must be one of {', '.join(ALGORITHMS)}, got {alg!r}")
-        for k in _ABS_KEYS - {"algorithm", "release_steps"}:
+        if ab.get("sampling", "instant") not in ("mean", "instant"):
+            raise ScenarioError("abs.sampling", f"must be 'mean' or 'instant', got {ab['sampling']!r}")
+        for k in _ABS_KEYS - {"algorithm", "release_steps", "sampling"}:
             if k in ab:
                 number(ab[k], f"abs.{k}", 0.0)
         if "release_steps" in ab and not (isinstance(ab["release_steps"], int) and ab["release_steps"] >= 1):
@@ -166,6 +169,7 @@ def make_controller(ab: dict, physics_dt_s: float, wheel_radius_m: float):
     """The ABS object of an [abs] table."""
     alg = ab.get("algorithm", "known_slip")
     kw = {k: float(ab[k]) for k in ("torque_step_Nm", "period_s", "initial_torque_Nm", "max_torque_Nm") if k in ab}
+    kw["sampling"] = ab.get("sampling", "instant")
     if alg == "known_slip":
         kw["target_slip"] = float(ab.get("target_slip", 0.05))
     if alg == "wheel_decel":

@@ -96,3 +96,19 @@ def test_bad_parameters():
         KnownSlipAbs(torque_step_Nm=-1)
     with pytest.raises(AbsError):
         WheelDecelAbs(release_decel_mps2=1.0, hold_decel_mps2=2.0)
+
+
+def test_mean_sampling_decides_on_the_period_mean_not_the_last_sample():
+    from mjtire.abs import AbsMeasurement, KnownSlipAbs
+
+    def run(sampling):
+        c = KnownSlipAbs(target_slip=0.05, torque_step_Nm=100.0, period_s=0.01, physics_dt_s=0.001,
+                         initial_torque_Nm=500.0, sampling=sampling)
+        torque = None
+        for n in range(11):  # 0, 0.08, 0, 0.08, ..., then 0.09 at t = 0.01 s: above s*, the mean below
+            slip = 0.09 if n == 10 else 0.08 * (n % 2)
+            torque = c.update(n * 0.001, AbsMeasurement(slip=slip, braking_force_N=0.0, omega_radps=80.0))
+        return torque
+
+    assert run("instant") == 500.0 + 100.0 - 100.0  # up at t = 0 (s = 0), down at 0.01 s (s = 0.09)
+    assert run("mean") == 500.0 + 100.0 + 100.0  # the mean over the period is below s*
