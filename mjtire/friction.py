@@ -30,6 +30,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import PchipInterpolator
 
 from ._jit import njit
 from .io import write_text_atomic
@@ -227,9 +228,12 @@ class FrictionLaw:
             raise ParameterError("friction.D_m", "not given and the branches file has no '# D_m = ...' line")
         cold, hot = branches.at(p.temperature_C)
         grid = np.linspace(GRID_LOG10_V_MIN, GRID_LOG10_V_MAX, GRID_N)
+        # Monotone cubic (PCHIP) between the file's points: no kinks at its
+        # nodes, so the implicit friction solve converges in two or three steps.
+        x = np.clip(grid, branches.log10_v[0], branches.log10_v[-1])
         table = np.empty((2, GRID_N))
-        table[0] = np.interp(grid, branches.log10_v, cold)
-        table[1] = np.interp(grid, branches.log10_v, hot)
+        table[0] = PchipInterpolator(branches.log10_v, cold)(x)
+        table[1] = PchipInterpolator(branches.log10_v, hot)(x)
         # Below the table mu must fall to zero linearly in v; the kernel does
         # that from the grid's first point, so hold the table's lowest value.
         return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
@@ -313,7 +317,7 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
         return w_trial / (1.0 + c * mu_min / v_min)
     hi = math.log(w_trial)
     z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
-    tol = 1e-9 * w_trial
+    tol = 1e-7 * w_trial
     for _ in range(50):
         nu = math.exp(z)
         mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)

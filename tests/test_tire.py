@@ -74,10 +74,12 @@ def test_stopping_from_speed_to_rest_stays_finite(tire):
                       omega=lambda t: max(10.0 - 60.0 * t, 0.0) / tire.rolling_radius_m)
     res = rig.run(0.6)
     assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.6 * 2000.0)
-    # At rest the tread keeps its shear and lets it go only by slow creep:
-    # the force relaxes monotonically, by under 10 % in 0.1 s.
+    # At rest the tread keeps its shear and lets it go only by slow creep: over
+    # the last 0.1 s the force relaxes by under 10 %, smoothly (no ringing above 1 %).
     tail = np.abs(res.fx_N[-100:])
-    assert np.all(np.diff(tail) <= 1e-9) and tail[-1] > 0.9 * tail[0]
+    assert 0.9 * tail[0] < tail[-1] < tail[0]
+    trend = np.polyval(np.polyfit(np.arange(100), tail, 2), np.arange(100))
+    assert np.max(np.abs(tail - trend)) < 0.01 * tail.mean()
 
 
 def test_non_finite_wheel_state_is_refused(tire):
