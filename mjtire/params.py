@@ -22,7 +22,8 @@ Default passenger tire (205/55 R16-like) and the targets it was chosen for
 - lowest in-plane rotational mode 30-50 Hz (36.2 Hz), lowest lateral mode
   40-60 Hz (49.9 Hz), damping ratios of a few percent (5.6 %, 5.5 %),
 - mu-slip curve at 27 m/s, 80 C, 2000 N, 0.1 MPa (rectangle) peaking near
-  mu 1.1 at a slip of 0.05-0.06 (1.14 at 0.05).
+  mu 1.1 at a slip of 0.05-0.06 (1.07 at 0.05 with the theory's compound,
+  1.14 at 0.05 with the placeholder).
 
 The tread's effective shear modulus sets the slip of the mu-slip peak
 (blocks stick longer on a softer tread) and the slip stiffness; D sets how
