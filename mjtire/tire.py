@@ -158,6 +158,7 @@ class Tire:
         self._remainder = 0.0
         self.wheel = WheelState(0.0)
         self._prev_slip_v: tuple[float, float] | None = None
+        self._lateral = False
         self.force = TireForce()
         self.energy = EnergyLedger()
         self.contact_columns = 0.0
@@ -166,7 +167,7 @@ class Tire:
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
         state = {k: getattr(self, k).copy() for k in self._STATE}
-        state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder,
+        state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder, lateral=self._lateral,
                      wheel=self.wheel, prev_slip_v=self._prev_slip_v, force=self.force,
                      energy=copy.copy(self.energy), contact_columns=self.contact_columns,
                      sliding_fraction=self.sliding_fraction)
@@ -176,7 +177,7 @@ class Tire:
         for k in self._STATE:
             getattr(self, k)[...] = state[k]
         self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
-        self._remainder, self.wheel = state["remainder"], state["wheel"]
+        self._remainder, self.wheel, self._lateral = state["remainder"], state["wheel"], state["lateral"]
         self._prev_slip_v, self.force = state["prev_slip_v"], state["force"]
         self.energy = copy.copy(state["energy"])
         self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
@@ -226,6 +227,8 @@ class Tire:
         else:
             ax, ay = (vsx - self._prev_slip_v[0]) / dt, (vsy - self._prev_slip_v[1]) / dt
         self._prev_slip_v = (vsx, vsy)
+        # Straight running needs no lateral state until something moves sideways.
+        self._lateral = self._lateral or vsy != 0.0 or ay != 0.0
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
         relax = min(max(3 * self.tread.pitch_m, abs(v_R) * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
@@ -244,7 +247,7 @@ class Tire:
                   fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m,
                   tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
                   vsx, vsy, ax, ay, v_R, load,
-                  self._roll, self._step, out)
+                  self._roll, self._step, 2 if self._lateral else 1, out)
         t_end = self.t + n_body * self.body_dt
         if out[K.OUT_ERROR] != K.ERR_NONE:
             self._raise_kernel_error(out, t_end)

@@ -233,3 +233,16 @@ def test_a_state_gone_non_finite_stops_with_where_and_when():
     t._bu[0, 0, t.body.tread_rows[2]] = math.nan  # corrupt one block under the footprint
     with pytest.raises(TireError, match=r"non-finite at t = 0\.01\d* s in (tread row \d+, column \d+|body lattice)"):
         t.advance(0.01)
+
+
+def test_straight_running_skips_the_lateral_state_without_changing_anything():
+    """Without lateral slip the y direction is not integrated; integrating it changes no bit."""
+    a, b = Tire(), Tire()
+    b._lateral = True  # force the two-direction path
+    for t in (a, b):
+        t.synchronize(0.0, WheelState(20.0, 0.0, 19.0 / t.rolling_radius_m, 2000.0))
+    fa = [a.advance(1e-3) for _ in range(50)]
+    fb = [b.advance(1e-3) for _ in range(50)]
+    assert fa == fb and not a._lateral
+    a.synchronize(a.t, WheelState(20.0, 0.3, 19.0 / a.rolling_radius_m, 2000.0))
+    assert a.advance(1e-3).fy_N != 0.0 and a._lateral

@@ -127,7 +127,7 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
 
 
 @njit
-def release_columns(kk_from, kk_to, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows):
+def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows):
     """Columns kk_from..kk_to that were integrated in the previous step but have
     left the window rejoin the body: their momentum relative to it goes to the
     body blocks as an impulse (spread over the body step), so that dropping a
@@ -145,7 +145,7 @@ def release_columns(kk_from, kk_to, step, hb, bv, f_tread, tv, last, t_mass, att
             i0 = att_i0[k]
             i1 = i0 + 1 if i0 + 1 < nx else 0
             w1 = att_w[k]
-            for d in range(2):
+            for d in range(nd):
                 vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 p = 0.0
                 for l in range(ns):
@@ -155,7 +155,7 @@ def release_columns(kk_from, kk_to, step, hb, bv, f_tread, tv, last, t_mass, att
 
 
 @njit
-def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
+def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
               bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
@@ -167,7 +167,8 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
     Backward Euler for each column with the body's motion as boundary, the
     friction on the bottom slice solved implicitly (see `sliding_speed`).
     The column sweeps run across columns in the inner loop (vectorized);
-    the friction solve is per column.  Returns -1, or the column whose
+    the friction solve is per column.  nd = 1 integrates x only (straight
+    running: the lateral state stays exactly zero).  Returns -1, or the column whose
     friction solve saw non-finite input.
     """
     nx = bu.shape[1]
@@ -180,12 +181,12 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
         i1 = i0 + 1 if i0 + 1 < nx else 0
         w1 = att_w[k]
         w0 = 1.0 - w1
-        for d in range(2):
+        for d in range(nd):
             s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
             s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
         if last[jt, k] != step - 1:
             # Fresh column: at rest on the body, unstressed.
-            for d in range(2):
+            for d in range(nd):
                 ub = s_ub[d, q] - s_vb[d, q] * h
                 for l in range(ns):
                     tu[d, jt, l, k] = ub
@@ -200,7 +201,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
             r[jt, k] = 0.0  # a block entering the footprint starts cold
         contact[jt, k] = 1 if nload > 0.0 else 0
     # Unconstrained step: right-hand side built inside the Thomas forward sweep.
-    for d in range(2):
+    for d in range(nd):
         a_in = a_slip_x if d == 0 else a_slip_y
         for l in range(ns):
             ml = t_mass[l]
@@ -236,7 +237,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
         nload = load[jt, k]
         if nload > 0.0:
             w_tx = v_slip_x + (s_u[0, ns - 1, q] - tu[0, jt, ns - 1, k]) * inv_h
-            w_ty = v_slip_y + (s_u[1, ns - 1, q] - tu[1, jt, ns - 1, k]) * inv_h
+            w_ty = v_slip_y + (s_u[1, ns - 1, q] - tu[1, jt, ns - 1, k]) * inv_h if nd == 2 else 0.0
             wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
             # Cold weight at mid-step slid distance (predicted with the
             # previous step's speed): second order in the step.
@@ -264,7 +265,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
         stress[0, jt, k] = fx / area
         stress[1, jt, k] = fy / area
     # Final state and the top springs' reaction on the body.
-    for d in range(2):
+    for d in range(nd):
         for l in range(ns):
             gl = green[l]
             for q in range(n):
@@ -295,7 +296,7 @@ def advance(n_body, body_substeps, dt,
             fric_table, lv0, dlv, r0,
             pitch, dx, area, relax_m, lead_m,
             v_slip_x, v_slip_y, a_slip_x, a_slip_y, v_roll, normal_load,
-            roll0, step0, out):
+            roll0, step0, nd, out):
     """Advance the tire by n_body body steps at constant wheel kinematics.
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
@@ -306,7 +307,9 @@ def advance(n_body, body_substeps, dt,
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
     stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
     roll0: material offset s (m), the distance the sheet has rolled
-    through the footprint.  Results go to `out` (see OUT_* indices).
+    through the footprint.  nd = 2 integrates x and y, nd = 1 x only (no
+    lateral slip yet: the y state is zero and stays so).  Results go to `out`
+    (see OUT_* indices).
     """
     nx, ny = bu.shape[1], bu.shape[2]
     nt, nc = tu.shape[1], tu.shape[3]
@@ -333,7 +336,7 @@ def advance(n_body, body_substeps, dt,
     sum_rim_x = 0.0
     sum_rim_y = 0.0
     for _ in range(n_body):
-        for d in range(2):
+        for d in range(nd):
             for i in range(nx):
                 for j in range(ny):
                     f_tread[d, i, j] = 0.0
@@ -357,8 +360,8 @@ def advance(n_body, body_substeps, dt,
             scale = normal_load / total if total > 0.0 else 0.0
             # Columns just outside the window (it moves by < margin columns a step).
             margin = 3 + int(abs(v_roll) * h / pitch)
-            release_columns(kk_lo - margin, kk_lo - 1, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
-            release_columns(kk_hi + 1, kk_hi + margin, step, hb, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
+            release_columns(kk_lo - margin, kk_lo - 1, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
+            release_columns(kk_hi + 1, kk_hi + margin, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
             # Pass 2: dynamics of every column in the window, row by row, in
             # runs of consecutive columns (the window may wrap around k = 0).
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
@@ -371,7 +374,7 @@ def advance(n_body, body_substeps, dt,
                     if n <= 0:
                         continue
                     kk0 = kk_lo if seg == 0 else kk_lo + first
-                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2,
+                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
                                     bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
@@ -385,7 +388,7 @@ def advance(n_body, body_substeps, dt,
                         out[OUT_ERR_SUBSTEP] = step
                         return
         # Body: trapezoidal step under the tread's mean reaction and inertia.
-        for d in range(2):
+        for d in range(nd):
             a_in = a_slip_x if d == 0 else a_slip_y
             for i in range(nx):
                 for j in range(ny):
