@@ -15,7 +15,9 @@ mu-slip peak, does not bias a window); the point has
 settled when, after at least `min_time_s`, two consecutive window means of
 mu_x and mu_y differ by less than `tol` and Mz by less than tol * F_N *
 0.01 m.  The result is the mean over the last two windows.  If `max_time_s`
-passes first, the point is returned with settled = False.
+passes first, the point is returned with settled = False and the mean over
+the later half of its windows (past the mu-slip peak velocity-weakening
+friction can sustain the belt-rim oscillation; a longer mean is steadier).
 """
 
 from __future__ import annotations
@@ -179,7 +181,9 @@ def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad
                 break
         if elapsed >= criterion.max_time_s:
             break
-    last = np.mean(means[-2:], axis=0)
+    # Settled: the last two windows.  Not settled (a sustained oscillation):
+    # the later half of the run, the best estimate of the cycle's mean.
+    last = np.mean(means[-2:] if settled else means[len(means) // 2:], axis=0)
     return SteadyPoint(speed_mps, slip, slip_angle_rad, load_N, float(last[0]), float(last[1]), float(last[2]),
                        load_N, settled, tire.t - t0, tire.max_body_displacement_m())
 
