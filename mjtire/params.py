@@ -269,7 +269,7 @@ class TireParams(_Params):
     friction: FrictionParams = field(default_factory=FrictionParams)
     footprint: FootprintParams = field(default_factory=FootprintParams)
     dt_s: float = 1.0e-4
-    """Halving it changes mu_max by 0.8 % (backward Euler in the tread is first order)."""
+    """Halving it changes mu_max by 0.96 % (backward Euler in the tread is first order)."""
     body_substeps: int = 5
     """Body step 5e-4 s: mu changes by < 0.3 % against 1e-4 s.  The tread's
     reaction reaches the body one body step late, which is stable while the
