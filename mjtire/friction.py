@@ -317,7 +317,7 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
         return w_trial / (1.0 + c * mu_min / v_min)
     hi = math.log(w_trial)
     z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
-    tol = 1e-7 * w_trial
+    tol = 1e-5 * w_trial
     for _ in range(50):
         nu = math.exp(z)
         mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)
