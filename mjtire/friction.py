@@ -292,6 +292,11 @@ _LN10 = math.log(10.0)
 _INV_LN10 = 1.0 / _LN10
 
 
+# Residual tolerance of the implicit friction solve, relative to the trial
+# speed: the friction force comes out to ~1e-5, far below the tables' accuracy.
+SLIDING_TOL = 1e-5
+
+
 @njit
 def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
     """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0.
@@ -317,7 +322,7 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
         return w_trial / (1.0 + c * mu_min / v_min)
     hi = math.log(w_trial)
     z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
-    tol = 1e-5 * w_trial
+    tol = SLIDING_TOL * w_trial
     for _ in range(50):
         nu = math.exp(z)
         mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)

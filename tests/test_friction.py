@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from mjtire.friction import Branches, FrictionLaw, load_branches, placeholder_branches, sliding_speed
+from mjtire.friction import SLIDING_TOL, Branches, FrictionLaw, load_branches, placeholder_branches, sliding_speed
 from mjtire.params import FrictionParams, ParameterError
 
 
@@ -61,7 +61,7 @@ def test_implicit_sliding_speed_solves_its_equation(law, w, c):
     nu = sliding_speed(w, c, 0.4, law.table, law.log10v_min, law.dlog10v, 0.0)
     assert 0.0 <= nu <= w
     mu = 0.4 * law.mu(nu, 0.0) + 0.6 * law.mu(nu, np.inf)
-    assert abs(nu + c * mu - w) < 1e-7 * max(w, 1e-6)
+    assert abs(nu + c * mu - w) <= SLIDING_TOL * w
 
 
 def test_sliding_speed_flags_non_finite_input(law):
