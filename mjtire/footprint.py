@@ -122,6 +122,7 @@ def _map_row(grid: np.ndarray, eta: float, xi: np.ndarray):
     lo, hi = max(lo, -1.0), min(hi, 1.0)
     a, c = 0.5 * (hi - lo), 0.5 * (hi + lo)
     prof = np.interp(c + a * xi, xs, row)
+    # Absolute map values: rows keep their pressure ratio (the caller normalizes
+    # the mean over the whole footprint); the floor keeps holes in a row loaded.
     prof = np.maximum(prof, 1e-3 * row.max())
-    # Weight by the row's mean pressure so that rows of a map keep their ratio.
     return a, c, prof

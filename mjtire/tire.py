@@ -231,8 +231,11 @@ class Tire:
         self._lateral = self._lateral or vsy != 0.0 or ay != 0.0
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
-        relax = min(max(3 * self.tread.pitch_m, abs(v_R) * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
-        lead = 2.0 * self.tread.pitch_m + abs(v_R) * self.params.dt_s * self.params.body_substeps
+        # Columns are integrated from 2 pitches (plus one body step's travel) ahead of
+        # the footprint to one decay time of their first mode behind it.
+        pitch = self.tread.pitch_m
+        relax = min(max(3 * pitch, abs(v_R) * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
+        lead = 2.0 * pitch + abs(v_R) * self.body_dt
         out = self._out
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         K.advance(n_body, self.params.body_substeps, self.params.dt_s,
