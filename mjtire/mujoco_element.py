@@ -15,9 +15,15 @@ tire to a wheel body of any MjModel.  Each new simulated time it
    radius, F_N = max(0, k comp + c comp_rate) while comp > 0, else 0 (an
    airborne wheel feels nothing; k, c from `TireParams.radial_*`),
 4. calls `tire.synchronize(t, WheelState(...))` and
-   `tire.advance(model.opt.timestep)`: the force is the tire's mean over the
-   coming step [t, t + dt], computed from the state at t (explicit in the
-   coupling, like every MuJoCo passive force),
+   `tire.advance(model.opt.timestep, SpinCoupling(I, T))`: the force is the
+   tire's mean over the coming step [t, t + dt].  The tire integrates the
+   wheel's spin with its own reaction in its body steps (I the hinge's
+   diagonal of MuJoCo's mass matrix, T every other torque on the spin,
+   taken from how MuJoCo's spin changed over the previous step beyond the
+   tire's torque).  MuJoCo then integrates the spin with the mean of that
+   same torque and lands where the tire did, so the stiff rim-belt loop is
+   closed inside the tire: without it the one-step lag of an explicit force
+   rings at 1.5-2 ms steps.
 5. adds the wrench to `d.qfrc_passive` with `mj_applyFT` inside the passive
    callback: F = Fx h + Fy l + Fz z_up and torque Mz z_up (world frame, true
    signs), applied at the point R_e below the wheel centre (R_e the tire's
@@ -48,7 +54,9 @@ Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
   style of dm_control's `callback_context`).  Compile models before
   installing: MuJoCo's compiler fails while a Python callback is installed.
 - `model.opt.timestep` must be an integer multiple of the tire's body step
-  (`tire.body_dt`, 5e-4 s by default).
+  (`tire.body_dt`, 5e-4 s by default) or an integer fraction of it (the
+  tire then advances every few MuJoCo steps and holds its force between),
+  and at most MAX_TIMESTEP_S (the longest step verified by the tests).
 - A copied MjData (`copy.copy(d)`) is not registered: it gets no tire force
   unless an element is created for it.
 
@@ -66,9 +74,13 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .tire import Slip, Tire, TireError, TireForce, WheelState
+from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
+
+
+MAX_TIMESTEP_S = 2e-3
+"""The longest MuJoCo step the coupling is verified at (tests/test_coupling.py)."""
 
 
 class TireElementError(ValueError):
@@ -186,6 +198,9 @@ class TireElement:
         self._r0 = float(tire.params.lattice.radius_m)
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
+        self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance
+        dof = int(model.jnt_dofadr[self.joint_id])
+        self._m_diag = int(model.M_rowadr[dof] + model.M_rownnz[dof] - 1)  # the hinge's diagonal in data.M (CSR, lower)
         self.last: ElementState | None = None
         self.advances = 0
         self._installed = False
@@ -232,10 +247,14 @@ class TireElement:
             raise TireElementError("the RK4 integrator is not supported by the tire element (it evaluates the "
                                    "passive force at four intermediate states); use Euler, implicit or implicitfast")
         dt, body_dt = m.opt.timestep, self.tire.body_dt
+        if dt > MAX_TIMESTEP_S * (1 + 1e-9):
+            raise TireElementError(f"model.opt.timestep = {dt:g} s is longer than the largest verified step "
+                                   f"{MAX_TIMESTEP_S:g} s for the tire coupling")
         n = dt / body_dt
-        if abs(n - round(n)) > 1e-6 or round(n) < 1:
-            raise TireElementError(f"model.opt.timestep = {dt:g} s must be an integer multiple of the tire's body step "
-                                   f"{body_dt:g} s (tire dt_s * body_substeps), e.g. {max(round(n), 1) * body_dt:g} s")
+        if not (abs(n - round(n)) <= 1e-6 * n and round(n) >= 1) and abs(1 / n - round(1 / n)) > 1e-6 / n:
+            raise TireElementError(f"model.opt.timestep = {dt:g} s must be an integer multiple or fraction of the tire's "
+                                   f"body step {body_dt:g} s (tire dt_s * body_substeps), e.g. "
+                                   f"{max(round(n), 1) * body_dt:g} s")
         if m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_SPRING and m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_DAMPER:
             raise TireElementError("springs and dampers are both disabled: MuJoCo then skips the passive callback "
                                    "that applies the tire force")
@@ -308,6 +327,7 @@ class TireElement:
                                        "use Euler, implicit or implicitfast")
             if self._t_seen is not None and t < self._t_seen:
                 self.tire.reset(t)
+                self._spin_prev = None
             self._advance(m, d, t)
         force, torque, point = self._wrench
         mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, d.qfrc_passive)
@@ -316,9 +336,18 @@ class TireElement:
         kin = self.kinematics(d)
         tire = self.tire
         tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N))
-        f = tire.advance(m.opt.timestep)
+        spin = None
+        if kin.normal_load_N > 0.0:
+            inertia = float(d.M[self._m_diag])
+            other = 0.0
+            prev = self._spin_prev
+            if prev is not None and t > prev[0]:
+                other = inertia * (kin.omega_radps - prev[1]) / (t - prev[0]) - prev[2]
+            spin = SpinCoupling(inertia, other)
+        f = tire.advance(m.opt.timestep, spin)
         if kin.normal_load_N <= 0.0:
             f = TireForce()
+        self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
         h, left = np.asarray(kin.heading), np.asarray(kin.left)
         force = float(f.fx_N) * h + float(f.fy_N) * left + float(f.fz_N) * _Z
         torque = float(f.mz_Nm) * _Z
@@ -334,19 +363,21 @@ class TireElement:
         """Forget the time seen and reset the tire (next callback advances from d.time)."""
         self.tire.reset(float(self.data.time))
         self._t_seen = None
+        self._spin_prev = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self.last = None
 
     def get_state(self) -> dict:
         """Tire state plus the element's cache (for rewinding with set_state)."""
         return {"tire": self.tire.get_state(), "t_seen": self._t_seen,
-                "wrench": tuple(a.copy() for a in self._wrench), "last": self.last, "advances": self.advances}
+                "wrench": tuple(a.copy() for a in self._wrench), "last": self.last, "advances": self.advances,
+                "spin_prev": self._spin_prev}
 
     def set_state(self, state: dict) -> None:
         self.tire.set_state(state["tire"])
         self._t_seen = state["t_seen"]
         self._wrench = tuple(a.copy() for a in state["wrench"])
-        self.last, self.advances = state["last"], state["advances"]
+        self.last, self.advances, self._spin_prev = state["last"], state["advances"], state["spin_prev"]
 
     restore = set_state
 

@@ -90,6 +90,19 @@ class Slip:
     slip_angle_rad: float
 
 
+@dataclass(frozen=True)
+class SpinCoupling:
+    """The wheel's spin dynamics, for `Tire.advance` to integrate with the tire.
+
+    inertia_kgm2: the spin's effective inertia (the rim's, the tire's own
+    mass is in the lattice); torque_Nm: every other torque on the spin over
+    the step (brake, drive, bearing), > 0 spinning it forward.
+    """
+
+    inertia_kgm2: float
+    torque_Nm: float = 0.0
+
+
 @dataclass
 class EnergyLedger:
     """Cumulative energies since reset (J).  rim_work is the work the rim did on the tire."""
@@ -103,8 +116,8 @@ class Tire:
     """A Persson lattice tire.  See the module docstring for conventions."""
 
     # Arrays that evolve (state) and the kernel's scratch space.
-    _STATE = ("_bu", "_bv", "_tu", "_tv", "_r", "_nu", "_last", "_contact", "_load", "_stress")
-    _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_f", "_out")
+    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_last", "_contact", "_load", "_stress")
+    _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_out")
 
     def __init__(self, params: TireParams | None = None):
         self.params = p = params or TireParams()
@@ -126,6 +139,8 @@ class Tire:
         self._bv = np.zeros((2, nx, ny))
         self._tu = np.zeros((2, nt, ns, nc))
         self._tv = np.zeros((2, nt, ns, nc))
+        self._tu1 = np.zeros((2, nt, ns, nc))  # the previous step's, for BDF2
+        self._tv1 = np.zeros((2, nt, ns, nc))
         self._r = np.zeros((nt, nc))
         self._nu = np.zeros((nt, nc))
         self._last = np.full((nt, nc), -10, np.int64)
@@ -141,6 +156,7 @@ class Tire:
         self._s_ub = np.zeros((2, nc))
         self._s_vb = np.zeros((2, nc))
         self._s_u = np.zeros((2, ns, nc))
+        self._s_g = np.zeros((2, ns, nc))
         self._s_f = np.zeros((2, nc))
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
@@ -157,7 +173,9 @@ class Tire:
         self._roll = 0.0
         self._remainder = 0.0
         self.wheel = WheelState(0.0)
-        self._prev_slip_v: tuple[float, float] | None = None
+        self._prev_wheel: WheelState | None = None
+        self._alpha = 0.0
+        self.omega_end_radps = 0.0
         self._lateral = False
         self.force = TireForce()
         self.energy = EnergyLedger()
@@ -168,7 +186,8 @@ class Tire:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
         state = {k: getattr(self, k).copy() for k in self._STATE}
         state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder, lateral=self._lateral,
-                     wheel=self.wheel, prev_slip_v=self._prev_slip_v, force=self.force,
+                     wheel=self.wheel, prev_wheel=self._prev_wheel, alpha=self._alpha,
+                     omega_end=self.omega_end_radps, force=self.force,
                      energy=copy.copy(self.energy), contact_columns=self.contact_columns,
                      sliding_fraction=self.sliding_fraction)
         return state
@@ -178,7 +197,8 @@ class Tire:
             getattr(self, k)[...] = state[k]
         self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
         self._remainder, self.wheel, self._lateral = state["remainder"], state["wheel"], state["lateral"]
-        self._prev_slip_v, self.force = state["prev_slip_v"], state["force"]
+        self._prev_wheel, self._alpha, self.force = state["prev_wheel"], state["alpha"], state["force"]
+        self.omega_end_radps = state["omega_end"]
         self.energy = copy.copy(state["energy"])
         self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
 
@@ -206,11 +226,16 @@ class Tire:
         angle = math.atan2(w.vy_mps, w.vx_mps) if abs(w.vx_mps) + abs(w.vy_mps) > 1e-3 else 0.0
         return Slip(math.hypot(w.vx_mps, w.vy_mps), v_R, vsx, w.vy_mps, ratio, angle)
 
-    def advance(self, dt: float) -> TireForce:
+    def advance(self, dt: float, spin: SpinCoupling | None = None) -> TireForce:
         """Integrate over dt (s) in body steps; a fraction of a step is carried over.
 
         The force is the mean over the body steps taken.  The tire's
-        inertia sees the slip velocity's change since the previous advance.
+        inertia sees the wheel's accelerations since the previous advance.
+        Without `spin` the wheel's spin is held at the synchronized value;
+        with it the spin is integrated together with the tire in body steps
+        (see `SpinCoupling`), and `omega_end_radps` is where it ends.  A host
+        that integrates the spin itself with the mean torque -R_e fx_N plus
+        the same other torques lands on the same spin.
         """
         if not (dt >= 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be a non-negative number, got {dt}")
@@ -220,13 +245,18 @@ class Tire:
         if n_body == 0:
             return self.force
         w = self.wheel
-        v_R = w.omega_radps * self.rolling_radius_m
+        R = self.rolling_radius_m
+        v_R = w.omega_radps * R
         vsx, vsy = w.vx_mps - v_R, w.vy_mps
-        if self._prev_slip_v is None or dt == 0:
-            ax = ay = 0.0
+        prev = self._prev_wheel
+        if prev is None or dt == 0:
+            ax = ay = alpha = 0.0
         else:
-            ax, ay = (vsx - self._prev_slip_v[0]) / dt, (vsy - self._prev_slip_v[1]) / dt
-        self._prev_slip_v = (vsx, vsy)
+            ax, ay = (w.vx_mps - prev.vx_mps) / dt, (w.vy_mps - prev.vy_mps) / dt
+            alpha = (w.omega_radps - prev.omega_radps) / dt
+        if spin is not None:
+            alpha = self._alpha  # the spin's own, from the last body step
+        self._prev_wheel = w
         # Straight running needs no lateral state until something moves sideways.
         self._lateral = self._lateral or vsy != 0.0 or ay != 0.0
         load = max(w.normal_load_N, 0.0)
@@ -242,19 +272,21 @@ class Tire:
                   self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
-                  self._tu, self._tv, self._r, self._nu, self._last, self._contact, self._load, self._stress,
-                  self._s_ub, self._s_vb, self._s_u, self._s_f,
+                  self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._last, self._contact,
+                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f,
                   tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,
                   fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m,
                   tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
                   vsx, vsy, ax, ay, v_R, load,
-                  self._roll, self._step, 2 if self._lateral else 1, out)
+                  spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
+                  R, alpha, self._roll, self._step, 2 if self._lateral else 1, out)
         t_end = self.t + n_body * self.body_dt
         if out[K.OUT_ERROR] != K.ERR_NONE:
             self._raise_kernel_error(out, t_end)
         self._roll, self._step = out[K.OUT_ROLL], int(out[K.OUT_STEP])
+        self.omega_end_radps, self._alpha = float(out[K.OUT_OMEGA]), float(out[K.OUT_ALPHA])
         self.t = t_end
         self.force = TireForce(*(float(out[i]) for i in (K.OUT_RIM_X, K.OUT_RIM_Y)), float(load),
                                *(float(out[i]) for i in (K.OUT_MZ, K.OUT_ROAD_X, K.OUT_ROAD_Y)))

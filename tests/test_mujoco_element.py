@@ -212,7 +212,10 @@ def test_rk4_and_bad_timestep_refused(tire):
     with pytest.raises(TireElementError, match="RK4"):
         TireElement(m, mujoco.MjData(m), tire, native_contact="disable")
     m = mujoco.MjModel.from_xml_string(XML.format(dt=0.00075, integ="Euler"))
-    with pytest.raises(TireElementError, match="integer multiple of the tire's body step"):
+    with pytest.raises(TireElementError, match="integer multiple or fraction of the tire's body step"):
+        TireElement(m, mujoco.MjData(m), tire, native_contact="disable")
+    m = mujoco.MjModel.from_xml_string(XML.format(dt=0.004, integ="Euler"))
+    with pytest.raises(TireElementError, match="largest verified step 0.002 s"):
         TireElement(m, mujoco.MjData(m), tire, native_contact="disable")
     # RK4 switched on after construction is caught in the callback (the step aborts).
     m = mujoco.MjModel.from_xml_string(XML.format(dt=0.001, integ="Euler"))

@@ -26,7 +26,8 @@ OUT_RIM_X, OUT_RIM_Y, OUT_ROAD_X, OUT_ROAD_Y, OUT_MZ = 0, 1, 2, 3, 4
 OUT_FRICTION_WORK, OUT_DAMPING_WORK, OUT_ROLL, OUT_STEP = 5, 6, 7, 8
 OUT_ERROR, OUT_ERR_ROW, OUT_ERR_COL, OUT_ERR_SUBSTEP = 9, 10, 11, 12
 OUT_CONTACT_COLUMNS, OUT_SLIDING_FRACTION, OUT_RIM_WORK = 13, 14, 15
-OUT_SIZE = 16
+OUT_OMEGA, OUT_ALPHA = 16, 17  # spin and spin acceleration at the end (spin coupling)
+OUT_SIZE = 18
 
 ERR_NONE, ERR_FRICTION, ERR_BODY = 0, 1, 2
 
@@ -127,7 +128,7 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
 
 
 @njit
-def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows):
+def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows):
     """Columns kk_from..kk_to that were integrated in the previous step but have
     left the window rejoin the body: their momentum relative to it goes to the
     body blocks as an impulse (spread over the body step), so that dropping a
@@ -149,31 +150,35 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, last, t_mass,
                 vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 p = 0.0
                 for l in range(ns):
-                    p += t_mass[l] * (tv[d, jt, l, k] - vb)
+                    p += t_mass[l] * (1.5 * tv[d, jt, l, k] - 0.5 * tv1[d, jt, l, k] - vb)
                 f_tread[d, i0, jb] += (1.0 - w1) * p / hb
                 f_tread[d, i1, jb] += w1 * p / hb
 
 
 @njit
-def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
-              bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
+def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
+              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
               fric_table, lv0, dlv, r0, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
-              s_ub, s_vb, s_u, s_f, out):
+              s_ub, s_vb, s_u, s_g, s_f, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
 
-    Backward Euler for each column with the body's motion as boundary, the
-    friction on the bottom slice solved implicitly (see `sliding_speed`).
-    The column sweeps run across columns in the inner loop (vectorized);
-    the friction solve is per column.  nd = 1 integrates x only (straight
-    running: the lateral state stays exactly zero).  Returns -1, or the column whose
-    friction solve saw non-finite input.
+    BDF2 for each column with the body's motion as boundary: with
+    beta = 3 / (2 h) and g(x) = (4 x_n - x_(n-1)) / (2 h), the new velocity
+    is v = beta u - g(u) and the acceleration beta v - g(v), so the step
+    solves the constant tridiagonal (beta^2 M + beta C + K) u = rhs.  The
+    friction on the bottom slice is solved implicitly at the step's end
+    (see `sliding_speed`).  The column sweeps run across columns in the inner
+    loop (vectorized); the friction solve is per column.  nd = 1 integrates
+    x only (straight running: the lateral state stays exactly zero).
+    Returns -1, or the column whose friction solve saw non-finite input.
     """
     nx = bu.shape[1]
     ns = tu.shape[2]
     g_b = green[ns - 1]
+    half_inv_h = 0.5 / h
     # Body motion at each column's attachment, fresh columns, loads.
     for q in range(n):
         k = ka + q
@@ -185,12 +190,16 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
             s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
             s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
         if last[jt, k] != step - 1:
-            # Fresh column: at rest on the body, unstressed.
+            # Fresh column: at rest on the body, unstressed, moving with it
+            # for the two steps of history BDF2 needs.
             for d in range(nd):
-                ub = s_ub[d, q] - s_vb[d, q] * h
+                vb = s_vb[d, q]
+                ub = s_ub[d, q] - vb * h
                 for l in range(ns):
                     tu[d, jt, l, k] = ub
-                    tv[d, jt, l, k] = s_vb[d, q]
+                    tu1[d, jt, l, k] = ub - vb * h
+                    tv[d, jt, l, k] = vb
+                    tv1[d, jt, l, k] = vb
             contact[jt, k] = 0
             r[jt, k] = 0.0
             nu_prev[jt, k] = 0.0
@@ -199,59 +208,63 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
         load[jt, k] = nload
         if nload > 0.0 and contact[jt, k] == 0:
             r[jt, k] = 0.0  # a block entering the footprint starts cold
+            nu_prev[jt, k] = 0.0
         contact[jt, k] = 1 if nload > 0.0 else 0
     # Unconstrained step: right-hand side built inside the Thomas forward sweep.
     for d in range(nd):
         a_in = a_slip_x if d == 0 else a_slip_y
         for l in range(ns):
+            for q in range(n):
+                k = ka + q
+                s_g[d, l, q] = (4.0 * tu[d, jt, l, k] - tu1[d, jt, l, k]) * half_inv_h
+        for l in range(ns):
             ml = t_mass[l]
             cl = t_c[l]
             cl1 = t_c[l + 1] if l + 1 < ns else 0.0
             lb = l + 1 if l + 1 < ns else l
+            la = l - 1 if l > 0 else l
             sub_l = t_sub[l]
             inv_l = t_fac_inv[l]
-            if l == 0:
-                for q in range(n):
-                    k = ka + q
-                    u0 = tu[d, jt, 0, k]
-                    cu = cl * u0 + cl1 * (u0 - tu[d, jt, lb, k])
-                    rhs = ml * ((u0 + h * tv[d, jt, 0, k]) * inv_h2 - a_in) + cu * inv_h
-                    rhs += t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
+            for q in range(n):
+                k = ka + q
+                g = s_g[d, l, q]
+                gv = (4.0 * tv[d, jt, l, k] - tv1[d, jt, l, k]) * half_inv_h
+                rhs = ml * (beta * g + gv - a_in) + cl1 * (g - s_g[d, lb, q])
+                if l == 0:
+                    rhs += cl * g + t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
                     s_u[d, 0, q] = rhs * inv_l
-            else:
-                for q in range(n):
-                    k = ka + q
-                    u0 = tu[d, jt, l, k]
-                    cu = cl * (u0 - tu[d, jt, l - 1, k]) + cl1 * (u0 - tu[d, jt, lb, k])
-                    rhs = ml * ((u0 + h * tv[d, jt, l, k]) * inv_h2 - a_in) + cu * inv_h
+                else:
+                    rhs += cl * (g - s_g[d, la, q])
                     s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
         for l in range(ns - 2, -1, -1):
             fc = t_fac_c[l]
             for q in range(n):
                 s_u[d, l, q] -= fc * s_u[d, l + 1, q]
     # Friction on the bottom slices in contact.
+    comp = beta * g_b  # bottom speed per unit bottom force
     for q in range(n):
         k = ka + q
         fx = 0.0
         fy = 0.0
         nload = load[jt, k]
         if nload > 0.0:
-            w_tx = v_slip_x + (s_u[0, ns - 1, q] - tu[0, jt, ns - 1, k]) * inv_h
-            w_ty = v_slip_y + (s_u[1, ns - 1, q] - tu[1, jt, ns - 1, k]) * inv_h if nd == 2 else 0.0
+            w_tx = v_slip_x + beta * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
+            w_ty = v_slip_y + beta * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
             wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
-            # Cold weight at mid-step slid distance (predicted with the
-            # previous step's speed): second order in the step.
-            cw = math.exp(-(r[jt, k] + 0.5 * h * nu_prev[jt, k]) / r0)
-            nu = sliding_speed(wt, g_b * nload * inv_h, cw, fric_table, lv0, dlv, nu_prev[jt, k])
+            # Cold weight at the step's end, slid distance predicted with the
+            # previous step's speed (the error is second order in the step).
+            nu0 = nu_prev[jt, k]
+            cw = math.exp(-(r[jt, k] + h * nu0) / r0)
+            nu = sliding_speed(wt, comp * nload, cw, fric_table, lv0, dlv, nu0)
             if nu < 0.0:
                 return k
             if wt > 0.0:
-                # From nu + (g_b / h) mu N = wt: no second mu lookup.
-                fmag = (wt - nu) * h / g_b
+                # From nu + comp mu N = wt: no second mu lookup.
+                fmag = (wt - nu) / comp
                 fx = -fmag * w_tx / wt
                 fy = -fmag * w_ty / wt
                 out[OUT_FRICTION_WORK] += fmag * nu * h
-            r[jt, k] += nu * h
+            r[jt, k] += 0.5 * h * (nu0 + nu)
             nu_prev[jt, k] = nu
             out[OUT_CONTACT_COLUMNS] += 1.0
             if nu > 1e-3:
@@ -264,15 +277,18 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
         s_f[1, q] = fy
         stress[0, jt, k] = fx / area
         stress[1, jt, k] = fy / area
-    # Final state and the top springs' reaction on the body.
+    # Final state, history shift, and the top springs' reaction on the body.
     for d in range(nd):
         for l in range(ns):
             gl = green[l]
             for q in range(n):
                 k = ka + q
                 u1 = s_u[d, l, q] + s_f[d, q] * gl
-                tv[d, jt, l, k] = (u1 - tu[d, jt, l, k]) * inv_h
+                v1 = beta * u1 - s_g[d, l, q]
+                tu1[d, jt, l, k] = tu[d, jt, l, k]
+                tv1[d, jt, l, k] = tv[d, jt, l, k]
                 tu[d, jt, l, k] = u1
+                tv[d, jt, l, k] = v1
         for q in range(n):
             k = ka + q
             ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
@@ -289,15 +305,26 @@ def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, r, nu_prev, last, contact, load, stress, s_ub, s_vb, s_u, s_f,
+            tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
             fric_table, lv0, dlv, r0,
             pitch, dx, area, relax_m, lead_m,
-            v_slip_x, v_slip_y, a_slip_x, a_slip_y, v_roll, normal_load,
+            v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, normal_load,
+            spin_inertia, spin_torque, radius, alpha0,
             roll0, step0, nd, out):
     """Advance the tire by n_body body steps at constant wheel kinematics.
+
+    The rim's acceleration enters as the inertial force of the slip
+    acceleration a_car_x - radius alpha (car acceleration minus the rolling
+    velocity's).  With spin_inertia = 0 the spin is held at v_roll / radius
+    and alpha = alpha0.  With spin_inertia > 0 (kg m^2) the spin is
+    integrated with the tire, one explicit step per body step:
+    I domega/dt = spin_torque - radius F_rim_x, from omega = v_roll / radius
+    and alpha0; the car's speed v_slip_x + v_roll stays fixed.  The rim then
+    feels the tire's reaction within the step, not a step later, which keeps
+    long host steps stable.
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
     tu, tv (2, nt, n, Nc): tread slices (columns innermost, so that the
@@ -315,8 +342,7 @@ def advance(n_body, body_substeps, dt,
     nt, nc = tu.shape[1], tu.shape[3]
     circ = nx * dx
     h = dt
-    inv_h = 1.0 / h
-    inv_h2 = inv_h * inv_h
+    beta = 1.5 / h
     hb = dt * body_substeps
     for q in range(OUT_SIZE):
         out[q] = 0.0
@@ -335,7 +361,16 @@ def advance(n_body, body_substeps, dt,
     half_pitch = 0.5 * pitch
     sum_rim_x = 0.0
     sum_rim_y = 0.0
+    spin = spin_inertia > 0.0
+    v_car_x = v_slip_x + v_roll
+    omega = v_roll / radius
+    alpha = alpha0
+    a_slip_x = a_car_x - radius * alpha
     for _ in range(n_body):
+        if spin:
+            v_roll = omega * radius
+            v_slip_x = v_car_x - v_roll
+            a_slip_x = a_car_x - radius * alpha
         for d in range(nd):
             for i in range(nx):
                 for j in range(ny):
@@ -360,8 +395,8 @@ def advance(n_body, body_substeps, dt,
             scale = normal_load / total if total > 0.0 else 0.0
             # Columns just outside the window (it moves by < margin columns a step).
             margin = 3 + int(abs(v_roll) * h / pitch)
-            release_columns(kk_lo - margin, kk_lo - 1, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
-            release_columns(kk_hi + 1, kk_hi + margin, step, hb, nd, bv, f_tread, tv, last, t_mass, att_i0, att_w, tread_rows)
+            release_columns(kk_lo - margin, kk_lo - 1, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
+            release_columns(kk_hi + 1, kk_hi + margin, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
             # Pass 2: dynamics of every column in the window, row by row, in
             # runs of consecutive columns (the window may wrap around k = 0).
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
@@ -374,13 +409,13 @@ def advance(n_body, body_substeps, dt,
                     if n <= 0:
                         continue
                     kk0 = kk_lo if seg == 0 else kk_lo + first
-                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, inv_h, inv_h2, nd,
-                                    bu, bv, f_tread, tu, tv, r, nu_prev, last, contact, load, stress,
+                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
+                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
                                     fric_table, lv0, dlv, r0, pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
-                                    s_ub, s_vb, s_u, s_f, out)
+                                    s_ub, s_vb, s_u, s_g, s_f, out)
                     if err >= 0:
                         out[OUT_ERROR] = ERR_FRICTION
                         out[OUT_ERR_ROW] = jt
@@ -418,6 +453,9 @@ def advance(n_body, body_substeps, dt,
             if d == 0:
                 sum_rim_x += rim
                 out[OUT_RIM_WORK] += -rim * v_slip_x * hb
+                if spin:
+                    alpha = (spin_torque - radius * rim) / spin_inertia
+                    omega += alpha * hb
             else:
                 sum_rim_y += rim
                 out[OUT_RIM_WORK] += -rim * v_slip_y * hb
@@ -435,5 +473,7 @@ def advance(n_body, body_substeps, dt,
     out[OUT_MZ] /= n_tread
     out[OUT_ROLL] = roll
     out[OUT_STEP] = step
+    out[OUT_OMEGA] = omega
+    out[OUT_ALPHA] = alpha
     out[OUT_CONTACT_COLUMNS] = n_contact / n_tread
     out[OUT_SLIDING_FRACTION] = out[OUT_SLIDING_FRACTION] / n_contact if n_contact > 0 else 0.0

@@ -202,7 +202,8 @@ def tread_layout(t: TreadParams, lat: LatticeParams, dt: float) -> TreadLayout:
             C[l, l] += c[l + 1]
             K[l, l + 1] = K[l + 1, l] = -k[l + 1]
             C[l, l + 1] = C[l + 1, l] = -c[l + 1]
-    A = np.diag(mass) / dt ** 2 + C / dt + K
+    beta = 1.5 / dt  # BDF2: v_(n+1) = beta u_(n+1) + history
+    A = np.diag(mass) * beta ** 2 + C * beta + K
     diag = np.diag(A).copy()
     sub = np.zeros(n)
     sub[1:] = np.diag(A, -1)
