@@ -133,7 +133,8 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
     left the window rejoin the body: their momentum relative to it goes to the
     body blocks as an impulse (spread over the body step), so that dropping a
     column that still rings conserves momentum; its remaining elastic energy
-    counts as dissipated (its damping would have taken it)."""
+    counts as dissipated (its damping would have taken it).  The momentum is
+    BDF2's, m (3 v_n - v_(n-1)) / 2: the quantity its steps conserve."""
     nx = bv.shape[1]
     nt, ns, nc = tv.shape[1], tv.shape[2], tv.shape[3]
     for jt in range(nt):
@@ -395,8 +396,8 @@ def advance(n_body, body_substeps, dt,
             scale = normal_load / total if total > 0.0 else 0.0
             # Columns just outside the window (it moves by < margin columns a step).
             margin = 3 + int(abs(v_roll) * h / pitch)
-            release_columns(kk_lo - margin, kk_lo - 1, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
-            release_columns(kk_hi + 1, kk_hi + margin, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
+            for kk_a, kk_b in ((kk_lo - margin, kk_lo - 1), (kk_hi + 1, kk_hi + margin)):
+                release_columns(kk_a, kk_b, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
             # Pass 2: dynamics of every column in the window, row by row, in
             # runs of consecutive columns (the window may wrap around k = 0).
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
