@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -216,6 +216,18 @@ class FrictionLaw:
     D_m: float
     temperature_C: float
 
+    kink: np.ndarray = field(init=False, repr=False, compare=False)
+    """(GRID_N,): per table cell, the largest change of d mu / d ln v at its two
+    ends, over both branches (for the residual bound in `sliding_speed`)."""
+
+    def __post_init__(self):
+        slope = np.diff(self.table, axis=1) / (self.dlog10v * math.log(10.0))
+        jump = np.max(np.abs(np.diff(slope, axis=1)), axis=0)  # at the inner nodes 1..n-2
+        kink = np.zeros(self.table.shape[1])
+        kink[:-2] = np.maximum(kink[:-2], jump)  # cell i's right end is node i + 1
+        kink[1:-1] = np.maximum(kink[1:-1], jump)  # cell i's left end is node i
+        object.__setattr__(self, "kink", kink)
+
     @classmethod
     def from_params(cls, p: FrictionParams) -> FrictionLaw:
         branches = load_branches(p.branches_csv) if p.branches_csv else load_branches(compound_path(p.compound))
@@ -298,16 +310,21 @@ SLIDING_TOL = 1e-5
 
 
 @njit
-def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
+def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
     """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0.
 
     w_trial is the speed the element would have without friction this step
     and c = N * compliance / dt converts friction coefficient to speed.  The
     root lies in (0, w_trial].  Below the table (sticking) mu is linear in
-    nu and the root is explicit; otherwise safeguarded Newton in ln nu from
-    `guess` (the previous step's nu) inside a bisection bracket, since the
-    velocity-weakening hot branch may make the equation non-monotone.
-    Returns -1.0 if the inputs are not finite.
+    nu and the root is explicit; otherwise safeguarded Newton in z = ln nu
+    from `guess` (the previous step's nu) inside a bisection bracket, since
+    the velocity-weakening hot branch may make the equation non-monotone.
+    The residual must fall below SLIDING_TOL * w_trial.  A Newton step dz
+    shorter than a table cell whose bound on the residual it leaves,
+    nu e^|dz| dz^2 / 2 (the curvature of nu = e^z; mu is linear in z within
+    a cell) plus c kink[cell] |dz| (`FrictionLaw.kink`: the change of
+    d mu / d ln v at the cell's ends), is below that is taken without
+    evaluating again.  Returns -1.0 if the inputs are not finite.
     """
     if not (math.isfinite(w_trial) and math.isfinite(c)):
         return -1.0
@@ -323,6 +340,8 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
     hi = math.log(w_trial)
     z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
     tol = SLIDING_TOL * w_trial
+    cell = dlv * _LN10
+    n_cells = table.shape[1] - 1
     for _ in range(50):
         nu = math.exp(z)
         mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)
@@ -334,10 +353,14 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, guess):
         else:
             lo = z
         df = nu + c * dmu
-        z_new = z - f / df if df > 0.0 else 0.5 * (lo + hi)
-        if not (lo < z_new < hi):
-            z_new = 0.5 * (lo + hi)
-        if abs(z_new - z) < 1e-12 or hi - lo < 1e-12:
+        newton = df > 0.0 and lo < z - f / df < hi
+        z_new = z - f / df if newton else 0.5 * (lo + hi)
+        dz = abs(z_new - z)
+        if dz < 1e-12 or hi - lo < 1e-12:
             return math.exp(z_new)
+        if newton and dz < cell:
+            i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
+            if dz * (0.5 * nu * math.exp(dz) * dz + c * kink[i]) < tol:
+                return math.exp(z_new)
         z = z_new
     return math.exp(z)

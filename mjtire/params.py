@@ -182,11 +182,17 @@ class TreadParams(_Params):
     columns_per_block: int = 4
     """Tread columns per body block along the circumference: the footprint
     needs a finer pitch than the carcass (4 gives 4.96 mm at the default)."""
+    trail_decay_times: float = 0.0
+    """How long a column stays integrated after it leaves the footprint, in
+    decay times of its first mode (at least 2 pitches): 0 drops it soon after
+    (its momentum goes to the body; mu moves by < 0.3 %), 1 follows its
+    ringing, for a tread block's history."""
 
     def validate(self, prefix: str = "") -> None:
         for name in ("height_m", "shear_modulus_top_Pa", "shear_modulus_bottom_Pa", "density_kg_per_m3"):
             _positive(prefix + name, getattr(self, name))
         _nonneg(prefix + "damping_s", self.damping_s)
+        _nonneg(prefix + "trail_decay_times", self.trail_decay_times)
         _posint(prefix + "n_slices", self.n_slices, 1)
         _posint(prefix + "columns_per_block", self.columns_per_block, 1)
 

@@ -116,7 +116,7 @@ class Tire:
     """A Persson lattice tire.  See the module docstring for conventions."""
 
     # Arrays that evolve (state) and the kernel's scratch space.
-    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_last", "_contact", "_load", "_stress")
+    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_out")
 
     def __init__(self, params: TireParams | None = None):
@@ -143,6 +143,7 @@ class Tire:
         self._tv1 = np.zeros((2, nt, ns, nc))
         self._r = np.zeros((nt, nc))
         self._nu = np.zeros((nt, nc))
+        self._nu1 = np.zeros((nt, nc))  # the step before's, for the solve's guess
         self._last = np.full((nt, nc), -10, np.int64)
         self._contact = np.zeros((nt, nc), np.int8)
         self._load = np.zeros((nt, nc))
@@ -261,23 +262,25 @@ class Tire:
         self._lateral = self._lateral or vsy != 0.0 or ay != 0.0
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
-        # Columns are integrated from 2 pitches (plus one body step's travel) ahead of
-        # the footprint to one decay time of their first mode behind it.
+        # Columns are integrated from a pitch ahead of the footprint (a fresh one
+        # starts at rest on the body) to a few pitches, or as many decay times of
+        # their first mode as the tread asks for, behind it.
         pitch = self.tread.pitch_m
-        relax = min(max(3 * pitch, abs(v_R) * self.tread.decay_time_s), 0.25 * self.params.lattice.circumference_m)
-        lead = 2.0 * pitch + abs(v_R) * self.body_dt
+        trail = abs(v_R) * self.tread.decay_time_s * self.params.tread.trail_decay_times
+        relax = min(max(2.0 * pitch, trail), 0.25 * self.params.lattice.circumference_m)
+        lead = pitch
         out = self._out
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         K.advance(n_body, self.params.body_substeps, self.params.dt_s,
                   self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
-                  self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._last, self._contact,
+                  self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
                   self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f,
                   tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,
-                  fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m,
+                  fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m, fl.kink,
                   tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
                   vsx, vsy, ax, ay, v_R, load,
                   spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,

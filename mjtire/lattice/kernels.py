@@ -158,10 +158,10 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
 
 @njit
 def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
-              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
+              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
-              fric_table, lv0, dlv, r0, pitch, dx, area,
+              fric_table, lv0, dlv, r0, kink, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
               s_ub, s_vb, s_u, s_g, s_f, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
@@ -204,12 +204,14 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             contact[jt, k] = 0
             r[jt, k] = 0.0
             nu_prev[jt, k] = 0.0
+            nu_prev2[jt, k] = 0.0
         last[jt, k] = step
         nload = load[jt, k] * scale
         load[jt, k] = nload
         if nload > 0.0 and contact[jt, k] == 0:
             r[jt, k] = 0.0  # a block entering the footprint starts cold
             nu_prev[jt, k] = 0.0
+            nu_prev2[jt, k] = 0.0
         contact[jt, k] = 1 if nload > 0.0 else 0
     # Unconstrained step: right-hand side built inside the Thomas forward sweep.
     for d in range(nd):
@@ -256,7 +258,12 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             # previous step's speed (the error is second order in the step).
             nu0 = nu_prev[jt, k]
             cw = math.exp(-(r[jt, k] + h * nu0) / r0)
-            nu = sliding_speed(wt, comp * nload, cw, fric_table, lv0, dlv, nu0)
+            # Guess: nu extrapolated linearly in ln nu from the last two steps.
+            nu1 = nu_prev2[jt, k]
+            guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
+            if not (0.25 * nu0 < guess < 4.0 * nu0):
+                guess = nu0
+            nu = sliding_speed(wt, comp * nload, cw, fric_table, lv0, dlv, kink, guess)
             if nu < 0.0:
                 return k
             if wt > 0.0:
@@ -266,6 +273,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
                 fy = -fmag * w_ty / wt
                 out[OUT_FRICTION_WORK] += fmag * nu * h
             r[jt, k] += 0.5 * h * (nu0 + nu)
+            nu_prev2[jt, k] = nu0
             nu_prev[jt, k] = nu
             out[OUT_CONTACT_COLUMNS] += 1.0
             if nu > 1e-3:
@@ -306,11 +314,11 @@ def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
+            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
-            fric_table, lv0, dlv, r0,
+            fric_table, lv0, dlv, r0, kink,
             pitch, dx, area, relax_m, lead_m,
             v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, normal_load,
             spin_inertia, spin_torque, radius, alpha0,
@@ -411,10 +419,10 @@ def advance(n_body, body_substeps, dt,
                         continue
                     kk0 = kk_lo if seg == 0 else kk_lo + first
                     err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
-                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
+                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
-                                    fric_table, lv0, dlv, r0, pitch, dx, area,
+                                    fric_table, lv0, dlv, r0, kink, pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
                                     s_ub, s_vb, s_u, s_g, s_f, out)
                     if err >= 0:
