@@ -68,7 +68,11 @@ def damping_power(v, c_row, c_link):
 
 @njit
 def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
-    """out = A^-1 rhs for one direction (see layout.body_operator)."""
+    """out = A^-1 rhs for one direction (see layout.body_operator).
+
+    The sweeps along i carry all modes at once (independent recurrences,
+    contiguous in memory).
+    """
     nx, ny = rhs.shape
     # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j].
     for i in range(nx):
@@ -79,17 +83,19 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
             work[i, m] = s
     # Periodic tridiagonal solve along i for each mode (Thomas + Sherman-Morrison).
     for m in range(ny):
-        c = cyc_c[m]
-        inv = cyc_inv[m]
-        work[0, m] = work[0, m] * inv[0]
-        for i in range(1, nx):
-            work[i, m] = (work[i, m] + work[i - 1, m]) * inv[i]
-        for i in range(nx - 2, -1, -1):
-            work[i, m] -= c[i] * work[i + 1, m]
-        corr = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
-        q = cyc_q[m]
-        for i in range(nx):
-            work[i, m] -= corr * q[i]
+        work[0, m] *= cyc_inv[0, m]
+    for i in range(1, nx):
+        for m in range(ny):
+            work[i, m] = (work[i, m] + work[i - 1, m]) * cyc_inv[i, m]
+    for i in range(nx - 2, -1, -1):
+        for m in range(ny):
+            work[i, m] -= cyc_c[i, m] * work[i + 1, m]
+    for m in range(ny):
+        # The Sherman-Morrison correction's factor, per mode (kept in out's first row).
+        out[0, m] = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
+    for i in range(nx):
+        for m in range(ny):
+            work[i, m] -= out[0, m] * cyc_q[i, m]
     # Back: out[i, j] = sum_m P[m, j] work[i, m].
     for i in range(nx):
         for j in range(ny):

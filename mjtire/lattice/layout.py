@@ -108,9 +108,9 @@ class BodyOperator:
     """Prefactored trapezoidal solve for both directions (see module doc)."""
 
     P: np.ndarray  # (2, Ny, Ny) rows: modes
-    cyc_c: np.ndarray  # (2, Ny, Nx) Thomas super-diagonal factors
-    cyc_inv: np.ndarray  # (2, Ny, Nx) Thomas pivots' inverses
-    cyc_q: np.ndarray  # (2, Ny, Nx) Sherman-Morrison vector
+    cyc_c: np.ndarray  # (2, Nx, Ny) Thomas super-diagonal factors (i-major: the kernel sweeps all modes at once)
+    cyc_inv: np.ndarray  # (2, Nx, Ny) Thomas pivots' inverses
+    cyc_q: np.ndarray  # (2, Nx, Ny) Sherman-Morrison vector
     cyc_fac: np.ndarray  # (2, Ny) 1 / (1 + v.q)
     cyc_v_last: np.ndarray  # (2, Ny) v[n-1]
 
@@ -119,9 +119,9 @@ def body_operator(b: BodyLayout, nx: int, dt: float) -> BodyOperator:
     ny = len(b.mass)
     a, bb = 0.5 * dt, 0.25 * dt * dt
     P = np.zeros((2, ny, ny))
-    cyc_c = np.zeros((2, ny, nx))
-    cyc_inv = np.zeros((2, ny, nx))
-    cyc_q = np.zeros((2, ny, nx))
+    cyc_c = np.zeros((2, nx, ny))
+    cyc_inv = np.zeros((2, nx, ny))
+    cyc_q = np.zeros((2, nx, ny))
     cyc_fac = np.zeros((2, ny))
     cyc_vl = np.zeros((2, ny))
     for d in range(2):
@@ -132,7 +132,7 @@ def body_operator(b: BodyLayout, nx: int, dt: float) -> BodyOperator:
         P[d] = Q.T * s[None, :]
         for m in range(ny):
             c, inv, q, fac, vl = _cyclic_factor(lam[m] + 2.0, -1.0, nx)
-            cyc_c[d, m], cyc_inv[d, m], cyc_q[d, m], cyc_fac[d, m], cyc_vl[d, m] = c, inv, q, fac, vl
+            cyc_c[d, :, m], cyc_inv[d, :, m], cyc_q[d, :, m], cyc_fac[d, m], cyc_vl[d, m] = c, inv, q, fac, vl
     return BodyOperator(P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl)
 
 
