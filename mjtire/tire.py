@@ -115,8 +115,11 @@ class EnergyLedger:
 class Tire:
     """A Persson lattice tire.  See the module docstring for conventions."""
 
+    N_SURFACE_PROBES = 16
+    """Road-surface probes per tread row (see `set_road_surface`)."""
+
     # Arrays that evolve (state) and the kernel's scratch space.
-    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress")
+    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress", "_surface")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_out")
 
     def __init__(self, params: TireParams | None = None):
@@ -124,6 +127,8 @@ class Tire:
         p.validate()
         lat, tr = p.lattice, p.tread
         self.friction = FrictionLaw.from_params(p.friction)
+        self.set_surfaces([self.friction])
+        self._surface = np.zeros((p.lattice.ny_tread, self.N_SURFACE_PROBES), np.int64)
         self.footprint = footprint_geometry(p.footprint, lat)
         self.body = body_layout(lat)
         self.body_dt = p.body_dt_s
@@ -211,6 +216,45 @@ class Tire:
         other.energy = copy.copy(self.energy)
         return other
 
+    # -- road surfaces ---------------------------------------------------
+    def set_surfaces(self, laws) -> None:
+        """The friction laws of the road surfaces the tire may meet; index 0 is
+        the tire's own law (`self.friction`) and the default under every column."""
+        laws = list(laws)
+        if not laws:
+            raise ValueError("set_surfaces needs at least one FrictionLaw")
+        ref = laws[0]
+        for law in laws:
+            if law.table.shape != ref.table.shape or (law.log10v_min, law.dlog10v) != (ref.log10v_min, ref.dlog10v):
+                raise ValueError("the surfaces' friction laws must share one log10 v grid (FrictionLaw.from_branches)")
+        self.surfaces = laws
+        self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
+        self._kinks = np.ascontiguousarray(np.stack([law.kink for law in laws]))
+        self._r0s = np.array([law.r0_m for law in laws])
+        if hasattr(self, "_surface"):
+            self._surface.fill(0)
+
+    def surface_probe_x_m(self, normal_load_N: float | None = None) -> np.ndarray:
+        """Footprint x (m) of the road-surface probes of every row: N_SURFACE_PROBES
+        equally spaced over the footprint and two pitches beyond each end."""
+        load = self.wheel.normal_load_N if normal_load_N is None else normal_load_N
+        L = self.footprint.length_scale_m(max(load, 0.0))
+        half = float(np.max(np.abs(self.footprint.centre) * L + self.footprint.alpha * L)) + 2.0 * self.tread.pitch_m
+        return np.linspace(-half, half, self.N_SURFACE_PROBES)
+
+    def set_road_surface(self, ids) -> None:
+        """Which surface (index into the `set_surfaces` list) lies under each probe
+        of each tread row, (ny_tread, N_SURFACE_PROBES), for the coming advances.
+        A column in contact feels the surface of its nearest probe: switching is
+        per column, and a column keeps its slid distance (its rubber stays hot)
+        when it slides onto another surface."""
+        ids = np.asarray(ids)
+        if ids.shape != self._surface.shape:
+            raise ValueError(f"road surface ids must have shape {self._surface.shape}, got {ids.shape}")
+        if ids.size and (ids.min() < 0 or ids.max() >= len(self.surfaces)):
+            raise ValueError(f"road surface ids must lie in 0..{len(self.surfaces) - 1}")
+        self._surface[...] = ids
+
     # -- the three phases ------------------------------------------------
     def synchronize(self, t: float, wheel: WheelState) -> None:
         """Take the wheel's kinematics and load for the coming advance."""
@@ -280,7 +324,7 @@ class Tire:
                   tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,
-                  fl.table, fl.log10v_min, fl.dlog10v, fl.r0_m, fl.kink,
+                  self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
                   tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
                   vsx, vsy, ax, ay, v_R, load,
                   spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,

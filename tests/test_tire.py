@@ -246,3 +246,37 @@ def test_straight_running_skips_the_lateral_state_without_changing_anything():
     assert fa == fb and not a._lateral
     a.synchronize(a.t, WheelState(20.0, 0.3, 19.0 / a.rolling_radius_m, 2000.0))
     assert a.advance(1e-3).fy_N != 0.0 and a._lateral
+
+
+def _locked(tire, ids, steps=200):
+    tire.reset()
+    tire.synchronize(0.0, WheelState(20.0, 0.0, 0.0, 2000.0))
+    tire.set_road_surface(ids)
+    return [tire.advance(1e-3) for _ in range(steps)][-1]
+
+
+def test_road_surfaces_switch_friction_per_column():
+    """A locked wheel on a surface with half the friction feels half the force;
+    split between two surfaces, each column feels its own: the force is the
+    mean, and a left/right split yaws the wheel towards the grippier side."""
+    t = Tire()
+    half = dataclasses.replace(t.friction, table=0.5 * t.friction.table)
+    t.set_surfaces([t.friction, half])
+    shape = (t.params.lattice.ny_tread, t.N_SURFACE_PROBES)
+    own = _locked(t, np.zeros(shape, int))
+    wet = _locked(t, np.ones(shape, int))
+    # Not exact: the tread's ringing after the lock differs with the friction level.
+    assert wet.road_fx_N == pytest.approx(0.5 * own.road_fx_N, rel=2e-3)
+    ahead = np.zeros(shape, int)
+    ahead[:, t.surface_probe_x_m(2000.0) > 0] = 1  # the front half of the footprint is wet
+    front = _locked(t, ahead)
+    assert front.road_fx_N == pytest.approx(0.75 * own.road_fx_N, rel=0.02)
+    left = np.zeros(shape, int)
+    left[t.footprint.row_y_m > 0] = 1  # wet on the left: the right side brakes harder
+    a, b = _locked(t, left), _locked(t, 1 - left)
+    assert a.road_fx_N == pytest.approx(0.75 * own.road_fx_N, rel=1e-3)
+    assert a.mz_Nm < -5.0 and b.mz_Nm == pytest.approx(-a.mz_Nm, rel=1e-6)
+    with pytest.raises(ValueError, match="shape"):
+        t.set_road_surface(np.zeros((2, 2), int))
+    with pytest.raises(ValueError, match="0..1"):
+        t.set_road_surface(np.full(shape, 2))

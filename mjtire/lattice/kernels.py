@@ -167,7 +167,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
               bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
-              fric_table, lv0, dlv, r0, kink, pitch, dx, area,
+              tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
               s_ub, s_vb, s_u, s_g, s_f, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
@@ -263,13 +263,19 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             # Cold weight at the step's end, slid distance predicted with the
             # previous step's speed (the error is second order in the step).
             nu0 = nu_prev[jt, k]
-            cw = math.exp(-(r[jt, k] + h * nu0) / r0)
+            # The road under the column: the surface of its nearest probe.
+            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
+            sid = 0
+            if tables.shape[0] > 1:
+                ip = int(round((x_col - probe_x0) * probe_inv_dx))
+                sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
+            cw = math.exp(-(r[jt, k] + h * nu0) / r0s[sid])
             # Guess: nu extrapolated linearly in ln nu from the last two steps.
             nu1 = nu_prev2[jt, k]
             guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
             if not (0.25 * nu0 < guess < 4.0 * nu0):
                 guess = nu0
-            nu = sliding_speed(wt, comp * nload, cw, fric_table, lv0, dlv, kink, guess)
+            nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], guess)
             if nu < 0.0:
                 return k
             if wt > 0.0:
@@ -284,7 +290,6 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             out[OUT_CONTACT_COLUMNS] += 1.0
             if nu > 1e-3:
                 out[OUT_SLIDING_FRACTION] += 1.0
-            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
             out[OUT_ROAD_X] += fx
             out[OUT_ROAD_Y] += fy
             out[OUT_MZ] += x_col * fy - y_row * fx
@@ -324,7 +329,7 @@ def advance(n_body, body_substeps, dt,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
-            fric_table, lv0, dlv, r0, kink,
+            tables, lv0, dlv, r0s, kinks, surface,
             pitch, dx, area, relax_m, lead_m,
             v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, normal_load,
             spin_inertia, spin_torque, radius, alpha0,
@@ -348,6 +353,8 @@ def advance(n_body, body_substeps, dt,
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
     stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
+    tables (n_surf, 2, n), r0s, kinks: the friction law of each road surface;
+    surface (nt, n_probes): the surface index under each probe of each row.
     roll0: material offset s (m), the distance the sheet has rolled
     through the footprint.  nd = 2 integrates x and y, nd = 1 x only (no
     lateral slip yet: the y state is zero and stays so).  Results go to `out`
@@ -369,6 +376,11 @@ def advance(n_body, body_substeps, dt,
         e = abs(fp_centre[jt] * length_scale) + fp_alpha[jt] * length_scale
         if e > x_max:
             x_max = e
+    # Road-surface probes (Tire.surface_probe_x_m): equally spaced over the
+    # footprint and two pitches beyond each end.
+    probe_half = x_max + 2.0 * pitch
+    probe_x0 = -probe_half
+    probe_inv_dx = (surface.shape[1] - 1) / (2.0 * probe_half)
     if v_roll >= 0.0:
         x_lo, x_hi = -x_max - relax_m, x_max + lead_m
     else:
@@ -428,7 +440,7 @@ def advance(n_body, body_substeps, dt,
                                     bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
-                                    fric_table, lv0, dlv, r0, kink, pitch, dx, area,
+                                    tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
                                     s_ub, s_vb, s_u, s_g, s_f, out)
                     if err >= 0:
