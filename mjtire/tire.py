@@ -119,7 +119,8 @@ class Tire:
     """Road-surface probes per tread row (see `set_road_surface`)."""
 
     # Arrays that evolve (state) and the kernel's scratch space.
-    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress", "_surface")
+    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
+              "_surface")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_out")
 
     def __init__(self, params: TireParams | None = None):
