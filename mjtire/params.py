@@ -354,4 +354,16 @@ def passenger_tire(**overrides) -> TireParams:
     return TireParams(**overrides)
 
 
+def fast_tire(params: TireParams | None = None) -> TireParams:
+    """The same tire at lower fidelity, for many cars or many runs: 5 tread
+    slices instead of 10 and 2 tread columns per body block instead of 4
+    (about 2x faster; its deviation from the full tire is measured in
+    bench/convergence.py and stated in the README)."""
+    p = params or passenger_tire()
+    return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=2))
+
+
+FIDELITIES = {"full": lambda p: p, "fast": fast_tire}
+"""`[tire] fidelity` of a scenario: the preset as it is, or `fast_tire` of it."""
+
 PRESETS = {"passenger": passenger_tire}

@@ -1,7 +1,7 @@
 """Scenario files (TOML): loading, `--set` overrides, and the shared tables.
 
 Every scenario has a top-level `kind` ("sweep" or "vehicle") and the tables
-`[tire]` (preset, temperature_C, and optionally dt_s, body_substeps and
+`[tire]` (preset, fidelity "full" or "fast", temperature_C, and optionally dt_s, body_substeps and
 sub-tables lattice / tread overriding the preset), `[footprint]` (shape,
 width_m, pressure_Pa, trapezoid_ratio, inlet_gradient, pressure_map_csv)
 and `[friction]` (compound or branches_csv, D_m, r0_over_D).  Paths are
@@ -19,7 +19,7 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from .params import PRESETS, FootprintParams, FrictionParams, LatticeParams, ParameterError, TireParams, TreadParams
+from .params import FIDELITIES, PRESETS, FootprintParams, FrictionParams, LatticeParams, ParameterError, TireParams, TreadParams
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = REPO_ROOT / "scenarios"
@@ -94,12 +94,15 @@ def resolve_path(value: str, base_dir: Path, field: str, search: Path | None = N
 
 def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
     """TireParams from the scenario's [tire], [footprint] and [friction] tables."""
-    tire = dict(check_keys(data.get("tire"), {"preset", "temperature_C", "dt_s", "body_substeps", "lattice", "tread",
-                                              "radial_stiffness_N_per_m", "radial_damping_Ns_per_m"}, "tire"))
+    tire = dict(check_keys(data.get("tire"), {"preset", "fidelity", "temperature_C", "dt_s", "body_substeps", "lattice",
+                                              "tread", "radial_stiffness_N_per_m", "radial_damping_Ns_per_m"}, "tire"))
     preset = tire.pop("preset", "passenger")
     if preset not in PRESETS:
         raise ScenarioError("tire.preset", f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    base = PRESETS[preset]()
+    fidelity = tire.pop("fidelity", "full")
+    if fidelity not in FIDELITIES:
+        raise ScenarioError("tire.fidelity", f"must be one of {', '.join(FIDELITIES)}, got {fidelity!r}")
+    base = FIDELITIES[fidelity](PRESETS[preset]())
     fric = dict(check_keys(data.get("friction"), {"compound", "branches_csv", "D_m", "r0_over_D"}, "friction"))
     if "temperature_C" in tire:
         fric["temperature_C"] = tire.pop("temperature_C")

@@ -121,7 +121,7 @@ class Tire:
     # Arrays that evolve (state) and the kernel's scratch space.
     _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
               "_surface")
-    _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_out")
+    _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_s_sch", "_out")
 
     def __init__(self, params: TireParams | None = None):
         self.params = p = params or TireParams()
@@ -165,6 +165,7 @@ class Tire:
         self._s_u = np.zeros((2, ns, nc))
         self._s_g = np.zeros((2, ns, nc))
         self._s_f = np.zeros((2, nc))
+        self._s_sch = np.zeros(nc, np.int64)  # each column's scheme this step (layout.SCHEMES)
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
         self.reset()
@@ -321,8 +322,8 @@ class Tire:
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
                   self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
-                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f,
-                  tl.mass, tl.k, tl.c, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
+                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
+                  tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile, L,
                   self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,

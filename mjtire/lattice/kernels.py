@@ -163,30 +163,57 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
 
 
 @njit
-def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
+def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g):
+    """Column k's unconstrained backward-Euler step (scheme 1) into s_u[d, :, q],
+    with s_g[d, :, q] = u_n / h so that v = u / h - s_g as for BDF2."""
+    ns = tu.shape[2]
+    inv_h = 1.0 / h
+    for l in range(ns):
+        s_g[d, l, q] = tu[d, jt, l, k] * inv_h
+    for l in range(ns):
+        g = s_g[d, l, q]
+        rhs = t_mass[l] * (inv_h * g + tv[d, jt, l, k] * inv_h - a_in)
+        if l + 1 < ns:
+            rhs += t_c[l + 1] * (g - s_g[d, l + 1, q])
+        if l == 0:
+            rhs += t_c[0] * g + t_k[0] * ub + t_c[0] * vb
+            s_u[d, 0, q] = rhs * t_fac_inv[1, 0]
+        else:
+            rhs += t_c[l] * (g - s_g[d, l - 1, q])
+            s_u[d, l, q] = (rhs - t_sub[1, l] * s_u[d, l - 1, q]) * t_fac_inv[1, l]
+    for l in range(ns - 2, -1, -1):
+        s_u[d, l, q] -= t_fac_c[1, l] * s_u[d, l + 1, q]
+
+
+@njit
+def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
               bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
-              t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+              t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
               tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
-              s_ub, s_vb, s_u, s_g, s_f, out):
+              s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
 
     BDF2 for each column with the body's motion as boundary: with
     beta = 3 / (2 h) and g(x) = (4 x_n - x_(n-1)) / (2 h), the new velocity
     is v = beta u - g(u) and the acceleration beta v - g(v), so the step
-    solves the constant tridiagonal (beta^2 M + beta C + K) u = rhs.  The
-    friction on the bottom slice is solved implicitly at the step's end
-    (see `sliding_speed`).  The column sweeps run across columns in the inner
+    solves the constant tridiagonal (beta^2 M + beta C + K) u = rhs.  Where
+    a column's forcing jumps (its friction switches on entering the
+    footprint or off leaving it) its history belongs to the other side of
+    the jump and would cost BDF2 its order, so that one step is backward
+    Euler (`column_restart`, scheme 1 of layout.SCHEMES).  The friction on
+    the bottom slice is solved implicitly at the step's end (see
+    `sliding_speed`).  The column sweeps run across columns in the inner
     loop (vectorized); the friction solve is per column.  nd = 1 integrates
     x only (straight running: the lateral state stays exactly zero).
     Returns -1, or the column whose friction solve saw non-finite input.
     """
     nx = bu.shape[1]
     ns = tu.shape[2]
-    g_b = green[ns - 1]
+    beta = t_beta[0]
     half_inv_h = 0.5 / h
-    # Body motion at each column's attachment, fresh columns, loads.
+    # Body motion at each column's attachment, fresh columns, loads, schemes.
     for q in range(n):
         k = ka + q
         i0 = att_i0[k]
@@ -208,18 +235,17 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
                     tv[d, jt, l, k] = vb
                     tv1[d, jt, l, k] = vb
             contact[jt, k] = 0
-            r[jt, k] = 0.0
-            nu_prev[jt, k] = 0.0
-            nu_prev2[jt, k] = 0.0
         last[jt, k] = step
         nload = load[jt, k] * scale
         load[jt, k] = nload
-        if nload > 0.0 and contact[jt, k] == 0:
+        now = 1 if nload > 0.0 else 0
+        s_sch[q] = 1 if now != contact[jt, k] else 0
+        if now == 1 and contact[jt, k] == 0:
             r[jt, k] = 0.0  # a block entering the footprint starts cold
             nu_prev[jt, k] = 0.0
             nu_prev2[jt, k] = 0.0
-        contact[jt, k] = 1 if nload > 0.0 else 0
-    # Unconstrained step: right-hand side built inside the Thomas forward sweep.
+        contact[jt, k] = now
+    # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
     for d in range(nd):
         a_in = a_slip_x if d == 0 else a_slip_y
         for l in range(ns):
@@ -232,8 +258,8 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             cl1 = t_c[l + 1] if l + 1 < ns else 0.0
             lb = l + 1 if l + 1 < ns else l
             la = l - 1 if l > 0 else l
-            sub_l = t_sub[l]
-            inv_l = t_fac_inv[l]
+            sub_l = t_sub[0, l]
+            inv_l = t_fac_inv[0, l]
             for q in range(n):
                 k = ka + q
                 g = s_g[d, l, q]
@@ -246,22 +272,25 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
                     rhs += cl * (g - s_g[d, la, q])
                     s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
         for l in range(ns - 2, -1, -1):
-            fc = t_fac_c[l]
+            fc = t_fac_c[0, l]
             for q in range(n):
                 s_u[d, l, q] -= fc * s_u[d, l + 1, q]
+        for q in range(n):
+            if s_sch[q] == 1:
+                column_restart(d, jt, ka + q, q, h, a_in, s_ub[d, q], s_vb[d, q], tu, tv,
+                               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
     # Friction on the bottom slices in contact.
-    comp = beta * g_b  # bottom speed per unit bottom force
     for q in range(n):
         k = ka + q
         fx = 0.0
         fy = 0.0
         nload = load[jt, k]
         if nload > 0.0:
-            w_tx = v_slip_x + beta * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
-            w_ty = v_slip_y + beta * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
+            bq = t_beta[s_sch[q]]
+            comp = bq * green[s_sch[q], ns - 1]  # bottom speed per unit bottom force
+            w_tx = v_slip_x + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
+            w_ty = v_slip_y + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
             wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
-            # Cold weight at the step's end, slid distance predicted with the
-            # previous step's speed (the error is second order in the step).
             nu0 = nu_prev[jt, k]
             # The road under the column: the surface of its nearest probe.
             x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
@@ -269,6 +298,8 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             if tables.shape[0] > 1:
                 ip = int(round((x_col - probe_x0) * probe_inv_dx))
                 sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
+            # Cold weight at the step's end, slid distance predicted with the
+            # previous step's speed (the error is second order in the step).
             cw = math.exp(-(r[jt, k] + h * nu0) / r0s[sid])
             # Guess: nu extrapolated linearly in ln nu from the last two steps.
             nu1 = nu_prev2[jt, k]
@@ -276,6 +307,10 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             if not (0.25 * nu0 < guess < 4.0 * nu0):
                 guess = nu0
             nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], guess)
+            if s_sch[q] == 1 and nu > 0.0:
+                # Entering: no previous speed to predict with; once more with this one.
+                cw = math.exp(-(r[jt, k] + h * nu) / r0s[sid])
+                nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], nu)
             if nu < 0.0:
                 return k
             if wt > 0.0:
@@ -284,7 +319,8 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
                 fx = -fmag * w_tx / wt
                 fy = -fmag * w_ty / wt
                 out[OUT_FRICTION_WORK] += fmag * nu * h
-            r[jt, k] += 0.5 * h * (nu0 + nu)
+            # Slid distance: trapezoidal, or backward Euler with the step's scheme.
+            r[jt, k] += h * nu if s_sch[q] == 1 else 0.5 * h * (nu0 + nu)
             nu_prev2[jt, k] = nu0
             nu_prev[jt, k] = nu
             out[OUT_CONTACT_COLUMNS] += 1.0
@@ -300,11 +336,11 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
     # Final state, history shift, and the top springs' reaction on the body.
     for d in range(nd):
         for l in range(ns):
-            gl = green[l]
             for q in range(n):
                 k = ka + q
-                u1 = s_u[d, l, q] + s_f[d, q] * gl
-                v1 = beta * u1 - s_g[d, l, q]
+                sch = s_sch[q]
+                u1 = s_u[d, l, q] + s_f[d, q] * green[sch, l]
+                v1 = t_beta[sch] * u1 - s_g[d, l, q]
                 tu1[d, jt, l, k] = tu[d, jt, l, k]
                 tv1[d, jt, l, k] = tv[d, jt, l, k]
                 tu[d, jt, l, k] = u1
@@ -325,8 +361,8 @@ def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
-            t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f, s_sch,
+            t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
             tables, lv0, dlv, r0s, kinks, surface,
@@ -364,7 +400,6 @@ def advance(n_body, body_substeps, dt,
     nt, nc = tu.shape[1], tu.shape[3]
     circ = nx * dx
     h = dt
-    beta = 1.5 / h
     hb = dt * body_substeps
     for q in range(OUT_SIZE):
         out[q] = 0.0
@@ -436,13 +471,13 @@ def advance(n_body, body_substeps, dt,
                     if n <= 0:
                         continue
                     kk0 = kk_lo if seg == 0 else kk_lo + first
-                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
+                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
                                     bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
-                                    t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
+                                    t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
                                     tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
-                                    s_ub, s_vb, s_u, s_g, s_f, out)
+                                    s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
                     if err >= 0:
                         out[OUT_ERROR] = ERR_FRICTION
                         out[OUT_ERR_ROW] = jt

@@ -21,9 +21,10 @@ Sherman-Morrison.  Cost per solve: 2 Nx Ny^2 + 8 Nx Ny flops.
 
 Tread columns (MODEL.md section 5): slices l = 0 (top, joined to the body)
 .. n-1 (bottom, on the road); spring l joins slice l-1 (or the body) to
-slice l.  A backward-Euler step has the constant tridiagonal matrix
-M / h^2 + C / h + K, factored once; `green` is its response to a unit force
-on the bottom slice, used by the implicit friction solve.
+slice l.  A BDF2 step (and the backward-Euler step that restarts it) has
+the constant tridiagonal matrix beta^2 M + beta C + K, factored once;
+`green` is its response to a unit force on the bottom slice, used by the
+implicit friction solve.
 """
 
 from __future__ import annotations
@@ -168,15 +169,22 @@ def _thomas(c, inv, off, g):
     return y
 
 
+SCHEMES = ("bdf2", "backward_euler")
+"""Index 0 and 1 of the schemes' arrays in TreadLayout: BDF2, with v_(n+1) =
+beta u_(n+1) - history and beta = 3 / (2 h), and the backward-Euler step
+(beta = 1 / h) that restarts it where the column's forcing jumps."""
+
+
 @dataclass(frozen=True)
 class TreadLayout:
     mass: np.ndarray  # (n,) kg per slice
     k: np.ndarray  # (n,) spring l joins slice l-1 (body for l = 0) to slice l
     c: np.ndarray  # (n,)
-    sub: np.ndarray  # (n,) sub-diagonal of the BE matrix (index l: between l-1 and l)
-    fac_c: np.ndarray  # (n,) Thomas factors of the BE matrix
-    fac_inv: np.ndarray
-    green: np.ndarray  # (n,) response to a unit bottom force
+    beta: np.ndarray  # (2,) per scheme (SCHEMES): d v_(n+1) / d u_(n+1)
+    sub: np.ndarray  # (2, n) sub-diagonal of the step matrix beta^2 M + beta C + K (index l: between l-1 and l)
+    fac_c: np.ndarray  # (2, n) its Thomas factors
+    fac_inv: np.ndarray  # (2, n)
+    green: np.ndarray  # (2, n) its response to a unit bottom force
     area_m2: float
     pitch_m: float
     decay_time_s: float  # e-folding time of the column's first mode
@@ -202,27 +210,26 @@ def tread_layout(t: TreadParams, lat: LatticeParams, dt: float) -> TreadLayout:
             C[l, l] += c[l + 1]
             K[l, l + 1] = K[l + 1, l] = -k[l + 1]
             C[l, l + 1] = C[l + 1, l] = -c[l + 1]
-    beta = 1.5 / dt  # BDF2: v_(n+1) = beta u_(n+1) + history
-    A = np.diag(mass) * beta ** 2 + C * beta + K
-    diag = np.diag(A).copy()
-    sub = np.zeros(n)
-    sub[1:] = np.diag(A, -1)
-    fac_c = np.zeros(n)
-    fac_inv = np.zeros(n)
-    fac_inv[0] = 1.0 / diag[0]
-    for l in range(1, n):
-        fac_c[l - 1] = sub[l] * fac_inv[l - 1]
-        fac_inv[l] = 1.0 / (diag[l] - sub[l] * fac_c[l - 1])
+    beta = np.array([1.5 / dt, 1.0 / dt])
+    sub, fac_c, fac_inv, green = (np.zeros((2, n)) for _ in range(4))
     e = np.zeros(n)
     e[-1] = 1.0
-    green = np.linalg.solve(A, e)
+    for s_, b in enumerate(beta):
+        A = np.diag(mass) * b ** 2 + C * b + K
+        diag = np.diag(A)
+        sub[s_, 1:] = np.diag(A, -1)
+        fac_inv[s_, 0] = 1.0 / diag[0]
+        for l in range(1, n):
+            fac_c[s_, l - 1] = sub[s_, l] * fac_inv[s_, l - 1]
+            fac_inv[s_, l] = 1.0 / (diag[l] - sub[s_, l] * fac_c[s_, l - 1])
+        green[s_] = np.linalg.solve(A, e)
     # First mode of the column with a free bottom and fixed top.
     w2, vec = np.linalg.eigh(K / np.sqrt(np.outer(mass, mass)))
     w1sq = w2[0]
     decay = 2.0 / (t.damping_s * w1sq) if t.damping_s > 0 else math.inf
-    if not np.all(np.isfinite(green)) or green[-1] <= 0:
+    if not np.all(np.isfinite(green)) or np.any(green[:, -1] <= 0):
         raise ParameterError("tread", "the tread column matrix is singular")
-    return TreadLayout(mass, k, c, sub, fac_c, fac_inv, green, area, pitch, decay)
+    return TreadLayout(mass, k, c, beta, sub, fac_c, fac_inv, green, area, pitch, decay)
 
 
 def column_attachment(lat: LatticeParams, t: TreadParams) -> tuple[np.ndarray, np.ndarray]:
