@@ -182,6 +182,7 @@ class Tire:
         self._remainder = 0.0
         self.wheel = WheelState(0.0)
         self._prev_wheel: WheelState | None = None
+        self._pending = (0, 0.0)  # (body steps, load) of the kernel call under way
         self._alpha = 0.0
         self.omega_end_radps = 0.0
         self._lateral = False
@@ -284,13 +285,22 @@ class Tire:
         that integrates the spin itself with the mean torque -R_e fx_N plus
         the same other torques lands on the same spin.
         """
+        args = self._kernel_args(dt, spin)
+        if args is not None:
+            K.advance(*args)
+            self._take_kernel_output()
+        return self.force
+
+    def _kernel_args(self, dt: float, spin: SpinCoupling | None):
+        """The kernel call's arguments for an advance by dt, or None when it takes
+        no body step (the time is carried over)."""
         if not (dt >= 0 and math.isfinite(dt)):
             raise ValueError(f"dt must be a non-negative number, got {dt}")
         total = self._remainder + dt
         n_body = int(total / self.body_dt + 1e-9)
         self._remainder = total - n_body * self.body_dt
         if n_body == 0:
-            return self.force
+            return None
         w = self.wheel
         R = self.rolling_radius_m
         v_R = w.omega_radps * R
@@ -314,23 +324,27 @@ class Tire:
         pitch = self.tread.pitch_m
         trail = abs(v_R) * self.tread.decay_time_s * self.params.tread.trail_decay_times
         relax = min(max(2.0 * pitch, trail), 0.25 * self.params.lattice.circumference_m)
-        lead = pitch
-        out = self._out
+        self._pending = (n_body, load)
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
-        K.advance(n_body, self.params.body_substeps, self.params.dt_s,
-                  self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
-                  op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
-                  self._f_tread, self._f_int, self._rhs, self._dv, self._work,
-                  self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
-                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
-                  tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
-                  self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
-                  fp.alpha, fp.centre, fp.cover, fp.profile, L,
-                  self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
-                  tl.pitch_m, b.dx_m, tl.area_m2, relax, lead,
-                  vsx, vsy, ax, ay, v_R, load,
-                  spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
-                  R, alpha, self._roll, self._step, 2 if self._lateral else 1, out)
+        return (n_body, self.params.body_substeps, self.params.dt_s,
+                self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
+                op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
+                self._f_tread, self._f_int, self._rhs, self._dv, self._work,
+                self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
+                self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
+                tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
+                self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
+                fp.alpha, fp.centre, fp.cover, fp.profile, L,
+                self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
+                tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
+                vsx, vsy, ax, ay, v_R, load,
+                spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
+                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._out)
+
+    def _take_kernel_output(self) -> None:
+        """State and force from the kernel's `out` after `_kernel_args`' call."""
+        out = self._out
+        n_body, load = self._pending
         t_end = self.t + n_body * self.body_dt
         if out[K.OUT_ERROR] != K.ERR_NONE:
             self._raise_kernel_error(out, t_end)
@@ -346,8 +360,7 @@ class Tire:
         self.contact_columns = float(out[K.OUT_CONTACT_COLUMNS])
         self.sliding_fraction = float(out[K.OUT_SLIDING_FRACTION])
         if not all(map(math.isfinite, (self.force.fx_N, self.force.fy_N, self.force.mz_Nm))):
-            raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {w})")
-        return self.force
+            raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {self.wheel})")
 
     def _raise_kernel_error(self, out, t_end):
         step_in_call = int(out[K.OUT_ERR_SUBSTEP]) - self._step
@@ -438,3 +451,22 @@ class Tire:
             pad = np.pad(u, ((0, 0), (1, 1)))
             e += 0.5 * float(np.sum(b.k_link[d][None, :] * np.diff(pad, axis=1) ** 2))
         return e
+
+
+def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce]:
+    """Advance independent tires by dt each (`Tire.advance`), their kernels
+    concurrently on `executor` (e.g. a ThreadPoolExecutor: the kernels release
+    the GIL) or one after the other without it.  The tires share nothing, so
+    the results are bit-identical to advancing them one by one, whatever the
+    number of threads."""
+    spins = [None] * len(tires) if spins is None else list(spins)
+    if executor is None or len(tires) < 2:
+        return [t.advance(dt, s) for t, s in zip(tires, spins)]
+    calls = [(t, t._kernel_args(dt, s)) for t, s in zip(tires, spins)]
+    futures = [executor.submit(K.advance, *args) for _, args in calls if args is not None]
+    for f in futures:
+        f.result()
+    for t, args in calls:
+        if args is not None:
+            t._take_kernel_output()
+    return [t.force for t in tires]

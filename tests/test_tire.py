@@ -280,3 +280,23 @@ def test_road_surfaces_switch_friction_per_column():
         t.set_road_surface(np.zeros((2, 2), int))
     with pytest.raises(ValueError, match="0..1"):
         t.set_road_surface(np.full(shape, 2))
+
+
+def test_tires_advanced_in_threads_match_advancing_them_one_by_one():
+    from concurrent.futures import ThreadPoolExecutor
+
+    from mjtire.tire import advance_tires
+
+    wheels = [WheelState(27.0, 0.0, 0.95 * 27.0 / 0.316, 2000.0), WheelState(20.0, 0.5, 19.0 / 0.316, 3000.0),
+              WheelState(10.0, -0.3, 0.0, 2500.0), WheelState(0.0, 0.0, 0.0, 1000.0)]
+    serial, threaded = [Tire() for _ in wheels], [Tire() for _ in wheels]
+    with ThreadPoolExecutor(2) as pool:
+        for tires, ex in ((serial, None), (threaded, pool)):
+            for t, w in zip(tires, wheels):
+                t.synchronize(0.0, w)
+            forces = [advance_tires(tires, 1e-3, executor=ex) for _ in range(30)]
+            if ex is None:
+                expected = forces
+    assert forces == expected
+    for a, b in zip(serial, threaded):
+        assert np.array_equal(a._tu, b._tu) and np.array_equal(a._bu, b._bu)
