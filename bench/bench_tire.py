@@ -4,7 +4,10 @@
 
 1. Real-time factor of the default tire at 27 m/s, s = 0.05, 2000 N on one
    core: simulated seconds per wall second, after a warm-up (compile or cache
-   load and the transient), advancing in 1 ms steps as the rig does.
+   load and the transient), advancing in 1 ms steps as the rig does; the
+   same for the fast tire (`mjtire.params.fast_tire`), and four default
+   tires advanced in 2 ms steps by `mjtire.tire.advance_tires`, serially
+   and on a pool of as many threads as there are cores (2 at most 4).
 2. Wall time of the 31-point mu-slip curve of scenarios/shape_rectangle.toml
    (default settling) with `--jobs` worker processes (default 2), from an
    empty output directory, worker start-up included.
@@ -32,8 +35,8 @@ sys.path.insert(0, str(ROOT))
 
 from mjtire import rig  # noqa: E402
 from mjtire.io import write_json_atomic  # noqa: E402
-from mjtire.params import TireParams  # noqa: E402
-from mjtire.tire import Tire  # noqa: E402
+from mjtire.params import TireParams, fast_tire  # noqa: E402
+from mjtire.tire import Tire, advance_tires  # noqa: E402
 
 SPEED, SLIP, LOAD = 27.0, 0.05, 2000.0
 
@@ -48,8 +51,8 @@ def _drive(tire: Tire, sim_s: float, dt: float = 1e-3) -> float:
     return time.perf_counter() - t0
 
 
-def real_time_factor(sim_s: float, warmup_s: float) -> dict:
-    tire = Tire(TireParams())
+def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = None) -> dict:
+    tire = Tire(params or TireParams())
     t0 = time.perf_counter()
     _drive(tire, 0.001)
     first_call = time.perf_counter() - t0
@@ -57,6 +60,32 @@ def real_time_factor(sim_s: float, warmup_s: float) -> dict:
     wall = _drive(tire, sim_s)
     return {"speed_mps": SPEED, "slip": SLIP, "load_N": LOAD, "simulated_s": sim_s, "wall_s": wall,
             "real_time_factor": sim_s / wall, "first_call_s": first_call, "mu_x": tire.force.mu_x}
+
+
+def four_tires(sim_s: float, threads: int) -> dict:
+    """Real-time factor of four tires advanced together in 2 ms steps."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    tires = [Tire(TireParams()) for _ in range(4)]
+    for t in tires:
+        t.synchronize(0.0, rig.wheel_state(SPEED, SLIP, 0.0, LOAD, t.rolling_radius_m))
+        t.advance(0.05)
+    n = int(round(sim_s / 2e-3))
+    with ThreadPoolExecutor(threads) if threads > 1 else _NoPool() as pool:
+        t0 = time.perf_counter()
+        for _ in range(n):
+            advance_tires(tires, 2e-3, executor=pool)
+        wall = time.perf_counter() - t0
+    return {"tires": 4, "threads": threads, "step_s": 2e-3, "simulated_s": n * 2e-3, "wall_s": wall,
+            "real_time_factor": n * 2e-3 / wall}
+
+
+class _NoPool:
+    def __enter__(self):
+        return None
+
+    def __exit__(self, *exc):
+        return False
 
 
 def mesh_cost(sim_s: float, warmup_s: float) -> list[dict]:
@@ -108,6 +137,15 @@ def main(argv=None) -> int:
     result["real_time"] = rtf
     print(f"real-time factor (27 m/s, s = 0.05, 2000 N, one core): {rtf['real_time_factor']:.2f} "
           f"simulated s per wall s ({rtf['wall_s']:.2f} s wall for {sim:g} s; first call {rtf['first_call_s']:.1f} s)")
+    fast = real_time_factor(sim, warm, fast_tire())
+    result["real_time_fast"] = fast
+    print(f"real-time factor of the fast tire: {fast['real_time_factor']:.2f} (mu_x {fast['mu_x']:.3f} against "
+          f"{rtf['mu_x']:.3f})")
+    result["four_tires"] = []
+    for threads in sorted({1, min(os.cpu_count() or 1, 4)}):
+        f = four_tires(sim / 2, threads)
+        result["four_tires"].append(f)
+        print(f"four tires, 2 ms steps, {threads} thread(s): real-time factor {f['real_time_factor']:.2f}")
     if not args.no_curve:
         c = curve(args.jobs)
         result["curve"] = c
