@@ -73,7 +73,7 @@ def test_driven_rolling_mean_force_agrees_across_steps_and_integrators(tire):
         assert fx[t > 0.5].std() < 0.05 * el.last.kinematics.normal_load_N, integ
 
 
-@pytest.mark.parametrize("dt", (0.0005, 0.002))
+@pytest.mark.parametrize("dt", (0.0005, 0.001, 0.002))
 def test_a_standing_wheel_nudged_into_turning_comes_to_rest(tire, dt):
     """At standstill a small spin (0.2 rad/s) winds the tread up; the car and
     wheel come to rest and the force dies away instead of ringing (at 2 ms
