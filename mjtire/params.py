@@ -321,6 +321,11 @@ class TireParams(_Params):
         m_block = lat.mass_tread_kg / (lat.nx * lat.ny_tread)
         return float(math.sqrt(k_series / m_block))
 
+    @classmethod
+    def from_size(cls, size: str | TireSize | None = None, **kwargs) -> TireParams:
+        """A tire of this size (`tire_from_size`): "205/55 R16", or radius_m= and width_m=."""
+        return tire_from_size(size, **kwargs)
+
     def replace(self, **sections) -> TireParams:
         """A copy with some sections or scalars replaced."""
         return dataclasses.replace(self, **sections)
@@ -348,4 +353,187 @@ def passenger_tire(**overrides) -> TireParams:
     return TireParams(**overrides)
 
 
-PRESETS = {"passenger": passenger_tire}
+# -- Tire sizes (issue 8) -----------------------------------------------------
+#
+# A tire built from its size scales the default 205/55 R16 tire, so that the
+# reference designation reproduces `TireParams()` exactly (every factor is 1):
+#
+# - geometry from the designation (ISO 4000-1 / ETRTO): section width W,
+#   section height H = W * aspect, outer radius R = rim / 2 + H.  The lattice
+#   radius, tread width (and footprint width) and sidewall height scale with
+#   R, W and H (the default's 0.316 m, 0.2 m and 0.11 m);
+# - masses with the areas they cover: tread area ~ R W, sidewalls ~ R H
+#   (the default is 5.5 + 2.5 = 8 kg; catalogue weights of passenger tires of
+#   these sizes are 7-10 kg); tread depth 8 mm, less on wheels smaller than
+#   the reference (proportional to R);
+# - the membrane moduli are construction constants and stay; the lattice
+#   turns them into springs for the new mesh (shorter sidewalls are stiffer);
+# - radial stiffness ~ inflation * sqrt(W * 2R), the pressure term of Rhyne's
+#   vertical stiffness formula (T. B. Rhyne, Tire Sci. Technol. 33 (2005)
+#   136-155), anchored at the default's 220 kN/m at 220 kPa; radial damping
+#   keeps the default's c/k;
+# - mean footprint pressure proportional to inflation (0.1 MPa at 220 kPa, the
+#   paper's value for the reference);
+# - light-truck construction (designation "LT..."): 1.3 x the areal mass
+#   (LT235/75 R15 load range C highway tires weigh 15-17 kg), 1.5 x the
+#   sidewall moduli (more plies), 10 mm tread;
+# - the internal steps from the tire's own stiffness (`stable_steps`): the
+#   tread step halves (1e-4, 5e-5, ... s, 5 tread steps per body step) until
+#   the tread-on-block frequency times the body step is <= STEP_MARGIN, below
+#   the 1.5 that `TireParams.validate` refuses, so a preset is never refused.
+#   Every body step of the ladder divides 0.25, 0.5, 1 and 2 ms.
+#
+# The inflation pressures of the presets are typical placard values; load
+# indices and speed symbols in a designation are accepted and ignored.
+
+REFERENCE_DESIGNATION = "205/55 R16"
+REFERENCE_INFLATION_PA = 220.0e3
+STEP_MARGIN = 1.0
+_LIGHT_TRUCK = {"areal_mass": 1.3, "sidewall_moduli": 1.5, "tread_depth_m": 0.010}
+_SIZE_RE = None  # compiled on first use
+
+
+@dataclass(frozen=True)
+class TireSize:
+    """A tire's size: section width (m), aspect ratio H/W, rim diameter (m).
+
+    `TireSize.parse("205/55 R16")` reads an ISO metric designation (optional
+    "P" or "LT" prefix, "R" or "ZR", optional load index and speed symbol);
+    `TireSize.from_radius(radius_m, width_m)` builds one from the outer
+    radius and section width (aspect ratio 0.55 unless given).
+    """
+
+    section_width_m: float
+    aspect_ratio: float
+    rim_diameter_m: float
+    light_truck: bool = False
+    designation: str = ""
+
+    @property
+    def section_height_m(self) -> float:
+        return self.section_width_m * self.aspect_ratio
+
+    @property
+    def outer_radius_m(self) -> float:
+        return 0.5 * self.rim_diameter_m + self.section_height_m
+
+    @classmethod
+    def parse(cls, text: str, field_name: str = "tire.size") -> TireSize:
+        import re
+
+        global _SIZE_RE
+        if _SIZE_RE is None:
+            _SIZE_RE = re.compile(r"^\s*(P|LT)?\s*(\d{2,3})\s*/\s*(\d{2,3})\s*Z?\s*R\s*(\d{1,2}(?:\.\d)?)"
+                                  r"(?:\s+\d{2,3}(?:/\d{2,3})?\s*[A-Z]?)?\s*$", re.IGNORECASE)
+        m = _SIZE_RE.match(text) if isinstance(text, str) else None
+        if m is None:
+            raise ParameterError(field_name, f"{text!r} is not an ISO metric tire size such as '205/55 R16' "
+                                             f"(width mm / aspect % R rim inches)")
+        prefix, w, a, rim = m.groups()
+        size = cls(int(w) * 1e-3, int(a) / 100.0, float(rim) * 0.0254, (prefix or "").upper() == "LT", text.strip())
+        size.validate(field_name)
+        return size
+
+    @classmethod
+    def from_radius(cls, radius_m: float, width_m: float, aspect_ratio: float = 0.55,
+                    field_name: str = "tire") -> TireSize:
+        _positive(field_name + ".radius_m", radius_m)
+        _positive(field_name + ".width_m", width_m)
+        _positive(field_name + ".aspect_ratio", aspect_ratio)
+        rim = 2.0 * (radius_m - width_m * aspect_ratio)
+        if rim <= 0.0:
+            raise ParameterError(field_name + ".aspect_ratio", f"a {width_m:g} m wide tire with aspect ratio "
+                                 f"{aspect_ratio:g} has no rim inside radius {radius_m:g} m; lower the aspect ratio")
+        return cls(float(width_m), float(aspect_ratio), rim, False, f"R {radius_m:g} m x W {width_m:g} m")
+
+    def validate(self, field_name: str = "tire.size") -> None:
+        if not (0.005 <= self.section_width_m <= 1.0):
+            raise ParameterError(field_name, f"section width {self.section_width_m * 1e3:g} mm is outside 5-1000 mm")
+        if not (0.1 <= self.aspect_ratio <= 1.2):
+            raise ParameterError(field_name, f"aspect ratio {self.aspect_ratio * 100:g} % is outside 10-120 %")
+
+
+def stable_steps(params: TireParams) -> TireParams:
+    """`params` with the longest tread step 1e-4 / 2**k s (5 tread steps per body
+    step) for which the tread-on-block frequency times the body step is at
+    most STEP_MARGIN (the staggered tread-body coupling is stable below 1.5)."""
+    omega = params.tread_on_block_frequency_radps()
+    dt = 1.0e-4
+    for _ in range(20):
+        if omega * dt * 5 <= STEP_MARGIN:
+            break
+        dt *= 0.5
+    return dataclasses.replace(params, dt_s=dt, body_substeps=5)
+
+
+def tire_from_size(size: str | TireSize | None = None, *, radius_m: float | None = None,
+                   width_m: float | None = None, aspect_ratio: float = 0.55, inflation_Pa: float | None = None,
+                   light_truck: bool | None = None, **sections) -> TireParams:
+    """A tire scaled from the default passenger tire to a size (rules above).
+
+    Give `size` (an ISO designation such as "205/55 R16", or a TireSize), or
+    `radius_m` and `width_m` (outer radius and section width, m).
+    `inflation_Pa` defaults to 220 kPa (350 kPa for light-truck tires);
+    `sections` (lattice=, tread=, friction=, footprint=, or scalars) replace
+    parts of the result, after which the steps are chosen again.
+    """
+    if size is None:
+        if radius_m is None or width_m is None:
+            raise ParameterError("tire.size", "give a size such as '205/55 R16', or radius_m and width_m")
+        sz = TireSize.from_radius(radius_m, width_m, aspect_ratio)
+    elif isinstance(size, TireSize):
+        sz = size
+    else:
+        sz = TireSize.parse(size)
+    lt = sz.light_truck if light_truck is None else bool(light_truck)
+    p_inf = (350.0e3 if lt else REFERENCE_INFLATION_PA) if inflation_Pa is None else inflation_Pa
+    _positive("tire.inflation_Pa", p_inf)
+    ref = TireSize.parse(REFERENCE_DESIGNATION)
+    base = TireParams()
+    lat0, tr0, fp0 = base.lattice, base.tread, base.footprint
+    fr, fw, fh = sz.outer_radius_m / ref.outer_radius_m, sz.section_width_m / ref.section_width_m, \
+        sz.section_height_m / ref.section_height_m
+    mass = _LIGHT_TRUCK["areal_mass"] if lt else 1.0
+    side = _LIGHT_TRUCK["sidewall_moduli"] if lt else 1.0
+    # A designation scales the default's 0.316 m (ISO: 315.95 mm for 205/55 R16); a radius is taken as given.
+    radius = float(radius_m) if size is None else lat0.radius_m * fr
+    lat = dataclasses.replace(
+        lat0, radius_m=radius, tread_width_m=lat0.tread_width_m * fw,
+        sidewall_height_m=lat0.sidewall_height_m * fh, mass_tread_kg=lat0.mass_tread_kg * fr * fw * mass,
+        mass_sidewall_kg=lat0.mass_sidewall_kg * fr * fh * mass,
+        sidewall_elongation_N_per_m=lat0.sidewall_elongation_N_per_m * side,
+        sidewall_bending_N_per_m=lat0.sidewall_bending_N_per_m * side)
+    depth = _LIGHT_TRUCK["tread_depth_m"] if lt else tr0.height_m * min(1.0, fr)
+    tread = dataclasses.replace(tr0, height_m=depth)
+    fpress = p_inf / REFERENCE_INFLATION_PA
+    foot = dataclasses.replace(fp0, width_m=fp0.width_m * fw, pressure_Pa=fp0.pressure_Pa * fpress)
+    k = base.radial_stiffness_N_per_m * fpress * math.sqrt(fw * fr)
+    c = base.radial_damping_Ns_per_m * k / base.radial_stiffness_N_per_m
+    params = dataclasses.replace(base, lattice=lat, tread=tread, footprint=foot, radial_stiffness_N_per_m=k,
+                                 radial_damping_Ns_per_m=c)
+    if sections:
+        params = dataclasses.replace(params, **sections)
+    params = stable_steps(params) if "dt_s" not in sections and "body_substeps" not in sections else params
+    params.validate()
+    return params
+
+
+def sport_tire(**sections) -> TireParams:
+    """225/45 R17 at 250 kPa."""
+    return tire_from_size("225/45 R17", inflation_Pa=250.0e3, **sections)
+
+
+def compact_tire(**sections) -> TireParams:
+    """175/65 R14 at 220 kPa."""
+    return tire_from_size("175/65 R14", inflation_Pa=220.0e3, **sections)
+
+
+def light_truck_tire(**sections) -> TireParams:
+    """LT235/75 R15 (load range C) at 350 kPa."""
+    return tire_from_size("LT235/75 R15", inflation_Pa=350.0e3, **sections)
+
+
+PRESETS = {"passenger": passenger_tire, "sport": sport_tire, "compact": compact_tire,
+           "light_truck": light_truck_tire}
+"""Preset name -> function returning TireParams: passenger 205/55 R16 (the default), sport 225/45 R17,
+compact 175/65 R14, light_truck LT235/75 R15."""

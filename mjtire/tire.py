@@ -79,7 +79,11 @@ class TireForce:
 class Slip:
     """Slip quantities derived for output and control (never used inside the model).
 
-    s = (v_x - v_R) / |v_x| (0 below 1 mm/s of travel), theta = atan2(v_y, v_x).
+    s = (v_x - v_R) / v_x (0 below 1 mm/s of travel): braking is s > 0 and a
+    locked wheel s = 1 rolling forwards and backwards alike (dividing by |v_x|
+    would flip the sign in reverse).  theta = atan2(v_y, |v_x|), in
+    (-pi/2, pi/2]: theta > 0 when the wheel slides to its left, which gives
+    mu_y > 0 (F_y < 0) in both directions of travel.
     """
 
     v_c_mps: float
@@ -202,8 +206,8 @@ class Tire:
         w = self.wheel
         v_R = w.omega_radps * self.rolling_radius_m
         vsx = w.vx_mps - v_R
-        ratio = vsx / abs(w.vx_mps) if abs(w.vx_mps) > 1e-3 else 0.0
-        angle = math.atan2(w.vy_mps, w.vx_mps) if abs(w.vx_mps) + abs(w.vy_mps) > 1e-3 else 0.0
+        ratio = vsx / w.vx_mps if abs(w.vx_mps) > 1e-3 else 0.0
+        angle = math.atan2(w.vy_mps, abs(w.vx_mps)) if abs(w.vx_mps) + abs(w.vy_mps) > 1e-3 else 0.0
         return Slip(math.hypot(w.vx_mps, w.vy_mps), v_R, vsx, w.vy_mps, ratio, angle)
 
     def advance(self, dt: float) -> TireForce:
