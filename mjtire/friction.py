@@ -24,6 +24,7 @@ the kernels below then evaluate mu with one multiply and a lookup.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from dataclasses import dataclass
@@ -237,6 +238,13 @@ class FrictionLaw:
         # Below the table mu must fall to zero linearly in v; the kernel does
         # that from the grid's first point, so hold the table's lowest value.
         return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
+
+    def scaled(self, factor: float) -> FrictionLaw:
+        """The same law with both branches times `factor` (a road's friction
+        scale: a wet patch 0.5, ...); the sliding-distance scale r0 stays."""
+        if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
+            raise ParameterError("friction_scale", f"must be a positive number, got {factor!r}")
+        return dataclasses.replace(self, table=self.table * float(factor))
 
     def mu(self, v_mps, r_m=np.inf):
         """mu(v, r) (vectorized, for tests and figures)."""

@@ -5,27 +5,39 @@ tire to a wheel body of any MjModel.  Each new simulated time it
 
 1. reads the wheel's pose and velocity (`mj_objectVelocity`, mjOBJ_XBODY:
    world orientation, at the body origin = the wheel centre),
-2. derives the wheel frame: spin axis a = the hinge axis in the world;
-   heading h = a x z_up normalised (the wheel's forward direction projected
-   on the road; a hinge axis pointing left gives h forward); left
-   l = z_up x h; camber = asin(a . z_up),
-3. computes v_x = v . h, v_y = v . l, Omega = w . a (the spin over the road)
-   and the normal force of a radial spring and damper: compression =
-   R0 - (height of the wheel centre above the road), R0 the tire's unloaded
-   radius, F_N = max(0, k comp + c comp_rate) while comp > 0, else 0 (an
-   airborne wheel feels nothing; k, c from `TireParams.radial_*`),
-4. calls `tire.synchronize(t, WheelState(...))` and
-   `tire.advance(model.opt.timestep)`: the force is the tire's mean over the
-   coming step [t, t + dt], computed from the state at t (explicit in the
+2. finds the road under the wheel in the scene (`mjtire.road.SceneRoad`: a
+   ray cast along the wheel's down direction against the scene's geoms:
+   plane, box, heightfield, mesh, ...; the wheel's own kinematic tree and
+   the geom groups in `exclude_groups` are never road; a single plane is
+   computed analytically): the contact point on the road, the local road
+   normal n and the tire's compression.  No road within the tire's radius,
+   or a wheel over the edge of a geom: airborne (no force, not an error),
+3. derives the wheel frame in that local road frame: spin axis a = the hinge
+   axis in the world; heading h = a x n normalised (the wheel's forward
+   direction in the road's tangent plane; a hinge axis pointing left gives h
+   forward); left l = n x h; camber = asin(a . n),
+4. computes the velocities relative to the road (a moving road body's
+   velocity at the contact point is subtracted): v_x = v . h, v_y = v . l,
+   Omega = w . a (the spin over the road), and the normal force of a radial
+   spring and damper on the compression (the depth of the wheel disc of the
+   tire's unloaded radius R0 below the road's tangent plane; R0 - height at
+   zero camber): F_N = max(0, k comp + c comp_rate), comp_rate = -v . n,
+   while comp > 0, else 0 (k, c from `TireParams.radial_*`),
+5. switches the friction of the tread on other surfaces (`surfaces`: per
+   geom, see `mjtire.surfaces`), calls `tire.synchronize(t, WheelState(...))`
+   and `tire.advance(model.opt.timestep)`: the force is the tire's mean over
+   the coming step [t, t + dt], computed from the state at t (explicit in the
    coupling, like every MuJoCo passive force),
-5. adds the wrench to `d.qfrc_passive` with `mj_applyFT` inside the passive
-   callback: F = Fx h + Fy l + Fz z_up and torque Mz z_up (world frame, true
-   signs), applied at the point R_e below the wheel centre (R_e the tire's
-   rolling radius).  That point, not the road surface, is where the rim's
-   velocity equals the lattice's slip velocity v_x - Omega R_e, so the power
-   the wrench takes from the rim equals the power the lattice absorbs
-   (energy-consistent); it lies below the road by the tire's compression
-   (about 1-2 cm), which only shifts the lever arm of Fz, zero here.
+6. adds the wrench to `d.qfrc_passive` with `mj_applyFT` inside the passive
+   callback: F = Fx h + Fy l + Fz n and torque Mz n (world frame, true
+   signs), applied at the point c - R_e w, c the wheel centre, w the unit
+   vector in the wheel plane closest to n (the direction from the contact to
+   the centre) and R_e the tire's rolling radius.  That point, not the road
+   surface, is where the rim's velocity equals the lattice's slip velocity
+   (its velocity along h is v_x - Omega R_e), so the power the wrench takes
+   from the rim equals the power the lattice absorbs (energy-consistent); it
+   lies below the road by the tire's compression (about 1-2 cm), which only
+   shifts the lever arm of Fz, zero at zero camber.
 
 Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
 
@@ -49,6 +61,10 @@ Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
   installing: MuJoCo's compiler fails while a Python callback is installed.
 - `model.opt.timestep` must be an integer multiple of the tire's body step
   (`tire.body_dt`, 5e-4 s by default).
+- The tire's radius is checked against the wheel's own geometry (the largest
+  cylinder, ellipsoid, sphere or mesh on the wheel body, measured from the
+  spin axis): more than 5 % apart is refused with both numbers, unless
+  `check_radius=False`.  A body without such a geom is not checked.
 - A copied MjData (`copy.copy(d)`) is not registered: it gets no tire force
   unless an element is created for it.
 
@@ -66,9 +82,11 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
+RADIUS_TOLERANCE = 0.05  # tire and wheel geometry radii further apart than this are refused
 
 
 class TireElementError(ValueError):
@@ -82,7 +100,10 @@ class WheelKinematics:
     centre_m: wheel centre; heading, left, axis: unit vectors; v_x_mps, v_y_mps:
     centre velocity along heading and left; v_z_mps: vertical; omega_radps:
     spin about the axis over the road; camber_rad; height_m: centre height over
-    the road; compression_m, compression_rate_mps; normal_load_N.
+    the road's tangent plane (along its normal); compression_m,
+    compression_rate_mps; normal_load_N; normal: the local road normal;
+    contact_m: the contact point on the road; road_geom: the road geom's id
+    (-1 airborne).  Velocities are relative to the road's body.
     """
 
     t_s: float
@@ -99,6 +120,13 @@ class WheelKinematics:
     compression_m: float
     compression_rate_mps: float
     normal_load_N: float
+    normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    contact_m: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+    road_geom: int = -1
+
+    @property
+    def in_contact(self) -> bool:
+        return self.road_geom >= 0 or (self.compression_m > 0 and self.normal_load_N > 0)
 
     @property
     def v_c_mps(self) -> float:
@@ -106,8 +134,8 @@ class WheelKinematics:
 
     @property
     def slip_angle_rad(self) -> float:
-        """theta = atan2(v_y, v_x) (0 below 1 mm/s)."""
-        return math.atan2(self.v_y_mps, self.v_x_mps) if self.v_c_mps > 1e-3 else 0.0
+        """theta = atan2(v_y, |v_x|) (0 below 1 mm/s; as `mjtire.tire.Slip`)."""
+        return math.atan2(self.v_y_mps, abs(self.v_x_mps)) if self.v_c_mps > 1e-3 else 0.0
 
 
 @dataclass(frozen=True)
@@ -164,15 +192,22 @@ class TireElement:
     """A Tire on a wheel body of an MjModel (see the module docstring).
 
     body: the wheel body's name; its origin must be the wheel centre.
-    hinge: the spin hinge's name (default: the body's only hinge joint).
-    road_height_m: the road plane z = road_height_m.
+    hinge: the spin hinge's name (default: the body's only hinge joint, or its
+    only hinge with a horizontal axis when the body also steers).
+    road_height_m: None (default) finds the road in the scene; a number
+    makes the road the fixed plane z = road_height_m instead.
+    exclude_groups: geom groups (0-5) that are never road.
     native_contact: "refuse" (default) or "disable" for wheel geoms that collide.
+    check_radius: refuse a tire whose radius differs from the wheel geometry's by > 5 %.
+    surfaces: {geom name: `mjtire.surfaces.Surface`} friction per road geom;
+    surface_user_index: read a friction scale from geom user data at this index
+    (see `mjtire.surfaces`).
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, tire: Tire, body: str = "wheel",
-                 hinge: str | None = None, road_height_m: float = 0.0, native_contact: str = "refuse"):
+                 hinge: str | None = None, road_height_m: float | None = None, native_contact: str = "refuse",
+                 exclude_groups=(), check_radius: bool = True, surfaces=None, surface_user_index: int | None = None):
         self.model, self.data, self.tire = model, data, tire
-        self.road_height_m = float(road_height_m)
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
         if bid < 0:
             names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, i) for i in range(1, model.nbody)]
@@ -184,12 +219,28 @@ class TireElement:
         self._k = float(tire.params.radial_stiffness_N_per_m)
         self._c = float(tire.params.radial_damping_Ns_per_m)
         self._r0 = float(tire.params.lattice.radius_m)
+        self.wheel_radius_m, self.wheel_geom = wheel_geometry_radius(model, bid, self.joint_id)
+        if check_radius:
+            self._check_radius()
+        try:
+            self.road = SceneRoad(model, bid, self._r0, exclude_groups, plane_height_m=road_height_m)
+        except ValueError as exc:
+            raise TireElementError(f"exclude_groups: {exc}") from None
+        from .surfaces import SurfaceLookup
+
+        self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
+        self.contact: RoadContact | None = None
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self.last: ElementState | None = None
         self.advances = 0
         self._installed = False
         self._vel6 = np.zeros(6)
+        self._road6 = np.zeros(6)
+
+    @property
+    def road_height_m(self) -> float | None:
+        return self.road.plane_height_m
 
     # -- checks ------------------------------------------------------------
     def _find_hinge(self, hinge):
@@ -203,11 +254,22 @@ class TireElement:
             if m.jnt_bodyid[jid] != self.body_id:
                 raise TireElementError(f"hinge {hinge!r} does not belong to body {self.body!r}")
             return hinge, jid
-        hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
-        if len(hinges) != 1:
-            raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints; name the spin hinge with hinge=")
-        j = hinges[0]
+        j = find_spin_hinge(m, self.body_id)
+        if j < 0:
+            hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+            names = ", ".join(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"#{j}" for j in hinges)
+            raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints ({names or 'none'}) and no single "
+                                   f"one with a horizontal axis; name the spin hinge with hinge=")
         return mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j), j
+
+    def _check_radius(self) -> None:
+        rw, rt = self.wheel_radius_m, self._r0
+        if rw is None or abs(rt - rw) <= RADIUS_TOLERANCE * rw:
+            return
+        raise TireElementError(
+            f"tire radius {rt:.4f} m and wheel {self.body!r} radius {rw:.4f} m (geom {self.wheel_geom}) differ by "
+            f"{100 * abs(rt - rw) / rw:.0f} % (more than {100 * RADIUS_TOLERANCE:.0f} %); build the tire for this "
+            f"wheel (TireParams.from_size(radius_m={rw:.4g}, width_m=...)) or pass check_radius=False")
 
     def _check_contact(self, mode: str) -> None:
         if mode not in ("refuse", "disable"):
@@ -284,20 +346,29 @@ class TireElement:
         w, v = self._vel6[:3], self._vel6[3:]
         centre = d.xpos[self.body_id]
         axis = d.xaxis[self.joint_id]
-        h = np.cross(axis, _Z)
+        try:
+            contact = self.road.query(d, centre, axis)
+        except ValueError:
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
+        self.contact = contact
+        n = contact.normal
+        h = np.cross(axis, n)
         nh = float(np.linalg.norm(h))
         if nh < 1e-9:
-            raise TireError(f"wheel {self.body!r} spin axis is vertical at t = {d.time:.6f} s")
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
         h = h / nh
-        left = np.cross(_Z, h)
-        camber = math.asin(max(-1.0, min(1.0, float(axis @ _Z))))
-        height = float(centre[2]) - self.road_height_m
-        comp = self._r0 - height
-        rate = -float(v[2])
+        left = np.cross(n, h)
+        camber = math.asin(max(-1.0, min(1.0, float(axis @ n))))
+        if contact.in_contact and contact.body_id > 0:
+            v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
+            v, w = v - v_road, w - w_road
+        comp = contact.depth_m if contact.in_contact else 0.0
+        rate = -float(v @ n)
         fn = max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0
         return WheelKinematics(float(d.time), tuple(map(float, centre)), tuple(map(float, h)), tuple(map(float, left)),
-                               tuple(map(float, axis)), float(v @ h), float(v @ left), float(v[2]), float(w @ axis),
-                               camber, height, comp, rate, fn)
+                               tuple(map(float, axis)), float(v @ h), float(v @ left), float(v @ n), float(w @ axis),
+                               camber, float(contact.height_m), comp, rate, fn, tuple(map(float, n)),
+                               tuple(map(float, contact.point_m)), contact.geom_id)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
@@ -308,6 +379,7 @@ class TireElement:
                                        "use Euler, implicit or implicitfast")
             if self._t_seen is not None and t < self._t_seen:
                 self.tire.reset(t)
+                self.road.reset()
             self._advance(m, d, t)
         force, torque, point = self._wrench
         mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, d.qfrc_passive)
@@ -315,14 +387,16 @@ class TireElement:
     def _advance(self, m, d, t: float) -> None:
         kin = self.kinematics(d)
         tire = self.tire
+        self.surfaces.update(d, self.contact, kin)
         tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N))
         f = tire.advance(m.opt.timestep)
         if kin.normal_load_N <= 0.0:
             f = TireForce()
-        h, left = np.asarray(kin.heading), np.asarray(kin.left)
-        force = float(f.fx_N) * h + float(f.fy_N) * left + float(f.fz_N) * _Z
-        torque = float(f.mz_Nm) * _Z
-        point = np.asarray(kin.centre_m) - tire.rolling_radius_m * _Z
+        h, left, n, axis = np.asarray(kin.heading), np.asarray(kin.left), np.asarray(kin.normal), np.asarray(kin.axis)
+        force = float(f.fx_N) * h + float(f.fy_N) * left + float(f.fz_N) * n
+        torque = float(f.mz_Nm) * n
+        w = n - float(n @ axis) * axis  # towards the centre from the contact, in the wheel plane
+        point = np.asarray(kin.centre_m) - tire.rolling_radius_m * w / max(float(np.linalg.norm(w)), 1e-12)
         self._wrench = (force, torque, point)
         self._t_seen = t
         self.advances += 1
@@ -333,6 +407,7 @@ class TireElement:
     def reset(self) -> None:
         """Forget the time seen and reset the tire (next callback advances from d.time)."""
         self.tire.reset(float(self.data.time))
+        self.road.reset()
         self._t_seen = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self.last = None
@@ -352,3 +427,57 @@ class TireElement:
 
     def __repr__(self) -> str:
         return f"TireElement(body={self.body!r}, hinge={self.hinge!r}, installed={self._installed})"
+
+
+# -- model inspection ---------------------------------------------------------
+
+def find_spin_hinge(m: mujoco.MjModel, body_id: int) -> int:
+    """The body's spin hinge: its only hinge, or its only hinge whose axis is
+    horizontal (|a_z| < 0.5) at the model's reference configuration (a front
+    wheel body that also has a steer hinge); -1 if neither exists."""
+    hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    if len(hinges) == 1:
+        return hinges[0]
+    if not hinges:
+        return -1
+    d0 = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d0)
+    flat = [j for j in hinges if abs(float(d0.xaxis[j][2])) < 0.5]
+    return flat[0] if len(flat) == 1 else -1
+
+
+def wheel_geometry_radius(m: mujoco.MjModel, body_id: int, joint_id: int) -> tuple[float | None, str | None]:
+    """(radius, geom name) of the wheel's geometry: the largest distance from the
+    spin axis (the hinge line, body frame) of its cylinder, ellipsoid, sphere
+    and mesh geoms; (None, None) if the body has none."""
+    a = np.asarray(m.jnt_axis[joint_id], dtype=float)
+    a = a / np.linalg.norm(a)
+    origin = np.asarray(m.jnt_pos[joint_id], dtype=float)
+    best, name = None, None
+    G = mujoco.mjtGeom
+    t = np.linspace(0.0, 2.0 * np.pi, 73)[:-1]
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] != body_id:
+            continue
+        typ, size = int(m.geom_type[g]), m.geom_size[g]
+        if typ == G.mjGEOM_CYLINDER:
+            ring = np.stack([size[0] * np.cos(t), size[0] * np.sin(t), np.zeros_like(t)], 1)
+            pts = np.concatenate([ring + [0, 0, size[1]], ring - [0, 0, size[1]]])
+        elif typ in (G.mjGEOM_ELLIPSOID, G.mjGEOM_SPHERE):
+            sx, sy, sz = (size if typ == G.mjGEOM_ELLIPSOID else (size[0],) * 3)[:3]
+            th, ph = np.meshgrid(t, np.linspace(0.0, np.pi, 37))
+            pts = np.stack([sx * np.sin(ph) * np.cos(th), sy * np.sin(ph) * np.sin(th), sz * np.cos(ph)], -1).reshape(-1, 3)
+        elif typ == G.mjGEOM_MESH:
+            mid = int(m.geom_dataid[g])
+            adr, num = int(m.mesh_vertadr[mid]), int(m.mesh_vertnum[mid])
+            pts = np.asarray(m.mesh_vert[adr:adr + num], dtype=float)
+        else:
+            continue
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+        body_pts = pts @ rot.reshape(3, 3).T + m.geom_pos[g] - origin
+        radial = body_pts - np.outer(body_pts @ a, a)
+        r = float(np.max(np.linalg.norm(radial, axis=1)))
+        if best is None or r > best:
+            best, name = r, mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"#{g}"
+    return best, name

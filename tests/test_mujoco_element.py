@@ -248,6 +248,7 @@ TWO = """
 <mujoco>
   <option timestep="0.001"/>
   <worldbody>
+    <geom name="floor" type="plane" size="0 0 1"/>
     <body name="car" pos="0 0 0.316">
       <joint type="slide" axis="1 0 0"/>
       <inertial pos="0 0 0" mass="700" diaginertia="1 1 1"/>

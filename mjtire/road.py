@@ -1,0 +1,261 @@
+"""The road under a wheel, found in the MuJoCo scene (ray casts against its geoms).
+
+`SceneRoad(model, body_id, radius_m)` answers, for one wheel, where the road
+is under it: `query(data, centre, axis)` returns a `RoadContact` (contact
+point on the road, unit road normal, compression of the tire, the road geom
+and its body).  One `SceneRoad` belongs to one wheel of one MjData (it keeps
+the last road normal as the direction of the next cast).
+
+What counts as road: every geom that `mj_ray` sees (rgba or material alpha
+> 0) outside the wheel's own kinematic tree (the car's chassis and the
+other wheels are never road), outside the excluded geom groups
+(`exclude_groups`, 0-5).  Plane, box, heightfield, mesh and the other
+primitives all work; a moving road body (a drum, a platform) too: its
+velocity at the contact point is subtracted by the element.
+
+The contact, for a wheel of unloaded radius R, spin axis a and centre c
+(the wheel is a rigid disc for finding the road; the lattice does the rest):
+
+1. The centre ray goes from c along the wheel's down direction
+   u = -(n - (n.a) a)/|...|, n the last road normal (world +z at first):
+   the direction, in the wheel plane, of the disc's lowest point over the
+   road.  Its hit p0 with surface normal n0 gives the road's tangent plane;
+   the compression is the disc's depth below that plane,
+   depth = R |n0 - (n0.a) a| - (c - p0).n0 (R - height at zero camber),
+   and the contact point is the disc's lowest point moved onto the plane.
+   If n0 differs from n by more than 1e-3 rad the cast is repeated once
+   along the new normal (a slope met for the first time).
+2. Fan rays at +-`fan_deg` from u in the wheel plane catch what sticks up
+   ahead of or behind the contact (a bump, a curb's edge): where a fan ray's
+   radial compression R - dist exceeds the centre ray's, the contact is at
+   its hit and the load acts along the ray towards the wheel centre (the
+   effective normal of a tire enveloping an edge).  On a plane the centre
+   ray always wins, so fan rays change nothing there.
+3. No hit within R, a hit from inside a geom, or depth <= 0: airborne
+   (`in_contact` False).  A wheel over the edge of a geom falls off it.
+
+Fast path: when the road is a single plane on a static body (the usual
+floor), or the fixed plane of `plane_height_m`, the contact is computed
+analytically (same result as the rays, plane extents included) without
+casting.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+_Z = np.array([0.0, 0.0, 1.0])
+_RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
+_MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
+
+
+@dataclass(frozen=True)
+class RoadContact:
+    """The road under a wheel (world frame, SI).
+
+    in_contact: the tire touches the road; point_m: contact point on the road
+    surface; normal: unit road normal (out of the road); depth_m: compression
+    of the tire (> 0 in contact); height_m: distance of the wheel centre from
+    the road's tangent plane along the normal; geom_id, body_id: the road
+    geom and its body (-1 when airborne); rays: rays cast for this answer.
+    """
+
+    in_contact: bool
+    point_m: np.ndarray
+    normal: np.ndarray
+    depth_m: float
+    height_m: float
+    geom_id: int = -1
+    body_id: int = -1
+    rays: int = 0
+
+
+def _visible(m: mujoco.MjModel, g: int) -> bool:
+    """As mj_ray decides: a geom with zero alpha (its material's, if it has one) is invisible to rays."""
+    mat = int(m.geom_matid[g])
+    alpha = m.mat_rgba[mat, 3] if mat >= 0 else m.geom_rgba[g, 3]
+    return bool(alpha != 0)
+
+
+def road_geoms(m: mujoco.MjModel, body_id: int, exclude_groups=()) -> np.ndarray:
+    """Boolean mask over geoms: the candidates for the road under wheel `body_id`."""
+    root = int(m.body_rootid[body_id])
+    groups = np.clip(m.geom_group, 0, 5)
+    mask = np.array([int(m.body_rootid[m.geom_bodyid[g]]) != root and _visible(m, g) for g in range(m.ngeom)],
+                    dtype=bool)
+    for grp in exclude_groups:
+        mask &= groups != grp
+    return mask
+
+
+class SceneRoad:
+    """The road under one wheel of one MjData (see the module docstring).
+
+    model, body_id: the wheel body; radius_m: the tire's unloaded radius;
+    exclude_groups: geom groups that are never road; fan_deg: angles (deg)
+    of the fan rays on each side of the centre ray; plane_height_m: if
+    given, the road is the fixed plane z = plane_height_m (no scene lookup).
+    """
+
+    def __init__(self, model: mujoco.MjModel, body_id: int, radius_m: float, exclude_groups=(),
+                 fan_deg=(15.0, 30.0, 45.0), plane_height_m: float | None = None):
+        self.model, self.body_id, self.radius_m = model, int(body_id), float(radius_m)
+        self.exclude_groups = tuple(int(g) for g in exclude_groups)
+        for g in self.exclude_groups:
+            if not 0 <= g <= 5:
+                raise ValueError(f"geom groups are 0..5, got {g}")
+        self.is_road = road_geoms(model, body_id, self.exclude_groups)
+        self._groupmask = np.ones(6, np.uint8)
+        for g in self.exclude_groups:
+            self._groupmask[g] = 0
+        self.plane_height_m = None if plane_height_m is None else float(plane_height_m)
+        roads = np.nonzero(self.is_road)[0]
+        self.plane_geom = -1
+        if self.plane_height_m is None and len(roads) == 1 and m_is_static_plane(model, int(roads[0])):
+            self.plane_geom = int(roads[0])
+        self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
+        fan = np.radians(np.asarray(fan_deg, dtype=float))
+        self._fan = np.concatenate([[0.0], fan, -fan])
+        n = len(self._fan)
+        self._dirs = np.zeros(3 * n)
+        self._dist = np.zeros(n)
+        self._gid = np.zeros(n, np.int32)
+        self._nrm = np.zeros(3 * n)
+        self._one_gid = np.zeros(1, np.int32)
+        self._one_nrm = np.zeros(3)
+        self.reset()
+
+    def reset(self) -> None:
+        self._up = _Z.copy()
+
+    @property
+    def rays_per_query(self) -> int:
+        return 0 if self.mode != "rays" else len(self._fan)
+
+    # -- the answer --------------------------------------------------------
+    def query(self, d: mujoco.MjData, centre: np.ndarray, axis: np.ndarray) -> RoadContact:
+        """The contact of the wheel disc (centre, unit spin axis, world frame) with the road."""
+        if self.mode == "fixed_plane":
+            return self._plane(centre, axis, _Z, np.array([0.0, 0.0, self.plane_height_m]), None)
+        if self.mode == "plane":
+            g = self.plane_geom
+            xmat = d.geom_xmat[g].reshape(3, 3)
+            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self.model.geom_size[g]))
+        return self._rays(d, centre, axis)
+
+    def _airborne(self, rays: int = 0) -> RoadContact:
+        return RoadContact(False, np.full(3, np.nan), self._up.copy(), 0.0, math.inf, -1, -1, rays)
+
+    def _plane(self, c, a, n, p, extent) -> RoadContact:
+        R = self.radius_m
+        h = float((c - p) @ n)
+        w = n - float(n @ a) * a
+        nw = float(np.linalg.norm(w))
+        if nw < 1e-9 or h < 0.0:
+            return self._airborne()
+        depth = R * nw - h
+        if depth <= 0.0:
+            return self._airborne()
+        q = c - (R / nw) * w + depth * n
+        if extent is not None:
+            xmat, size = extent
+            local = (q - p) @ xmat
+            if (size[0] > 0 and abs(local[0]) > size[0]) or (size[1] > 0 and abs(local[1]) > size[1]):
+                return self._airborne()
+        self._up = n.copy()
+        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, int(self.model.geom_bodyid[self.plane_geom])
+                           if self.plane_geom >= 0 else 0, 0)
+
+    def _cast(self, d, c, a, up):
+        """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""
+        w = up - float(up @ a) * a
+        nw = float(np.linalg.norm(w))
+        if nw < 1e-9:
+            raise ValueError("the spin axis is along the road normal")
+        w /= nw
+        u, f = -w, np.cross(a, w)
+        n = len(self._fan)
+        dirs = self._dirs.reshape(n, 3)
+        dirs[:] = np.cos(self._fan)[:, None] * u + np.sin(self._fan)[:, None] * f
+        m = self.model
+        cutoff = 1.5 * self.radius_m
+        mujoco.mj_multiRay(m, d, c, self._dirs, self._groupmask, 1, self.body_id, self._gid, self._dist, self._nrm,
+                           n, cutoff)
+        rays = n
+        for k in range(n):  # pass through the car's own geoms (same kinematic tree)
+            g = int(self._gid[k])
+            tries = 0
+            while g >= 0 and not self.is_road[g]:
+                if tries == _MAX_RECASTS:
+                    g = -1
+                    break
+                start = float(self._dist[k]) + 1e-6
+                dist = mujoco.mj_ray(m, d, c + start * dirs[k], dirs[k], self._groupmask, 1, self.body_id,
+                                     self._one_gid, self._one_nrm)
+                rays += 1
+                tries += 1
+                g = int(self._one_gid[0]) if dist >= 0 else -1
+                if g >= 0:
+                    self._dist[k] = start + dist
+                    self._nrm[3 * k:3 * k + 3] = self._one_nrm
+            self._gid[k] = g
+        return u, f, rays
+
+    def _rays(self, d, c, a) -> RoadContact:
+        R = self.radius_m
+        up = self._up
+        total = 0
+        n = len(self._fan)
+        dirs = self._dirs.reshape(n, 3)
+        nrm = self._nrm.reshape(n, 3)
+        for attempt in range(2):
+            u, f, rays = self._cast(d, c, a, up)
+            total += rays
+            radial = np.where(self._gid >= 0, R - self._dist, -np.inf)
+            # A hit from inside a geom (normal along the ray) is no road under the wheel.
+            inside = np.einsum("ij,ij->i", nrm, dirs) > 0
+            radial[inside] = -np.inf
+            k = int(np.argmax(radial))
+            if not radial[k] > 0.0:
+                return self._airborne(total)
+            if k == 0:
+                n0 = nrm[0].copy()
+                if attempt == 0 and float(n0 @ up) < math.cos(_RECAST):
+                    up = n0
+                    continue
+                p0 = c + self._dist[0] * u
+                h = float((c - p0) @ n0)
+                w = n0 - float(n0 @ a) * a
+                nw = float(np.linalg.norm(w))
+                depth = R * nw - h if nw > 1e-9 else -1.0
+                if depth <= 0.0:
+                    return self._airborne(total)
+                q = c - (R / nw) * w + depth * n0
+                g = int(self._gid[0])
+                self._up = n0
+                return RoadContact(True, q, n0, depth, h, g, int(self.model.geom_bodyid[g]), total)
+            ray = dirs[k]
+            nk = -ray.copy()
+            q = c + self._dist[k] * ray
+            g = int(self._gid[k])
+            return RoadContact(True, q, nk, float(radial[k]), float(self._dist[k]), g, int(self.model.geom_bodyid[g]),
+                               total)
+        return self._airborne(total)  # pragma: no cover (the loop returns)
+
+
+def m_is_static_plane(m: mujoco.MjModel, g: int) -> bool:
+    """A plane geom on a body welded to the world."""
+    return int(m.geom_type[g]) == mujoco.mjtGeom.mjGEOM_PLANE and int(m.body_weldid[m.geom_bodyid[g]]) == 0
+
+
+def point_velocity(m: mujoco.MjModel, d: mujoco.MjData, body_id: int, point: np.ndarray, out6: np.ndarray):
+    """(linear velocity at a world point, angular velocity) of a body, world frame."""
+    if body_id <= 0 or int(m.body_weldid[body_id]) == 0:
+        return np.zeros(3), np.zeros(3)
+    mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body_id, out6, 0)
+    w, v = out6[:3].copy(), out6[3:].copy()
+    return v + np.cross(w, point - d.xpos[body_id]), w
