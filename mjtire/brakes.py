@@ -6,7 +6,7 @@ brake: it opposes the spin with up to T and holds a wheel at rest (on a
 slope too) without ever driving it.  In MJCF:
 
     <general name="brake_front_left" joint="front_left_spin" gainprm="0" biastype="user"
-             ctrllimited="true" ctrlrange="0 10000"/>
+             ctrllimited="true" ctrlrange="0 20000"/>
 
 (`BRAKE_XML` holds the attributes; `add_brakes(spec, ...)` adds them to an
 MjSpec).  `gainprm="0" biastype="user"`: MuJoCo asks mjtire for the force
@@ -41,6 +41,7 @@ time going backwards forgets it.
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import mujoco
@@ -48,7 +49,7 @@ import numpy as np
 
 from ._hooks import Hook
 
-BRAKE_XML = 'gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 10000"'
+BRAKE_XML = 'gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"'
 HOLD_FRACTION = 0.2  # beta: the fraction of the held-angle error corrected per step
 
 
@@ -96,7 +97,7 @@ def find_motor(m: mujoco.MjModel, joint_id: int) -> int:
     return found[0] if found else -1
 
 
-def add_brakes(spec: mujoco.MjSpec, joints, max_torque_Nm: float = 1.0e4, motors: bool = False) -> None:
+def add_brakes(spec: mujoco.MjSpec, joints, max_torque_Nm: float = 2.0e4, motors: bool = False) -> None:
     """Add a brake (and, with motors=True, a drive motor) on each named hinge of an MjSpec."""
     for j in joints:
         a = spec.add_actuator(name=f"brake_{j}", target=j, trntype=mujoco.mjtTrn.mjTRN_JOINT)
@@ -125,8 +126,8 @@ class Brake:
         self.joint_id, self.dof, self.qadr = j, int(model.jnt_dofadr[j]), int(model.jnt_qposadr[j])
         self.gear = float(model.actuator_gear[actuator_id, 0])
         self.motors = [a for a in joint_actuators(model, j) if a != actuator_id and is_motor(model, a)]
-        self._unit = np.zeros(model.nv)
-        self._x = np.zeros(model.nv)
+        self._unit = np.zeros((1, model.nv))
+        self._x = np.zeros((1, model.nv))
         self._installed = False
         self.reset()
 
@@ -148,6 +149,15 @@ class Brake:
             _HOOK.unregister(self.data, self)
             self._installed = False
 
+    @contextlib.contextmanager
+    def installed(self):
+        """`with brake.installed(): mj_step(...)`; uninstalls even on error."""
+        self.install()
+        try:
+            yield self
+        finally:
+            self.uninstall()
+
     @property
     def command_Nm(self) -> float:
         m, d, a = self.model, self.data, self.actuator_id
@@ -168,10 +178,10 @@ class Brake:
         if T <= 0.0:
             self._hold_next, self.sticking, tau = None, False, 0.0
         else:
-            self._unit[dof] = 1.0
+            self._unit[0, dof] = 1.0
             mujoco.mj_solveM(m, d, self._x, self._unit)
-            self._unit[dof] = 0.0
-            inertia = 1.0 / float(self._x[dof])
+            self._unit[0, dof] = 0.0
+            inertia = 1.0 / float(self._x[0, dof])
             f = float(d.qfrc_passive[dof] - d.qfrc_bias[dof] + d.qfrc_applied[dof])
             for a in self.motors:
                 ctrl = float(d.ctrl[a])

@@ -14,7 +14,9 @@ Scenario contract (tables; unknown keys are errors):
 - `[stop]` speed_mps (stop when v_c <= it; 0 means at rest, v_c < 0.01
   m/s) and/or time_s (simulated time limit after t = 0).  At least one.
 - `[brake]` mode = "abs" | "torque" | "lock"; torque_Nm for "torque";
-  lock_torque_Nm (20000) for "lock".
+  lock_torque_Nm (20000) for "lock"; mechanism = "actuator" (default: the
+  model's brake actuator on the hinge, `mjtire.brakes`) or "frictionloss"
+  (the earlier runner's dry friction on the hinge, for comparison).
 - `[abs]` algorithm = "known_slip" | "gradient" | "wheel_decel",
   torque_step_Nm (200), period_s (0.03), target_slip (0.05, known_slip),
   initial_torque_Nm (0), sampling ("instant" or "mean": what a decision sees,
@@ -24,12 +26,16 @@ Scenario contract (tables; unknown keys are errors):
   release_decel_mps2, hold_decel_mps2, release_steps, reapply_fraction.
 - `[tire]`, `[footprint]`, `[friction]`: as in sweeps (`mjtire.scenario.tire_params`).
 
-The brake.  The brake torque M_B acts as dry friction on the spin hinge
-(MuJoCo `dof_frictionloss`, set every step): it opposes the spin with
-magnitude M_B while the wheel turns and holds the wheel at rest with up to
-M_B, so braking to standstill never drives the wheel backwards.  The model's
-motor actuator on the hinge (`wheel_torque`) stays free for drive torque
-(ctrl 0 here).  The torque in the timeseries is the one the brake applied.
+The brake.  The brake torque command M_B is the control of the model's
+brake actuator on the spin hinge (`wheel_brake` in the quarter car;
+`mjtire.brakes`): it opposes the spin with up to M_B and holds the wheel at
+rest with up to M_B, so braking to standstill never drives the wheel
+backwards; ABS commands it as on a real car.  The model's motor actuator on
+the hinge (`wheel_torque`) stays free for drive torque (ctrl 0 here).  The
+torque in the timeseries is the one the brake applied.  With
+`mechanism = "frictionloss"` the command is MuJoCo's `dof_frictionloss` of
+the hinge instead (set every step; a model-wide value, so only for runs
+with one MjData per model).
 
 The initial state.  The vertical slides (joints along world z) are first
 brought to static equilibrium on the tire's radial spring (heavily damped,
@@ -46,6 +52,7 @@ above 0.5, sim_time_s, wall_time_s, energies and the resolved scenario).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections.abc import Callable
@@ -57,6 +64,7 @@ import mujoco
 import numpy as np
 
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
+from .brakes import BRAKE_XML, Brake, find_brake
 from .mujoco_element import TireElement, TireElementError
 from .scenario import (
     MODELS_DIR,
@@ -111,6 +119,7 @@ class VehicleSetup:
     brake_torque_Nm: float
     lock_torque_Nm: float
     abs: dict
+    brake_mechanism: str = "actuator"
 
 
 def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
@@ -138,7 +147,10 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     st = number(stop["time_s"], "stop.time_s", 0.0, 1e4) if "time_s" in stop else None
     if sv is not None and sv >= v0:
         raise ScenarioError("stop.speed_mps", f"must be below vehicle.initial_speed_mps = {v0:g}")
-    brk = check_keys(data.get("brake"), {"mode", "torque_Nm", "lock_torque_Nm"}, "brake")
+    brk = check_keys(data.get("brake"), {"mode", "torque_Nm", "lock_torque_Nm", "mechanism"}, "brake")
+    mech = brk.get("mechanism", "actuator")
+    if mech not in ("actuator", "frictionloss"):
+        raise ScenarioError("brake.mechanism", f"must be 'actuator' or 'frictionloss', got {mech!r}")
     mode = brk.get("mode", "abs")
     if mode not in ("abs", "torque", "lock"):
         raise ScenarioError("brake.mode", f"must be 'abs', 'torque' or 'lock', got {mode!r}")
@@ -162,7 +174,7 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
             raise ScenarioError("abs.target_slip", f"is only for algorithm = 'known_slip', not {alg!r}")
     if st is None and sv is None:
         raise ScenarioError("stop", "give speed_mps and/or time_s")
-    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab)
+    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech)
 
 
 def make_controller(ab: dict, physics_dt_s: float, wheel_radius_m: float):
@@ -273,6 +285,15 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     dt = float(model.opt.timestep)
     R = tire.rolling_radius_m
     hinge_dof = int(model.jnt_dofadr[element.joint_id])
+    brake = None
+    if setup.brake_mechanism == "actuator":
+        a = find_brake(model, element.joint_id)
+        if a < 0:
+            raise ScenarioError("brake.mechanism", f"the model has no mjtire brake actuator on hinge {element.hinge!r}: "
+                                f"add <general joint=\"{element.hinge}\" {BRAKE_XML}/>, or set brake.mechanism = "
+                                f"'frictionloss'")
+        brake = Brake(model, data, a)
+        brake_gear = float(model.actuator_gear[a, 0])
     xd = _slide_dofs(model, 0)
     if len(xd) != 1:
         raise ScenarioError("model.mjcf", f"expected one slide joint along world x for the car, found {len(xd)}")
@@ -308,7 +329,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     step = 0
     n_steps = 0
     try:
-        with element.installed():
+        with element.installed(), (brake.installed() if brake is not None else contextlib.nullcontext()):
             for _ in range(n_pre):
                 mujoco.mj_step(model, data)
             mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
@@ -336,12 +357,19 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
                     command = setup.brake_torque_Nm
                 else:
                     command = setup.lock_torque_Nm
-                model.dof_frictionloss[hinge_dof] = command
+                if brake is not None:
+                    data.ctrl[brake.actuator_id] = command
+                else:
+                    model.dof_frictionloss[hinge_dof] = command
                 w_before = float(data.qvel[hinge_dof])
                 mujoco.mj_step(model, data)
                 n_steps += 1
                 w_after = float(data.qvel[hinge_dof])
-                brake_torque = -float(data.qfrc_constraint[hinge_dof])  # > 0 opposing forward spin
+                # The torque the brake applied over the step, > 0 opposing forward spin.
+                if brake is not None:
+                    brake_torque = -float(data.actuator_force[brake.actuator_id]) * brake_gear
+                else:
+                    brake_torque = -float(data.qfrc_constraint[hinge_dof])
                 brake_work += brake_torque * 0.5 * (w_before + w_after) * dt
                 step += 1
                 last = element.last
@@ -403,6 +431,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         "energy": {"kinetic_lost_J": ke0 - ke1, "brake_work_J": brake_work, "tire_rim_work_J": tire_abs,
                    "tire_friction_J": float(tire.energy.friction_J), "tire_body_damping_J": float(tire.energy.body_damping_J)},
         "brake_mode": setup.brake_mode,
+        "brake_mechanism": setup.brake_mechanism,
         "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
         "scenario": {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(setup.mjcf)}},
     }

@@ -15,6 +15,10 @@
         <!-- The tire force comes from mjtire; native contact must stay off. -->
         <geom type="cylinder" size="0.316 0.1025" euler="1.5707963 0 0" group="2" density="0" rgba="0.1 0.1 0.1 1"/>
       </default>
+      <default class="brake">
+        <!-- An mjtire brake: ctrl = brake torque command (N m); mjtire supplies the force (user bias). -->
+        <general gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"/>
+      </default>
     </default>
   </default>
 
@@ -37,8 +41,10 @@
   </worldbody>
 
   <actuator>
-    <!-- Drive (+) or brake (-) torque on the spin hinge, N m.  mjtire's vehicle runner applies -->
-    <!-- the brake as dry friction on the hinge instead (see README.md). -->
+    <!-- Drive torque on the spin hinge, N m (a motor: negative values would spin a held wheel backwards). -->
     <motor name="wheel_torque" joint="wheel_spin" gear="1"/>
+    <!-- Brake: ctrl = brake torque command T >= 0 (N m).  It opposes the spin with up to T and holds the -->
+    <!-- wheel at rest, never driving it (mjtire.brakes; needs mjtire installed, else it exerts nothing). -->
+    <general name="wheel_brake" class="brake" joint="wheel_spin"/>
   </actuator>
 </mujoco>

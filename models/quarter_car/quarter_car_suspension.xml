@@ -14,6 +14,9 @@
       <default class="tire">
         <geom type="cylinder" size="0.316 0.1025" euler="1.5707963 0 0" group="2" density="0" rgba="0.1 0.1 0.1 1"/>
       </default>
+      <default class="brake">
+        <general gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"/>
+      </default>
       <default class="suspension">
         <!-- 30 kN/m, 1.8 kN s/m: body mode near 1.5 Hz, damping ratio about 0.3. -->
         <joint type="slide" axis="0 0 1" stiffness="30000" damping="1800" springref="0"/>
@@ -43,5 +46,6 @@
 
   <actuator>
     <motor name="wheel_torque" joint="wheel_spin" gear="1"/>
+    <general name="wheel_brake" class="brake" joint="wheel_spin"/>
   </actuator>
 </mujoco>
