@@ -1,8 +1,22 @@
 """mjtire: B. N. J. Persson's physics-based tire model as a MuJoCo force element."""
 
-from .params import FootprintParams, FrictionParams, LatticeParams, ParameterError, TireParams, TreadParams
+from .params import (
+    PRESETS,
+    FootprintParams,
+    FrictionParams,
+    LatticeParams,
+    ParameterError,
+    TireParams,
+    TireSize,
+    TreadParams,
+    tire_from_size,
+)
 from .tire import Slip, Tire, TireError, TireForce, WheelState
+from .car import TIRE_FIELDS, TireReading, Tires, Wheel, attach  # noqa: E402  (needs the tire first)
+from .mujoco_element import TireElement, TireElementError  # noqa: E402
+from .surfaces import Surface  # noqa: E402
 
-__all__ = ["FootprintParams", "FrictionParams", "LatticeParams", "ParameterError", "Slip", "Tire", "TireError",
-           "TireForce", "TireParams", "TreadParams", "WheelState"]
+__all__ = ["PRESETS", "TIRE_FIELDS", "FootprintParams", "FrictionParams", "LatticeParams", "ParameterError", "Slip",
+           "Surface", "Tire", "TireElement", "TireElementError", "TireError", "TireForce", "TireParams", "TireReading",
+           "TireSize", "Tires", "TreadParams", "Wheel", "WheelState", "attach", "tire_from_size"]
 __version__ = "0.1.0"

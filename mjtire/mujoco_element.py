@@ -84,12 +84,12 @@ from __future__ import annotations
 
 import contextlib
 import math
-import weakref
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from ._hooks import Hook
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
@@ -165,39 +165,40 @@ class ElementState:
 
 # -- the process-global dispatcher ------------------------------------------
 
-_registry: weakref.WeakKeyDictionary[mujoco.MjData, list[TireElement]] = weakref.WeakKeyDictionary()
-_previous_callback = None
-_installed_count = 0
+def _passive_factory(hook: Hook):
+    def _dispatch(m, d):
+        if hook.previous is not None:
+            hook.previous(m, d)
+        for el in hook.registry.get(d, ()):
+            el._on_passive(m, d)
+    return _dispatch
 
 
-def _dispatch(m, d):
-    if _previous_callback is not None:
-        _previous_callback(m, d)
-    for el in _registry.get(d, ()):
-        el._on_passive(m, d)
+def _sensor_factory(hook: Hook):
+    def _dispatch(m, d, stage):
+        if hook.previous is not None:
+            hook.previous(m, d, stage)
+        for el in hook.registry.get(d, ()):
+            el._on_sensor(m, d, stage)
+    return _dispatch
 
 
-def _acquire() -> None:
-    global _previous_callback, _installed_count
-    if _installed_count == 0:
-        current = mujoco.get_mjcb_passive()
-        _previous_callback = None if current is _dispatch else current
-        mujoco.set_mjcb_passive(_dispatch)
-    _installed_count += 1
+_PASSIVE = Hook("passive", _passive_factory)
+_SENSOR = Hook("sensor", _sensor_factory)
 
-
-def _release() -> None:
-    global _previous_callback, _installed_count
-    _installed_count -= 1
-    if _installed_count == 0:
-        if mujoco.get_mjcb_passive() is _dispatch:
-            mujoco.set_mjcb_passive(_previous_callback)
-        _previous_callback = None
+TIRE_FIELDS = ("force_x_N", "force_y_N", "force_z_N", "torque_x_Nm", "torque_y_Nm", "torque_z_Nm",
+               "contact_x_m", "contact_y_m", "contact_z_m", "fx_N", "fy_N", "fz_N", "mz_Nm",
+               "slip_ratio", "slip_angle_rad", "in_contact")
+"""What `TireElement.fields` holds (and the userdata / user sensor copies): the
+world wrench applied to the wheel (force and torque, N and N m, applied at
+`ElementState.point_world_m`), the road contact point (m; 0 when airborne),
+the wheel-frame force and moment (`TireForce`: Fx, Fy, Fz = load, Mz), slip
+ratio, slip angle (rad) and 1.0 in contact / 0.0 airborne."""
 
 
 def installed_elements(data: mujoco.MjData) -> list[TireElement]:
     """The elements currently installed on this MjData."""
-    return list(_registry.get(data, ()))
+    return _PASSIVE.objects(data)
 
 
 class TireElement:
@@ -214,11 +215,17 @@ class TireElement:
     surfaces: {geom name: `mjtire.surfaces.Surface`} friction per road geom;
     surface_user_index: read a friction scale from geom user data at this index
     (see `mjtire.surfaces`).
+    userdata_adr: copy `fields` (TIRE_FIELDS) to data.userdata[adr:adr + 16] each step.
+    sensor: a user sensor's name to fill with `fields` (its first dim values;
+    needstage "vel" or "acc" sees the current step, "pos" the previous one);
+    "auto" (default) takes the user sensor whose objtype is body and objname
+    this wheel body, if the model has one; None fills none.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, tire: Tire, body: str = "wheel",
                  hinge: str | None = None, road_height_m: float | None = None, native_contact: str = "refuse",
-                 exclude_groups=(), check_radius: bool = True, surfaces=None, surface_user_index: int | None = None):
+                 exclude_groups=(), check_radius: bool = True, surfaces=None, surface_user_index: int | None = None,
+                 userdata_adr: int | None = None, sensor: str | None = "auto"):
         self.model, self.data, self.tire = model, data, tire
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
         if bid < 0:
@@ -252,6 +259,9 @@ class TireElement:
         self._installed = False
         self._vel6 = np.zeros(6)
         self._road6 = np.zeros(6)
+        self.fields = np.zeros(len(TIRE_FIELDS))
+        self.userdata_adr = self._check_userdata(userdata_adr)
+        self.sensor_id = self._find_sensor(sensor)
 
     @property
     def road_height_m(self) -> float | None:
@@ -276,6 +286,37 @@ class TireElement:
             raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints ({names or 'none'}) and no single "
                                    f"one with a horizontal axis; name the spin hinge with hinge=")
         return mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j), j
+
+    def _check_userdata(self, adr):
+        if adr is None:
+            return None
+        n = len(TIRE_FIELDS)
+        if not (isinstance(adr, int) and adr >= 0 and adr + n <= self.model.nuserdata):
+            raise TireElementError(f"userdata_adr = {adr!r}: the tire writes {n} values there but the model has "
+                                   f"nuserdata = {self.model.nuserdata}; add <size nuserdata=\"{(adr or 0) + n}\"/> "
+                                   f"(or more) to the MJCF")
+        return adr
+
+    def _find_sensor(self, sensor) -> int:
+        m = self.model
+        if sensor is None:
+            return -1
+        if sensor == "auto":
+            for i in range(m.nsensor):
+                if (m.sensor_type[i] == mujoco.mjtSensor.mjSENS_USER and m.sensor_objtype[i] == mujoco.mjtObj.mjOBJ_BODY
+                        and m.sensor_objid[i] == self.body_id):
+                    return i
+            return -1
+        i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, sensor)
+        if i < 0 or m.sensor_type[i] != mujoco.mjtSensor.mjSENS_USER:
+            raise TireElementError(f"sensor {sensor!r}: the model has no user sensor of that name")
+        return i
+
+    def _on_sensor(self, m, d, stage) -> None:
+        i = self.sensor_id
+        if i >= 0 and int(m.sensor_needstage[i]) == int(stage):
+            adr, dim = int(m.sensor_adr[i]), min(int(m.sensor_dim[i]), len(self.fields))
+            d.sensordata[adr:adr + dim] = self.fields[:dim]
 
     def _check_radius(self) -> None:
         rw, rt = self.wheel_radius_m, self._r0
@@ -323,25 +364,24 @@ class TireElement:
 
     # -- installation ------------------------------------------------------
     def install(self) -> TireElement:
-        """Register on self.data and make sure the dispatcher is the passive callback."""
+        """Register on self.data and make sure the dispatcher is the passive callback
+        (and the sensor callback, when the element fills a user sensor)."""
         if self._installed:
             return self
         self._check_options()
-        _acquire()
-        _registry.setdefault(self.data, []).append(self)
+        _PASSIVE.register(self.data, self)
+        if self.sensor_id >= 0:
+            _SENSOR.register(self.data, self)
         self._installed = True
         return self
 
     def uninstall(self) -> None:
         if not self._installed:
             return
-        lst = _registry.get(self.data, [])
-        if self in lst:
-            lst.remove(self)
-        if not lst:
-            _registry.pop(self.data, None)
+        _PASSIVE.unregister(self.data, self)
+        if self.sensor_id >= 0:
+            _SENSOR.unregister(self.data, self)
         self._installed = False
-        _release()
 
     @contextlib.contextmanager
     def installed(self):
@@ -431,6 +471,19 @@ class TireElement:
         self.advances += 1
         self.last = ElementState(t, kin, tire.slip, f, tuple(map(float, force)), tuple(map(float, torque)),
                                  tuple(map(float, point)))
+        self._fill_fields(d)
+
+    def _fill_fields(self, d) -> None:
+        last, out = self.last, self.fields
+        out[0:3] = last.force_world_N
+        out[3:6] = last.torque_world_Nm
+        out[6:9] = last.kinematics.contact_m if self.contact is not None and self.contact.in_contact else 0.0
+        f = last.force
+        out[9:13] = (f.fx_N, f.fy_N, f.fz_N, f.mz_Nm)
+        out[13:15] = (last.slip.slip_ratio, last.slip.slip_angle_rad)
+        out[15] = 1.0 if f.fz_N > 0 else 0.0
+        if self.userdata_adr is not None:
+            d.userdata[self.userdata_adr:self.userdata_adr + len(out)] = out
 
     # -- state -------------------------------------------------------------
     def reset(self) -> None:

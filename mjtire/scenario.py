@@ -1,8 +1,9 @@
 """Scenario files (TOML): loading, `--set` overrides, and the shared tables.
 
 Every scenario has a top-level `kind` ("sweep" or "vehicle") and the tables
-`[tire]` (preset, temperature_C, and optionally dt_s, body_substeps and
-sub-tables lattice / tread overriding the preset), `[footprint]` (shape,
+`[tire]` (preset, or size such as "225/45 R17" with optional inflation_Pa;
+temperature_C, and optionally dt_s, body_substeps and sub-tables lattice /
+tread overriding the preset or size), `[footprint]` (shape,
 width_m, pressure_Pa, trapezoid_ratio, inlet_gradient, pressure_map_csv)
 and `[friction]` (compound or branches_csv, D_m, r0_over_D).  Paths are
 relative to the scenario file.  Each kind adds its own tables (see
@@ -19,7 +20,16 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from .params import PRESETS, FootprintParams, FrictionParams, LatticeParams, ParameterError, TireParams, TreadParams
+from .params import (
+    PRESETS,
+    FootprintParams,
+    FrictionParams,
+    LatticeParams,
+    ParameterError,
+    TireParams,
+    TreadParams,
+    tire_from_size,
+)
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCENARIO_DIR = REPO_ROOT / "scenarios"
@@ -94,12 +104,30 @@ def resolve_path(value: str, base_dir: Path, field: str, search: Path | None = N
 
 def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
     """TireParams from the scenario's [tire], [footprint] and [friction] tables."""
-    tire = dict(check_keys(data.get("tire"), {"preset", "temperature_C", "dt_s", "body_substeps", "lattice", "tread",
-                                              "radial_stiffness_N_per_m", "radial_damping_Ns_per_m"}, "tire"))
-    preset = tire.pop("preset", "passenger")
-    if preset not in PRESETS:
-        raise ScenarioError("tire.preset", f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
-    base = PRESETS[preset]()
+    tire = dict(check_keys(data.get("tire"), {"preset", "size", "inflation_Pa", "temperature_C", "dt_s", "body_substeps",
+                                              "lattice", "tread", "radial_stiffness_N_per_m", "radial_damping_Ns_per_m"},
+                           "tire"))
+    preset = tire.pop("preset", None)
+    size, inflation = tire.pop("size", None), tire.pop("inflation_Pa", None)
+    if size is not None:
+        if preset is not None:
+            raise ScenarioError("tire.size", "give tire.preset or tire.size, not both")
+        if inflation is not None:
+            number(inflation, "tire.inflation_Pa", 1e4, 2e6)
+        if not isinstance(size, str):
+            raise ScenarioError("tire.size", f"must be a string such as '205/55 R16', got {size!r}")
+        try:
+            base = tire_from_size(size, inflation_Pa=None if inflation is None else float(inflation))
+        except ParameterError as exc:
+            raise ScenarioError("tire." + exc.field.split(".")[-1] if exc.field.startswith("tire.") else "tire.size",
+                                exc.problem) from None
+    else:
+        if inflation is not None:
+            raise ScenarioError("tire.inflation_Pa", "is only for tire.size (a preset has its own)")
+        preset = "passenger" if preset is None else preset
+        if preset not in PRESETS:
+            raise ScenarioError("tire.preset", f"unknown preset {preset!r} (known: {', '.join(PRESETS)})")
+        base = PRESETS[preset]()
     fric = dict(check_keys(data.get("friction"), {"compound", "branches_csv", "D_m", "r0_over_D"}, "friction"))
     if "temperature_C" in tire:
         fric["temperature_C"] = tire.pop("temperature_C")
@@ -115,6 +143,8 @@ def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
         "tread": {**base.tread.to_dict(), **tread},
         "friction": {**base.friction.to_dict(), **check_keys(fric, set(FrictionParams.__dataclass_fields__), "friction")},
         "footprint": {**base.footprint.to_dict(), **foot},
+        # The preset's or size's own steps and radial spring, unless the table overrides them.
+        **{k: getattr(base, k) for k in ("dt_s", "body_substeps", "radial_stiffness_N_per_m", "radial_damping_Ns_per_m")},
     }
     try:
         params = TireParams.from_dict({**merged, **tire})

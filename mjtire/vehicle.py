@@ -24,7 +24,13 @@ Scenario contract (tables; unknown keys are errors):
   stops deciding and the brake holds `hold_torque_Nm`, default its last
   torque; production ABS hands over near standstill), and for wheel_decel
   release_decel_mps2, hold_decel_mps2, release_steps, reapply_fraction.
-- `[tire]`, `[footprint]`, `[friction]`: as in sweeps (`mjtire.scenario.tire_params`).
+- `[tire]`, `[footprint]`, `[friction]`: as in sweeps (`mjtire.scenario.tire_params`;
+  `[tire] size = "225/45 R17"` builds the tire from its size).
+- `[surfaces.<geom name>]`: the road geom's friction (`mjtire.surfaces.Surface`):
+  friction_scale (1.0), compound or branches_csv (relative to the scenario
+  file; default the tire's own), D_m.  E.g. `[surfaces.wet_patch]
+  friction_scale = 0.5` on `quarter_car/scene_wet.xml`.  An unknown geom
+  name or a missing CSV is an error naming the key.
 
 The brake.  The brake torque command M_B is the control of the model's
 brake actuator on the spin hinge (`wheel_brake` in the quarter car;
@@ -76,6 +82,8 @@ from .scenario import (
     resolve_path,
     tire_params,
 )
+from .params import ParameterError
+from .surfaces import Surface
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -83,7 +91,8 @@ COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N
            "omega_radps", "x_m", "brake_command_Nm"]
 LOCKUP_SLIP = 0.5
 
-_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction"}
+_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction",
+        "surfaces"}
 _ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_torque_Nm", "min_speed_mps",
              "hold_torque_Nm", "max_torque_Nm", "release_decel_mps2", "hold_decel_mps2", "release_steps",
              "reapply_fraction", "sampling"}
@@ -177,6 +186,31 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech)
 
 
+def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface]:
+    """{geom name: Surface} from the scenario's [surfaces] tables (files resolved, laws built)."""
+    table = data.get("surfaces")
+    if table is None:
+        return {}
+    if not isinstance(table, dict):
+        raise ScenarioError("surfaces", "must be a table of [surfaces.<geom name>] tables")
+    out = {}
+    for name, entry in table.items():
+        prefix = f"surfaces.{name}."
+        entry = dict(entry) if isinstance(entry, dict) else entry
+        if isinstance(entry, dict) and entry.get("branches_csv"):
+            entry["branches_csv"] = str(resolve_path(entry["branches_csv"], base_dir, prefix + "branches_csv"))
+        try:
+            surf = Surface.from_dict(entry, prefix)
+            # Build the law now, so that a bad compound or file fails here.
+            from .params import FrictionParams
+
+            surf.law(FrictionParams(), None, prefix)
+        except ParameterError as exc:
+            raise ScenarioError(exc.field, exc.problem) from None
+        out[name] = surf
+    return out
+
+
 def make_controller(ab: dict, physics_dt_s: float, wheel_radius_m: float):
     """The ABS object of an [abs] table."""
     alg = ab.get("algorithm", "known_slip")
@@ -268,6 +302,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
     params = tire_params(scenario, base_dir)
+    surfaces = scenario_surfaces(scenario, base_dir)
     wall0 = time.perf_counter()
     try:
         model = mujoco.MjModel.from_xml_path(str(setup.mjcf))
@@ -278,8 +313,11 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     data = mujoco.MjData(model)
     tire = Tire(params)
     try:
-        element = TireElement(model, data, tire, body=setup.body, hinge=setup.hinge)
+        element = TireElement(model, data, tire, body=setup.body, hinge=setup.hinge, surfaces=surfaces)
     except TireElementError as exc:
+        if str(exc).startswith("surfaces."):
+            f, _, problem = str(exc).partition(": ")
+            raise ScenarioError(f, problem) from None
         f = "model.body" if "no body" in str(exc) else ("model.timestep_s" if "timestep" in str(exc) else "model")
         raise ScenarioError(f, str(exc)) from None
     dt = float(model.opt.timestep)
