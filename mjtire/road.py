@@ -30,7 +30,9 @@ The contact, for a wheel of unloaded radius R, spin axis a and centre c
    radial compression R - dist exceeds the centre ray's, the contact is at
    its hit and the load acts along the ray towards the wheel centre (the
    effective normal of a tire enveloping an edge).  On a plane the centre
-   ray always wins, so fan rays change nothing there.
+   ray always wins, so fan rays change nothing there.  A fan ray that wins
+   on a surface tilted 1e-3 rad to 45 deg from n (a slope, not an edge)
+   makes the cast repeat once along that surface's normal.
 3. No hit within R, a hit from inside a geom, or depth <= 0: airborne
    (`in_contact` False).  A wheel over the edge of a geom falls off it.
 
@@ -51,6 +53,7 @@ import numpy as np
 _Z = np.array([0.0, 0.0, 1.0])
 _RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
 _MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
+_SLOPE_CHANGE = math.radians(45.0)  # a fan ray's surface tilted less than this from the last normal is a slope, not an edge
 
 
 @dataclass(frozen=True)
@@ -238,6 +241,11 @@ class SceneRoad:
                 g = int(self._gid[0])
                 self._up = n0
                 return RoadContact(True, q, n0, depth, h, g, int(self.model.geom_bodyid[g]), total)
+            nk_surface = nrm[k]
+            tilt = math.acos(max(-1.0, min(1.0, float(nk_surface @ up))))
+            if attempt == 0 and _RECAST < tilt < _SLOPE_CHANGE:
+                up = nk_surface.copy()  # a slope seen first by a fan ray: cast again along its normal
+                continue
             ray = dirs[k]
             nk = -ray.copy()
             q = c + self._dist[k] * ray
