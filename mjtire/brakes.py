@@ -24,7 +24,9 @@ step dt:
 
     tau_stick = -(w + beta (q - q_hold) / dt) I / dt - f
     tau = tau_stick             if |tau_stick| <= T   (sticks: the spin ends the step at zero)
-        = T sign(tau_stick)     otherwise             (slides: q_hold follows q)
+        = T sign(tau_stick)     otherwise             (slides)
+
+q_hold is the angle at which the wheel stuck (taken afresh at each stick).
 
 tau_stick is the torque that brings the spin to zero within the step (and
 returns the wheel, by a fraction beta per step, to the angle where it
@@ -193,7 +195,9 @@ class Brake:
             if abs(tau_stick) <= T:
                 tau, self.sticking, self._hold_next = tau_stick, True, hold
             else:
-                tau, self.sticking, self._hold_next = math.copysign(T, tau_stick), False, q
+                # Sliding: the held angle is taken afresh when it sticks again (holding an older one
+                # would pull the wheel back by what it turned meanwhile).
+                tau, self.sticking, self._hold_next = math.copysign(T, tau_stick), False, None
         self.torque_Nm = -tau
         return tau / g if g != 0 else 0.0
 

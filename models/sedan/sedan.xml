@@ -100,6 +100,11 @@
     <position name="front_right_steering" class="steering" joint="front_right_steer"/>
   </actuator>
 
+  <keyframe>
+    <!-- At rest on level ground on the default tires, brakes on (settled for 4 s with mjtire). -->
+    <key name="standing" qpos="0 0 0.295274 1 0 0 0 0.00445 0 0 0.00445 0 0 0.00445 0 0.00445 0"/>
+  </keyframe>
+
   <sensor>
     <!-- mjtire fills these with each tire's TIRE_FIELDS (mjtire.car). -->
     <user name="front_left_tire" objtype="body" objname="front_left_wheel" dim="16" needstage="vel" datatype="real"/>
