@@ -402,7 +402,8 @@ class TireElement:
         must be current, e.g. after mj_forward or inside the passive callback)."""
         m, d = self.model, data if data is not None else self.data
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, self.body_id, self._vel6, 0)
-        w, v = self._vel6[:3], self._vel6[3:]
+        # 3-vectors as Python floats: numpy costs ~1 us per operation on them.
+        wx, wy, wz, vx, vy, vz = self._vel6.tolist()
         centre = d.xpos[self.body_id]
         axis = d.xaxis[self.joint_id]
         try:
@@ -410,24 +411,26 @@ class TireElement:
         except ValueError:
             raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
         self.contact = contact
-        n = contact.normal
-        h = np.cross(axis, n)
-        nh = float(np.linalg.norm(h))
+        nx, ny, nz = n = tuple(contact.normal.tolist())
+        ax, ay, az = a = tuple(axis.tolist())
+        hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx  # h = a x n
+        nh = math.sqrt(hx * hx + hy * hy + hz * hz)
         if nh < 1e-9:
             raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
-        h = h / nh
-        left = np.cross(n, h)
-        camber = math.asin(max(-1.0, min(1.0, float(axis @ n))))
+        hx, hy, hz = hx / nh, hy / nh, hz / nh
+        lx, ly, lz = ny * hz - nz * hy, nz * hx - nx * hz, nx * hy - ny * hx  # l = n x h
+        camber = math.asin(max(-1.0, min(1.0, ax * nx + ay * ny + az * nz)))
         if contact.in_contact and contact.body_id > 0:
             v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
-            v, w = v - v_road, w - w_road
+            vx, vy, vz = vx - float(v_road[0]), vy - float(v_road[1]), vz - float(v_road[2])
+            wx, wy, wz = wx - float(w_road[0]), wy - float(w_road[1]), wz - float(w_road[2])
         comp = contact.depth_m if contact.in_contact else 0.0
-        rate = -float(v @ n)
+        rate = -(vx * nx + vy * ny + vz * nz)
         fn = max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0
-        return WheelKinematics(float(d.time), tuple(map(float, centre)), tuple(map(float, h)), tuple(map(float, left)),
-                               tuple(map(float, axis)), float(v @ h), float(v @ left), float(v @ n), float(w @ axis),
-                               camber, float(contact.height_m), comp, rate, fn, tuple(map(float, n)),
-                               tuple(map(float, contact.point_m)), contact.geom_id)
+        return WheelKinematics(float(d.time), tuple(centre.tolist()), (hx, hy, hz), (lx, ly, lz), a,
+                               vx * hx + vy * hy + vz * hz, vx * lx + vy * ly + vz * lz, -rate,
+                               wx * ax + wy * ay + wz * az, camber, float(contact.height_m), comp, rate, fn, n,
+                               tuple(contact.point_m.tolist()), contact.geom_id)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
@@ -461,16 +464,18 @@ class TireElement:
         if kin.normal_load_N <= 0.0:
             f = TireForce()
         self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
-        h, left, n, axis = np.asarray(kin.heading), np.asarray(kin.left), np.asarray(kin.normal), np.asarray(kin.axis)
-        force = float(f.fx_N) * h + float(f.fy_N) * left + float(f.fz_N) * n
-        torque = float(f.mz_Nm) * n
-        w = n - float(n @ axis) * axis  # towards the centre from the contact, in the wheel plane
-        point = np.asarray(kin.centre_m) - tire.rolling_radius_m * w / max(float(np.linalg.norm(w)), 1e-12)
-        self._wrench = (force, torque, point)
+        fx, fy, fz, mz = float(f.fx_N), float(f.fy_N), float(f.fz_N), float(f.mz_Nm)
+        force = tuple(fx * h + fy * l + fz * n for h, l, n in zip(kin.heading, kin.left, kin.normal))
+        torque = tuple(mz * n for n in kin.normal)
+        # w: towards the centre from the contact, in the wheel plane (n less its part along the axis).
+        na = sum(n * a for n, a in zip(kin.normal, kin.axis))
+        w = [n - na * a for n, a in zip(kin.normal, kin.axis)]
+        scale = tire.rolling_radius_m / max(math.sqrt(sum(x * x for x in w)), 1e-12)
+        point = tuple(c - scale * x for c, x in zip(kin.centre_m, w))
+        self._wrench = (np.array(force), np.array(torque), np.array(point))
         self._t_seen = t
         self.advances += 1
-        self.last = ElementState(t, kin, tire.slip, f, tuple(map(float, force)), tuple(map(float, torque)),
-                                 tuple(map(float, point)))
+        self.last = ElementState(t, kin, tire.slip, f, force, torque, point)
         self._fill_fields(d)
 
     def _fill_fields(self, d) -> None:

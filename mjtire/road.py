@@ -56,6 +56,17 @@ _MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
 _SLOPE_CHANGE = math.radians(45.0)  # a fan ray's surface tilted less than this from the last normal is a slope, not an edge
 
 
+def cross(a, b) -> np.ndarray:
+    """a x b for 3-vectors (np.cross costs ~20 us a call; this ~1 us)."""
+    a0, a1, a2 = a.tolist() if isinstance(a, np.ndarray) else a
+    b0, b1, b2 = b.tolist() if isinstance(b, np.ndarray) else b
+    return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
+
+
+def norm(v) -> float:
+    return math.sqrt(float(v @ v))
+
+
 @dataclass(frozen=True)
 class RoadContact:
     """The road under a wheel (world frame, SI).
@@ -123,6 +134,7 @@ class SceneRoad:
         self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
         fan = np.radians(np.asarray(fan_deg, dtype=float))
         self._fan = np.concatenate([[0.0], fan, -fan])
+        self._cos, self._sin = np.cos(self._fan)[:, None], np.sin(self._fan)[:, None]
         n = len(self._fan)
         self._dirs = np.zeros(3 * n)
         self._dist = np.zeros(n)
@@ -157,7 +169,7 @@ class SceneRoad:
         R = self.radius_m
         h = float((c - p) @ n)
         w = n - float(n @ a) * a
-        nw = float(np.linalg.norm(w))
+        nw = float(norm(w))
         if nw < 1e-9 or h < 0.0:
             return self._airborne()
         depth = R * nw - h
@@ -176,19 +188,22 @@ class SceneRoad:
     def _cast(self, d, c, a, up):
         """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""
         w = up - float(up @ a) * a
-        nw = float(np.linalg.norm(w))
+        nw = float(norm(w))
         if nw < 1e-9:
             raise ValueError("the spin axis is along the road normal")
         w /= nw
-        u, f = -w, np.cross(a, w)
+        u, f = -w, cross(a, w)
         n = len(self._fan)
         dirs = self._dirs.reshape(n, 3)
-        dirs[:] = np.cos(self._fan)[:, None] * u + np.sin(self._fan)[:, None] * f
+        dirs[:] = self._cos * u + self._sin * f
         m = self.model
         cutoff = 1.5 * self.radius_m
         mujoco.mj_multiRay(m, d, c, self._dirs, self._groupmask, 1, self.body_id, self._gid, self._dist, self._nrm,
                            n, cutoff)
         rays = n
+        gid = self._gid
+        if not np.any(~self.is_road[gid[gid >= 0]]):
+            return u, f, rays
         for k in range(n):  # pass through the car's own geoms (same kinematic tree)
             g = int(self._gid[k])
             tries = 0
@@ -233,7 +248,7 @@ class SceneRoad:
                 p0 = c + self._dist[0] * u
                 h = float((c - p0) @ n0)
                 w = n0 - float(n0 @ a) * a
-                nw = float(np.linalg.norm(w))
+                nw = float(norm(w))
                 depth = R * nw - h if nw > 1e-9 else -1.0
                 if depth <= 0.0:
                     return self._airborne(total)
@@ -266,4 +281,4 @@ def point_velocity(m: mujoco.MjModel, d: mujoco.MjData, body_id: int, point: np.
         return np.zeros(3), np.zeros(3)
     mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, body_id, out6, 0)
     w, v = out6[:3].copy(), out6[3:].copy()
-    return v + np.cross(w, point - d.xpos[body_id]), w
+    return v + cross(w, point - d.xpos[body_id]), w
