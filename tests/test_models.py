@@ -13,7 +13,7 @@ FOLDERS = sorted(p for p in MODELS.iterdir() if p.is_dir())
 
 def test_there_are_models():
     names = {p.name for p in FOLDERS}
-    assert {"quarter_car", "tire_rig"} <= names
+    assert {"quarter_car", "tire_rig", "sedan"} <= names
     assert len(SCENES) >= 3
 
 
@@ -42,11 +42,24 @@ def test_folder_has_its_files(folder):
 @pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: p.name)
 def test_wheel_geoms_have_native_contact_off(folder):
     m = mujoco.MjModel.from_xml_path(str(folder / "scene.xml"))
-    wheel = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "wheel")
-    assert wheel > 0
+    wheels = [b for b in range(1, m.nbody) if "wheel" in (mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "")]
+    assert wheels
     for g in range(m.ngeom):
-        if m.geom_bodyid[g] == wheel:
+        if m.geom_bodyid[g] in wheels:
             assert m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0
+
+
+@pytest.mark.parametrize("folder", FOLDERS, ids=lambda p: p.name)
+def test_every_scene_attaches_tires(folder):
+    """mjtire.attach finds the wheels of every scene and their tires match the wheel geometry."""
+    from mjtire import attach
+
+    for scene in sorted(folder.glob("scene*.xml")):
+        m = mujoco.MjModel.from_xml_path(str(scene))
+        tires = attach(m, mujoco.MjData(m))
+        assert len(tires) >= 1
+        for name in tires:
+            assert tires[name].wheel_radius_m is not None
 
 
 @pytest.mark.parametrize("xml", sorted(MODELS.glob("*/*.xml")), ids=lambda p: f"{p.parent.name}/{p.name}")
