@@ -68,7 +68,11 @@ def damping_power(v, c_row, c_link):
 
 @njit
 def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
-    """out = A^-1 rhs for one direction (see layout.body_operator)."""
+    """out = A^-1 rhs for one direction (see layout.body_operator).
+
+    The sweeps along i carry all modes at once (independent recurrences,
+    contiguous in memory).
+    """
     nx, ny = rhs.shape
     # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j].
     for i in range(nx):
@@ -79,17 +83,19 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
             work[i, m] = s
     # Periodic tridiagonal solve along i for each mode (Thomas + Sherman-Morrison).
     for m in range(ny):
-        c = cyc_c[m]
-        inv = cyc_inv[m]
-        work[0, m] = work[0, m] * inv[0]
-        for i in range(1, nx):
-            work[i, m] = (work[i, m] + work[i - 1, m]) * inv[i]
-        for i in range(nx - 2, -1, -1):
-            work[i, m] -= c[i] * work[i + 1, m]
-        corr = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
-        q = cyc_q[m]
-        for i in range(nx):
-            work[i, m] -= corr * q[i]
+        work[0, m] *= cyc_inv[0, m]
+    for i in range(1, nx):
+        for m in range(ny):
+            work[i, m] = (work[i, m] + work[i - 1, m]) * cyc_inv[i, m]
+    for i in range(nx - 2, -1, -1):
+        for m in range(ny):
+            work[i, m] -= cyc_c[i, m] * work[i + 1, m]
+    for m in range(ny):
+        # The Sherman-Morrison correction's factor, per mode (kept in out's first row).
+        out[0, m] = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
+    for i in range(nx):
+        for m in range(ny):
+            work[i, m] -= out[0, m] * cyc_q[i, m]
     # Back: out[i, j] = sum_m P[m, j] work[i, m].
     for i in range(nx):
         for j in range(ny):
@@ -158,10 +164,10 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
 
 @njit
 def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
-              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
+              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
-              fric_table, lv0, dlv, r0, pitch, dx, area,
+              tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
               s_ub, s_vb, s_u, s_g, s_f, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
@@ -204,12 +210,14 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             contact[jt, k] = 0
             r[jt, k] = 0.0
             nu_prev[jt, k] = 0.0
+            nu_prev2[jt, k] = 0.0
         last[jt, k] = step
         nload = load[jt, k] * scale
         load[jt, k] = nload
         if nload > 0.0 and contact[jt, k] == 0:
             r[jt, k] = 0.0  # a block entering the footprint starts cold
             nu_prev[jt, k] = 0.0
+            nu_prev2[jt, k] = 0.0
         contact[jt, k] = 1 if nload > 0.0 else 0
     # Unconstrained step: right-hand side built inside the Thomas forward sweep.
     for d in range(nd):
@@ -255,8 +263,19 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
             # Cold weight at the step's end, slid distance predicted with the
             # previous step's speed (the error is second order in the step).
             nu0 = nu_prev[jt, k]
-            cw = math.exp(-(r[jt, k] + h * nu0) / r0)
-            nu = sliding_speed(wt, comp * nload, cw, fric_table, lv0, dlv, nu0)
+            # The road under the column: the surface of its nearest probe.
+            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
+            sid = 0
+            if tables.shape[0] > 1:
+                ip = int(round((x_col - probe_x0) * probe_inv_dx))
+                sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
+            cw = math.exp(-(r[jt, k] + h * nu0) / r0s[sid])
+            # Guess: nu extrapolated linearly in ln nu from the last two steps.
+            nu1 = nu_prev2[jt, k]
+            guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
+            if not (0.25 * nu0 < guess < 4.0 * nu0):
+                guess = nu0
+            nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], guess)
             if nu < 0.0:
                 return k
             if wt > 0.0:
@@ -266,11 +285,11 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
                 fy = -fmag * w_ty / wt
                 out[OUT_FRICTION_WORK] += fmag * nu * h
             r[jt, k] += 0.5 * h * (nu0 + nu)
+            nu_prev2[jt, k] = nu0
             nu_prev[jt, k] = nu
             out[OUT_CONTACT_COLUMNS] += 1.0
             if nu > 1e-3:
                 out[OUT_SLIDING_FRACTION] += 1.0
-            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
             out[OUT_ROAD_X] += fx
             out[OUT_ROAD_Y] += fy
             out[OUT_MZ] += x_col * fy - y_row * fx
@@ -306,11 +325,11 @@ def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
+            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f,
             t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
-            fric_table, lv0, dlv, r0,
+            tables, lv0, dlv, r0s, kinks, surface,
             pitch, dx, area, relax_m, lead_m,
             v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, normal_load,
             spin_inertia, spin_torque, radius, alpha0,
@@ -334,6 +353,8 @@ def advance(n_body, body_substeps, dt,
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
     stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
+    tables (n_surf, 2, n), r0s, kinks: the friction law of each road surface;
+    surface (nt, n_probes): the surface index under each probe of each row.
     roll0: material offset s (m), the distance the sheet has rolled
     through the footprint.  nd = 2 integrates x and y, nd = 1 x only (no
     lateral slip yet: the y state is zero and stays so).  Results go to `out`
@@ -355,6 +376,11 @@ def advance(n_body, body_substeps, dt,
         e = abs(fp_centre[jt] * length_scale) + fp_alpha[jt] * length_scale
         if e > x_max:
             x_max = e
+    # Road-surface probes (Tire.surface_probe_x_m): equally spaced over the
+    # footprint and two pitches beyond each end.
+    probe_half = x_max + 2.0 * pitch
+    probe_x0 = -probe_half
+    probe_inv_dx = (surface.shape[1] - 1) / (2.0 * probe_half)
     if v_roll >= 0.0:
         x_lo, x_hi = -x_max - relax_m, x_max + lead_m
     else:
@@ -411,10 +437,10 @@ def advance(n_body, body_substeps, dt,
                         continue
                     kk0 = kk_lo if seg == 0 else kk_lo + first
                     err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, beta, nd,
-                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, last, contact, load, stress,
+                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
-                                    fric_table, lv0, dlv, r0, pitch, dx, area,
+                                    tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
                                     s_ub, s_vb, s_u, s_g, s_f, out)
                     if err >= 0:
