@@ -19,8 +19,10 @@ Each step the element finds which surface lies under the tread
 each tread row's window in the road's tangent plane (2 x ny_tread rays in
 one `mj_multiRay`); a row whose two ends lie on the same surface takes it
 whole, a row across a boundary is cast at every probe.  The tire then
-switches friction for the tread columns on the new surface.  A road made of
-one plane, or of geoms that all share a surface, casts nothing.
+switches friction for the tread columns on the new surface
+(`Tire.set_surfaces`, `Tire.set_road_surface`: each column takes the
+surface of its nearest probe).  A road made of one plane, or of geoms that
+all share a surface, casts nothing.
 """
 
 from __future__ import annotations
@@ -86,34 +88,6 @@ class Surface:
         return s
 
 
-class WholeTireSurfaces:
-    """STUB for the tire's per-column surface switching (the lead's kernel side:
-    `tire.set_surfaces(laws)`, `tire.set_road_surface(ids)`, `N_SURFACE_PROBES`,
-    `surface_probe_x_m()`): until the tire has it, the whole tire takes the
-    surface under most of its probes.  `SurfaceLookup` uses the tire's own
-    methods as soon as they exist."""
-
-    N_SURFACE_PROBES = 16
-
-    def __init__(self, tire):
-        self.tire = tire
-        self.laws = [tire.friction]
-        self.current = 0
-
-    def set_surfaces(self, laws) -> None:
-        self.laws = list(laws)
-
-    def surface_probe_x_m(self) -> np.ndarray:
-        t = self.tire
-        half = float(np.max(t.footprint.half_lengths_m(t.wheel.normal_load_N))) + 2.0 * t.tread.pitch_m
-        return np.linspace(-half, half, self.N_SURFACE_PROBES)
-
-    def set_road_surface(self, ids: np.ndarray) -> None:
-        k = int(np.argmax(np.bincount(np.asarray(ids).ravel(), minlength=len(self.laws))))
-        self.current = k
-        self.tire.friction = self.laws[k]
-
-
 class SurfaceLookup:
     """Which surface is under each tread row of one element's tire (module docstring).
 
@@ -157,8 +131,8 @@ class SurfaceLookup:
         if not self.active:
             self.api, self.ids = None, None
             return
-        self.api = tire if hasattr(tire, "set_road_surface") else WholeTireSurfaces(tire)
-        self.api.set_surfaces(laws)
+        self.api = tire
+        tire.set_surfaces(laws)
         ny = tire.params.lattice.ny_tread
         self.n_probes = int(self.api.N_SURFACE_PROBES)
         self.ids = np.zeros((ny, self.n_probes), np.int64)
@@ -181,7 +155,7 @@ class SurfaceLookup:
             return
         c = np.asarray(kin.centre_m)
         q, h, l = contact.point_m, np.asarray(kin.heading), np.asarray(kin.left)
-        xs = np.asarray(self.api.surface_probe_x_m(), dtype=float)
+        xs = np.asarray(self.api.surface_probe_x_m(kin.normal_load_N), dtype=float)
         ys = self.tire.footprint.row_y_m
         ny = len(ys)
         ends = np.array([xs[0], xs[-1]])

@@ -55,6 +55,11 @@ def test_locked_wheel_on_a_wet_patch_has_half_the_friction():
     speed_effect = law.mu(v[wet].mean()) / law.mu(v[dry].mean())  # the car slowed a little meanwhile
     assert mu[wet].mean() / mu[dry].mean() / speed_effect == pytest.approx(0.5, rel=0.02)
     assert mu[dry].mean() > 0.4
+    # Per tread column, not the whole tire: with the footprint centre on the boundary, half
+    # the footprint is on each surface and the friction lies halfway.
+    across = np.abs(x - 15.0) < 0.011
+    assert across.any()
+    assert mu[across].mean() / mu[dry].mean() == pytest.approx(0.75, abs=0.06)
 
 
 @pytest.mark.slow
