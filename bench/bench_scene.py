@@ -194,7 +194,8 @@ def main(argv=None) -> int:
     with tires.installed():
         figures["sedan_mj_step_us"] = _median_us(sedan, N // 2, 3)
     figures["machine"] = {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
-                          "processor": platform.processor() or platform.machine(), "cores_used": 1}
+                          "processor": platform.processor() or platform.machine(), "cores_used": 1,
+                          "load_average_1min": os.getloadavg()[0]}
     for k, v in figures.items():
         if k == "roads":
             for kind, row in v.items():

@@ -16,9 +16,10 @@ surface, and a fixed road plane, are the tire's own.
 
 Each step the element finds which surface lies under the tread
 (`SurfaceLookup.update`): it casts rays from the wheel centre to the ends of
-each tread row's window in the road's tangent plane (2 x ny_tread rays in
-one `mj_multiRay`); a row whose two ends lie on the same surface takes it
-whole, a row across a boundary is cast at every probe.  The tire then
+each tread row's probe window in the road's tangent plane (2 x ny_tread
+rays in one `mj_multiRay`); a row whose two ends lie on the same surface
+takes it whole, the rows across a boundary are cast at every probe (one
+more `mj_multiRay`).  The tire then
 switches friction for the tread columns on the new surface
 (`Tire.set_surfaces`, `Tire.set_road_surface`: each column takes the
 surface of its nearest probe).  A road made of one plane, or of geoms that
@@ -138,10 +139,10 @@ class SurfaceLookup:
         self.ids = np.zeros((ny, self.n_probes), np.int64)
         roads = np.nonzero(road.is_road)[0] if road is not None else np.arange(model.ngeom)
         self.uniform = len(set(self.surface_of[roads].tolist())) <= 1 or (road is not None and road.mode != "rays")
-        n = 2 * ny
-        self._vec = np.zeros(3 * max(n, self.n_probes))
-        self._dist = np.zeros(max(n, self.n_probes))
-        self._gid = np.zeros(max(n, self.n_probes), np.int32)
+        n = max(2 * ny, ny * self.n_probes)
+        self._vec = np.zeros(3 * n)
+        self._dist = np.zeros(n)
+        self._gid = np.zeros(n, np.int32)
 
     def update(self, d: mujoco.MjData, contact, kin) -> None:
         """Fill `ids` for the coming step and hand them to the tire."""
@@ -153,20 +154,19 @@ class SurfaceLookup:
             ids.fill(self.surface_of[contact.geom_id] if contact.geom_id >= 0 else 0)
             self.api.set_road_surface(ids)
             return
-        c = np.asarray(kin.centre_m)
-        q, h, l = contact.point_m, np.asarray(kin.heading), np.asarray(kin.left)
+        c = np.array(kin.centre_m)
+        q, h, l = contact.point_m, np.array(kin.heading), np.array(kin.left)
         xs = np.asarray(self.api.surface_probe_x_m(kin.normal_load_N), dtype=float)
         ys = self.tire.footprint.row_y_m
-        ny = len(ys)
-        ends = np.array([xs[0], xs[-1]])
-        targets = q[None, None, :] + ys[:, None, None] * l + ends[None, :, None] * h  # (ny, 2, 3)
-        s_end = self._cast(d, c, targets.reshape(-1, 3)).reshape(ny, 2)
-        for j in range(ny):
-            if s_end[j, 0] == s_end[j, 1]:
-                ids[j].fill(s_end[j, 0])
-            else:
-                row = q[None, :] + ys[j] * l + xs[:, None] * h
-                ids[j] = self._cast(d, c, row)
+        rows = q + ys[:, None] * l  # (ny, 3): each row's centre line through the contact
+        ends = np.concatenate([rows + xs[0] * h, rows + xs[-1] * h])  # trailing ends, then leading ends
+        s_end = self._cast(d, c, ends).reshape(2, -1)
+        same = s_end[0] == s_end[1]
+        ids[same] = s_end[0, same][:, None]
+        split = np.nonzero(~same)[0]
+        if len(split):  # rows across a boundary: every probe of all of them in one cast
+            pts = (rows[split][:, None, :] + xs[None, :, None] * h).reshape(-1, 3)
+            ids[split] = self._cast(d, c, pts).reshape(len(split), -1)
         self.api.set_road_surface(ids)
 
     def _cast(self, d, c, targets: np.ndarray) -> np.ndarray:
