@@ -3,7 +3,9 @@
     python bench/bench_scene.py [--out bench/results/scene.json] [--steps 500]
 
 Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads),
-each the median of 5 repeats, in microseconds per call or per step:
+each the best of 5 repeats (the least disturbed by other processes on a
+shared machine; the 1-minute load average is recorded), in microseconds per
+call or per step:
 
 - `mj_ray_us`, `mj_multiRay_7_us`: one ray, and the element's 7 rays in one
   call, from the quarter car's wheel centre onto the heightfield road.
@@ -30,7 +32,6 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import statistics
 import sys
 import time
 from pathlib import Path
@@ -61,13 +62,13 @@ BOX_ROAD = """
 """
 
 
-def _median_us(fn, n: int, repeats: int = 5) -> float:
+def _best_us(fn, n: int, repeats: int = 5) -> float:
     out = []
     for _ in range(repeats):
         t0 = time.perf_counter()
         fn(n)
         out.append((time.perf_counter() - t0) / n)
-    return statistics.median(out) * 1e6
+    return min(out) * 1e6
 
 
 def main(argv=None) -> int:
@@ -126,16 +127,16 @@ def main(argv=None) -> int:
 
         reset()
         c, a = d.xpos[el.body_id].copy(), d.xaxis[el.joint_id].copy()
-        road_us = _median_us(lambda n: [el.road.query(d, c, a) for _ in range(n)], 20 * N)
+        road_us = _best_us(lambda n: [el.road.query(d, c, a) for _ in range(n)], 20 * N)
         kin = el.kinematics(d)
         contact = el.contact
         tire.synchronize(0.0, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N))
         el.surfaces.update(d, contact, kin)
         rays_surf = el.surfaces.rays
-        surf_us = _median_us(lambda n: [el.surfaces.update(d, contact, kin) for _ in range(n)], 5 * N)
+        surf_us = _best_us(lambda n: [el.surfaces.update(d, contact, kin) for _ in range(n)], 5 * N)
         f0 = TireForce(-1000.0, 0.0, 3500.0, 0.0, -1000.0, 0.0)
         tire.advance = lambda dt, spin=None: f0  # the glue alone (instance attribute: this tire only)
-        glue_us = _median_us(lambda n: [el._advance(m, d, 0.0) for _ in range(n)], 5 * N)
+        glue_us = _best_us(lambda n: [el._advance(m, d, 0.0) for _ in range(n)], 5 * N)
         del tire.advance
         tire.reset()
 
@@ -144,25 +145,25 @@ def main(argv=None) -> int:
             for _ in range(n):
                 mujoco.mj_step(m, d)
 
-        bare_us = _median_us(step_bare, N)
+        bare_us = _best_us(step_bare, N)
         with el.installed(), br.installed():
             def step_el(n):
                 reset()
                 d.ctrl[br.actuator_id] = 1000.0
                 for _ in range(n):
                     mujoco.mj_step(m, d)
-            step_us = _median_us(step_el, N)
+            step_us = _best_us(step_el, N)
         figures["roads"][kind] = {"mode": el.road.mode, "rays_per_step": el.road.rays_per_query + rays_surf,
                                   "road_query_us": road_us, "surface_update_us": surf_us if el.surfaces.active else 0.0,
                                   "element_glue_us": glue_us, "mj_step_bare_us": bare_us, "mj_step_element_us": step_us}
         if kind == "hfield":
             pnt, vec = c, np.array([0.0, 0.0, -1.0])
             gid, nrm = np.zeros(1, np.int32), np.zeros(3)
-            figures["mj_ray_us"] = _median_us(lambda n: [mujoco.mj_ray(m, d, pnt, vec, None, 1, el.body_id, gid, nrm)
+            figures["mj_ray_us"] = _best_us(lambda n: [mujoco.mj_ray(m, d, pnt, vec, None, 1, el.body_id, gid, nrm)
                                                          for _ in range(n)], 20 * N)
             vecs = np.tile(vec, 7)
             g7, d7, n7 = np.zeros(7, np.int32), np.zeros(7), np.zeros(21)
-            figures["mj_multiRay_7_us"] = _median_us(
+            figures["mj_multiRay_7_us"] = _best_us(
                 lambda n: [mujoco.mj_multiRay(m, d, pnt, vecs, None, 1, el.body_id, g7, d7, n7, 7, 1.0) for _ in range(n)],
                 20 * N)
 
@@ -176,8 +177,8 @@ def main(argv=None) -> int:
                 t.advance(1e-3, spin)
         return run
 
-    figures["tire_advance_us"] = _median_us(adv(None), N)
-    figures["tire_advance_spin_coupling_us"] = _median_us(adv(SpinCoupling(0.4, -1000.0)), N)
+    figures["tire_advance_us"] = _best_us(adv(None), N)
+    figures["tire_advance_spin_coupling_us"] = _best_us(adv(SpinCoupling(0.4, -1000.0)), N)
 
     m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "sedan" / "scene.xml"))
     d = mujoco.MjData(m)
@@ -192,7 +193,7 @@ def main(argv=None) -> int:
             mujoco.mj_step(m, d)
 
     with tires.installed():
-        figures["sedan_mj_step_us"] = _median_us(sedan, N // 2, 3)
+        figures["sedan_mj_step_us"] = _best_us(sedan, N // 2, 3)
     figures["machine"] = {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
                           "processor": platform.processor() or platform.machine(), "cores_used": 1,
                           "load_average_1min": os.getloadavg()[0]}
