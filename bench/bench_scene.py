@@ -106,7 +106,9 @@ def main(argv=None) -> int:
 
     figures: dict = {"timestep_s": 1e-3, "steps": N, "roads": {}}
     R = proto.rolling_radius_m
-    for kind in ("plane", "box", "hfield", "mesh", "box_surfaces", "box_surfaces_boundary"):
+
+    def bench_road(kind):
+        """One road's figures into figures["roads"][kind]."""
         m = model(kind)
         d = mujoco.MjData(m)
         tire = proto.copy()
@@ -153,9 +155,10 @@ def main(argv=None) -> int:
                 for _ in range(n):
                     mujoco.mj_step(m, d)
             step_us = _best_us(step_el, N)
-        figures["roads"][kind] = {"mode": el.road.mode, "rays_per_step": el.road.rays_per_query + rays_surf,
-                                  "road_query_us": road_us, "surface_update_us": surf_us if el.surfaces.active else 0.0,
-                                  "element_glue_us": glue_us, "mj_step_bare_us": bare_us, "mj_step_element_us": step_us}
+        figures["roads"][kind] = {
+            "mode": el.road.mode, "rays_per_step": el.road.rays_per_query + rays_surf, "road_query_us": road_us,
+            "surface_update_us": surf_us if el.surfaces.active else 0.0, "element_glue_us": glue_us,
+            "mj_step_bare_us": bare_us, "mj_step_element_us": step_us}
         if kind == "hfield":
             pnt, vec = c, np.array([0.0, 0.0, -1.0])
             gid, nrm = np.zeros(1, np.int32), np.zeros(3)
@@ -166,6 +169,9 @@ def main(argv=None) -> int:
             figures["mj_multiRay_7_us"] = _best_us(
                 lambda n: [mujoco.mj_multiRay(m, d, pnt, vecs, None, 1, el.body_id, g7, d7, n7, 7, 1.0) for _ in range(n)],
                 20 * N)
+
+    for kind in ("plane", "box", "hfield", "mesh", "box_surfaces", "box_surfaces_boundary"):
+        bench_road(kind)
 
     t = proto.copy()
 

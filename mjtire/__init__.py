@@ -1,5 +1,7 @@
 """mjtire: B. N. J. Persson's physics-based tire model as a MuJoCo force element."""
 
+from .car import TIRE_FIELDS, TireReading, Tires, Wheel, attach
+from .mujoco_element import TireElement, TireElementError
 from .params import (
     PRESETS,
     FootprintParams,
@@ -11,10 +13,8 @@ from .params import (
     TreadParams,
     tire_from_size,
 )
+from .surfaces import Surface
 from .tire import Slip, Tire, TireError, TireForce, WheelState
-from .car import TIRE_FIELDS, TireReading, Tires, Wheel, attach  # noqa: E402  (needs the tire first)
-from .mujoco_element import TireElement, TireElementError  # noqa: E402
-from .surfaces import Surface  # noqa: E402
 
 __all__ = ["PRESETS", "TIRE_FIELDS", "FootprintParams", "FrictionParams", "LatticeParams", "ParameterError", "Slip",
            "Surface", "Tire", "TireElement", "TireElementError", "TireError", "TireForce", "TireParams", "TireReading",

@@ -281,7 +281,8 @@ class TireElement:
             return hinge, jid
         j = find_spin_hinge(m, self.body_id)
         if j < 0:
-            hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+            hinges = [j for j in range(m.njnt)
+                      if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
             names = ", ".join(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"#{j}" for j in hinges)
             raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints ({names or 'none'}) and no single "
                                    f"one with a horizontal axis; name the spin hinge with hinge=")
@@ -499,18 +500,21 @@ class TireElement:
         self._spin_prev = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self.last = None
+        self.fields.fill(0.0)
 
     def get_state(self) -> dict:
         """Tire state plus the element's cache (for rewinding with set_state)."""
         return {"tire": self.tire.get_state(), "t_seen": self._t_seen,
                 "wrench": tuple(a.copy() for a in self._wrench), "last": self.last, "advances": self.advances,
-                "spin_prev": self._spin_prev}
+                "spin_prev": self._spin_prev, "road_up": self.road._up.copy(), "fields": self.fields.copy()}
 
     def set_state(self, state: dict) -> None:
         self.tire.set_state(state["tire"])
         self._t_seen = state["t_seen"]
         self._wrench = tuple(a.copy() for a in state["wrench"])
         self.last, self.advances, self._spin_prev = state["last"], state["advances"], state["spin_prev"]
+        self.road._up = state["road_up"].copy()
+        self.fields[:] = state["fields"]
 
     restore = set_state
 

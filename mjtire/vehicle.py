@@ -72,6 +72,7 @@ import numpy as np
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .brakes import BRAKE_XML, Brake, find_brake
 from .mujoco_element import TireElement, TireElementError
+from .params import ParameterError
 from .scenario import (
     MODELS_DIR,
     ScenarioError,
@@ -82,7 +83,6 @@ from .scenario import (
     resolve_path,
     tire_params,
 )
-from .params import ParameterError
 from .surfaces import Surface
 from .tire import Tire, TireError
 

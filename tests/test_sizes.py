@@ -95,7 +95,8 @@ def test_radius_mismatch_is_refused_with_both_numbers(geom, size):
 
 def test_mesh_wheel_radius():
     verts = " ".join(f"{0.3 * c:.6f} {y} {0.3 * s:.6f}" for c, s in ((1, 0), (0, 1), (-1, 0), (0, -1)) for y in (-0.1, 0.1))
-    xml = TOY.replace('<geom name="rim" type="{geom}" size="{size}" euler="1.5707963 0 0"', '<geom name="rim" type="mesh" mesh="rim"')
+    xml = TOY.replace('<geom name="rim" type="{geom}" size="{size}" euler="1.5707963 0 0"',
+                      '<geom name="rim" type="mesh" mesh="rim"')
     xml = xml.replace("<worldbody>", f'<asset><mesh name="rim" vertex="{verts}"/></asset>\n  <worldbody>')
     m = mujoco.MjModel.from_xml_string(xml)
     el = TireElement(m, mujoco.MjData(m), Tire(), check_radius=False)

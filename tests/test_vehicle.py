@@ -147,6 +147,8 @@ def test_cli_bad_key_exits_2_with_one_line(tmp_path):
     assert len(lines) == 1 and "abs.algoritm" in lines[0] and "Traceback" not in r.stderr
     r = _cli("run", str(SCEN / "abs_known_slip.toml"), "--out", str(tmp_path), "--set", "model.body=hub")
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "hub" in r.stderr
+    r = _cli("run", str(SCEN / "abs_known_slip.toml"), "--out", str(tmp_path), "--set", "model.timestep_s=0.004")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "model.timestep_s" in r.stderr
 
 
 @pytest.mark.slow
