@@ -5,18 +5,28 @@ tire to a wheel body of any MjModel.  Each new simulated time it
 
 1. reads the wheel's pose and velocity (`mj_objectVelocity`, mjOBJ_XBODY:
    world orientation, at the body origin = the wheel centre),
-2. derives the wheel frame: spin axis a = the hinge axis in the world;
-   heading h = a x z_up normalised (the wheel's forward direction projected
-   on the road; a hinge axis pointing left gives h forward); left
-   l = z_up x h; camber = asin(a . z_up),
-3. computes v_x = v . h, v_y = v . l, Omega = w . a (the spin over the road)
-   and the normal force of a radial spring and damper: compression =
-   R0 - (height of the wheel centre above the road), R0 the tire's unloaded
-   radius, F_N = max(0, k comp + c comp_rate) while comp > 0, else 0 (an
-   airborne wheel feels nothing; k, c from `TireParams.radial_*`),
-4. calls `tire.synchronize(t, WheelState(...))` and
-   `tire.advance(model.opt.timestep, SpinCoupling(I, T))`: the force is the
-   tire's mean over the coming step [t, t + dt].  The tire integrates the
+2. finds the road under the wheel in the scene (`mjtire.road.SceneRoad`: a
+   ray cast along the wheel's down direction against the scene's geoms:
+   plane, box, heightfield, mesh, ...; the wheel's own kinematic tree and
+   the geom groups in `exclude_groups` are never road; a single plane is
+   computed analytically): the contact point on the road, the local road
+   normal n and the tire's compression.  No road within the tire's radius,
+   or a wheel over the edge of a geom: airborne (no force, not an error),
+3. derives the wheel frame in that local road frame: spin axis a = the hinge
+   axis in the world; heading h = a x n normalised (the wheel's forward
+   direction in the road's tangent plane; a hinge axis pointing left gives h
+   forward); left l = n x h; camber = asin(a . n),
+4. computes the velocities relative to the road (a moving road body's
+   velocity at the contact point is subtracted): v_x = v . h, v_y = v . l,
+   Omega = w . a (the spin over the road), and the normal force of a radial
+   spring and damper on the compression (the depth of the wheel disc of the
+   tire's unloaded radius R0 below the road's tangent plane; R0 - height at
+   zero camber): F_N = max(0, k comp + c comp_rate), comp_rate = -v . n,
+   while comp > 0, else 0 (k, c from `TireParams.radial_*`),
+5. switches the friction of the tread on other surfaces (`surfaces`: per
+   geom, see `mjtire.surfaces`), calls `tire.synchronize(t, WheelState(...))`
+   and `tire.advance(model.opt.timestep, SpinCoupling(I, T))`: the force is
+   the tire's mean over the coming step [t, t + dt].  The tire integrates the
    wheel's spin with its own reaction in its body steps (I the hinge's
    diagonal of MuJoCo's mass matrix, T every other torque on the spin,
    taken from how MuJoCo's spin changed over the previous step beyond the
@@ -24,14 +34,16 @@ tire to a wheel body of any MjModel.  Each new simulated time it
    same torque and lands where the tire did, so the stiff rim-belt loop is
    closed inside the tire: without it the one-step lag of an explicit force
    rings at 1.5-2 ms steps.
-5. adds the wrench to `d.qfrc_passive` with `mj_applyFT` inside the passive
-   callback: F = Fx h + Fy l + Fz z_up and torque Mz z_up (world frame, true
-   signs), applied at the point R_e below the wheel centre (R_e the tire's
-   rolling radius).  That point, not the road surface, is where the rim's
-   velocity equals the lattice's slip velocity v_x - Omega R_e, so the power
-   the wrench takes from the rim equals the power the lattice absorbs
-   (energy-consistent); it lies below the road by the tire's compression
-   (about 1-2 cm), which only shifts the lever arm of Fz, zero here.
+6. adds the wrench to `d.qfrc_passive` with `mj_applyFT` inside the passive
+   callback: F = Fx h + Fy l + Fz n and torque Mz n (world frame, true
+   signs), applied at the point c - R_e w, c the wheel centre, w the unit
+   vector in the wheel plane closest to n (the direction from the contact to
+   the centre) and R_e the tire's rolling radius.  That point, not the road
+   surface, is where the rim's velocity equals the lattice's slip velocity
+   (its velocity along h is v_x - Omega R_e), so the power the wrench takes
+   from the rim equals the power the lattice absorbs (energy-consistent); it
+   lies below the road by the tire's compression (about 1-2 cm), which only
+   shifts the lever arm of Fz, zero at zero camber.
 
 Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
 
@@ -57,6 +69,10 @@ Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
   (`tire.body_dt`, 5e-4 s by default) or an integer fraction of it (the
   tire then advances every few MuJoCo steps and holds its force between),
   and at most MAX_TIMESTEP_S (the longest step verified by the tests).
+- The tire's radius is checked against the wheel's own geometry (the largest
+  cylinder, ellipsoid, sphere or mesh on the wheel body, measured from the
+  spin axis): more than 5 % apart is refused with both numbers, unless
+  `check_radius=False`.  A body without such a geom is not checked.
 - A copied MjData (`copy.copy(d)`) is not registered: it gets no tire force
   unless an element is created for it.
 
@@ -68,15 +84,17 @@ from __future__ import annotations
 
 import contextlib
 import math
-import weakref
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from ._hooks import Hook
+from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
+RADIUS_TOLERANCE = 0.05  # tire and wheel geometry radii further apart than this are refused
 
 
 MAX_TIMESTEP_S = 2e-3
@@ -94,7 +112,10 @@ class WheelKinematics:
     centre_m: wheel centre; heading, left, axis: unit vectors; v_x_mps, v_y_mps:
     centre velocity along heading and left; v_z_mps: vertical; omega_radps:
     spin about the axis over the road; camber_rad; height_m: centre height over
-    the road; compression_m, compression_rate_mps; normal_load_N.
+    the road's tangent plane (along its normal); compression_m,
+    compression_rate_mps; normal_load_N; normal: the local road normal;
+    contact_m: the contact point on the road; road_geom: the road geom's id
+    (-1 airborne).  Velocities are relative to the road's body.
     """
 
     t_s: float
@@ -111,6 +132,13 @@ class WheelKinematics:
     compression_m: float
     compression_rate_mps: float
     normal_load_N: float
+    normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
+    contact_m: tuple[float, float, float] = (math.nan, math.nan, math.nan)
+    road_geom: int = -1
+
+    @property
+    def in_contact(self) -> bool:
+        return self.road_geom >= 0 or (self.compression_m > 0 and self.normal_load_N > 0)
 
     @property
     def v_c_mps(self) -> float:
@@ -118,8 +146,8 @@ class WheelKinematics:
 
     @property
     def slip_angle_rad(self) -> float:
-        """theta = atan2(v_y, v_x) (0 below 1 mm/s)."""
-        return math.atan2(self.v_y_mps, self.v_x_mps) if self.v_c_mps > 1e-3 else 0.0
+        """theta = atan2(v_y, |v_x|) (0 below 1 mm/s; as `mjtire.tire.Slip`)."""
+        return math.atan2(self.v_y_mps, abs(self.v_x_mps)) if self.v_c_mps > 1e-3 else 0.0
 
 
 @dataclass(frozen=True)
@@ -137,54 +165,68 @@ class ElementState:
 
 # -- the process-global dispatcher ------------------------------------------
 
-_registry: weakref.WeakKeyDictionary[mujoco.MjData, list[TireElement]] = weakref.WeakKeyDictionary()
-_previous_callback = None
-_installed_count = 0
+def _passive_factory(hook: Hook):
+    def _dispatch(m, d):
+        if hook.previous is not None:
+            hook.previous(m, d)
+        for el in hook.registry.get(d, ()):
+            el._on_passive(m, d)
+    return _dispatch
 
 
-def _dispatch(m, d):
-    if _previous_callback is not None:
-        _previous_callback(m, d)
-    for el in _registry.get(d, ()):
-        el._on_passive(m, d)
+def _sensor_factory(hook: Hook):
+    def _dispatch(m, d, stage):
+        if hook.previous is not None:
+            hook.previous(m, d, stage)
+        for el in hook.registry.get(d, ()):
+            el._on_sensor(m, d, stage)
+    return _dispatch
 
 
-def _acquire() -> None:
-    global _previous_callback, _installed_count
-    if _installed_count == 0:
-        current = mujoco.get_mjcb_passive()
-        _previous_callback = None if current is _dispatch else current
-        mujoco.set_mjcb_passive(_dispatch)
-    _installed_count += 1
+_PASSIVE = Hook("passive", _passive_factory)
+_SENSOR = Hook("sensor", _sensor_factory)
 
-
-def _release() -> None:
-    global _previous_callback, _installed_count
-    _installed_count -= 1
-    if _installed_count == 0:
-        if mujoco.get_mjcb_passive() is _dispatch:
-            mujoco.set_mjcb_passive(_previous_callback)
-        _previous_callback = None
+TIRE_FIELDS = ("force_x_N", "force_y_N", "force_z_N", "torque_x_Nm", "torque_y_Nm", "torque_z_Nm",
+               "contact_x_m", "contact_y_m", "contact_z_m", "fx_N", "fy_N", "fz_N", "mz_Nm",
+               "slip_ratio", "slip_angle_rad", "in_contact")
+"""What `TireElement.fields` holds (and the userdata / user sensor copies): the
+world wrench applied to the wheel (force and torque, N and N m, applied at
+`ElementState.point_world_m`), the road contact point (m; 0 when airborne),
+the wheel-frame force and moment (`TireForce`: Fx, Fy, Fz = load, Mz), slip
+ratio, slip angle (rad) and 1.0 in contact / 0.0 airborne."""
 
 
 def installed_elements(data: mujoco.MjData) -> list[TireElement]:
     """The elements currently installed on this MjData."""
-    return list(_registry.get(data, ()))
+    return _PASSIVE.objects(data)
 
 
 class TireElement:
     """A Tire on a wheel body of an MjModel (see the module docstring).
 
     body: the wheel body's name; its origin must be the wheel centre.
-    hinge: the spin hinge's name (default: the body's only hinge joint).
-    road_height_m: the road plane z = road_height_m.
+    hinge: the spin hinge's name (default: the body's only hinge joint, or its
+    only hinge with a horizontal axis when the body also steers).
+    road_height_m: None (default) finds the road in the scene; a number
+    makes the road the fixed plane z = road_height_m instead.
+    exclude_groups: geom groups (0-5) that are never road.
     native_contact: "refuse" (default) or "disable" for wheel geoms that collide.
+    check_radius: refuse a tire whose radius differs from the wheel geometry's by > 5 %.
+    surfaces: {geom name: `mjtire.surfaces.Surface`} friction per road geom;
+    surface_user_index: read a friction scale from geom user data at this index
+    (see `mjtire.surfaces`).
+    userdata_adr: copy `fields` (TIRE_FIELDS) to data.userdata[adr:adr + 16] each step.
+    sensor: a user sensor's name to fill with `fields` (its first dim values;
+    needstage "vel" or "acc" sees the current step, "pos" the previous one);
+    "auto" (default) takes the user sensor whose objtype is body and objname
+    this wheel body, if the model has one; None fills none.
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, tire: Tire, body: str = "wheel",
-                 hinge: str | None = None, road_height_m: float = 0.0, native_contact: str = "refuse"):
+                 hinge: str | None = None, road_height_m: float | None = None, native_contact: str = "refuse",
+                 exclude_groups=(), check_radius: bool = True, surfaces=None, surface_user_index: int | None = None,
+                 userdata_adr: int | None = None, sensor: str | None = "auto"):
         self.model, self.data, self.tire = model, data, tire
-        self.road_height_m = float(road_height_m)
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
         if bid < 0:
             names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, i) for i in range(1, model.nbody)]
@@ -196,6 +238,17 @@ class TireElement:
         self._k = float(tire.params.radial_stiffness_N_per_m)
         self._c = float(tire.params.radial_damping_Ns_per_m)
         self._r0 = float(tire.params.lattice.radius_m)
+        self.wheel_radius_m, self.wheel_geom = wheel_geometry_radius(model, bid, self.joint_id)
+        if check_radius:
+            self._check_radius()
+        try:
+            self.road = SceneRoad(model, bid, self._r0, exclude_groups, plane_height_m=road_height_m)
+        except ValueError as exc:
+            raise TireElementError(f"exclude_groups: {exc}") from None
+        from .surfaces import SurfaceLookup
+
+        self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
+        self.contact: RoadContact | None = None
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance
@@ -205,6 +258,14 @@ class TireElement:
         self.advances = 0
         self._installed = False
         self._vel6 = np.zeros(6)
+        self._road6 = np.zeros(6)
+        self.fields = np.zeros(len(TIRE_FIELDS))
+        self.userdata_adr = self._check_userdata(userdata_adr)
+        self.sensor_id = self._find_sensor(sensor)
+
+    @property
+    def road_height_m(self) -> float | None:
+        return self.road.plane_height_m
 
     # -- checks ------------------------------------------------------------
     def _find_hinge(self, hinge):
@@ -218,11 +279,54 @@ class TireElement:
             if m.jnt_bodyid[jid] != self.body_id:
                 raise TireElementError(f"hinge {hinge!r} does not belong to body {self.body!r}")
             return hinge, jid
-        hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
-        if len(hinges) != 1:
-            raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints; name the spin hinge with hinge=")
-        j = hinges[0]
+        j = find_spin_hinge(m, self.body_id)
+        if j < 0:
+            hinges = [j for j in range(m.njnt)
+                      if m.jnt_bodyid[j] == self.body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+            names = ", ".join(mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) or f"#{j}" for j in hinges)
+            raise TireElementError(f"body {self.body!r} has {len(hinges)} hinge joints ({names or 'none'}) and no single "
+                                   f"one with a horizontal axis; name the spin hinge with hinge=")
         return mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j), j
+
+    def _check_userdata(self, adr):
+        if adr is None:
+            return None
+        n = len(TIRE_FIELDS)
+        if not (isinstance(adr, int) and adr >= 0 and adr + n <= self.model.nuserdata):
+            raise TireElementError(f"userdata_adr = {adr!r}: the tire writes {n} values there but the model has "
+                                   f"nuserdata = {self.model.nuserdata}; add <size nuserdata=\"{(adr or 0) + n}\"/> "
+                                   f"(or more) to the MJCF")
+        return adr
+
+    def _find_sensor(self, sensor) -> int:
+        m = self.model
+        if sensor is None:
+            return -1
+        if sensor == "auto":
+            for i in range(m.nsensor):
+                if (m.sensor_type[i] == mujoco.mjtSensor.mjSENS_USER and m.sensor_objtype[i] == mujoco.mjtObj.mjOBJ_BODY
+                        and m.sensor_objid[i] == self.body_id):
+                    return i
+            return -1
+        i = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, sensor)
+        if i < 0 or m.sensor_type[i] != mujoco.mjtSensor.mjSENS_USER:
+            raise TireElementError(f"sensor {sensor!r}: the model has no user sensor of that name")
+        return i
+
+    def _on_sensor(self, m, d, stage) -> None:
+        i = self.sensor_id
+        if i >= 0 and int(m.sensor_needstage[i]) == int(stage):
+            adr, dim = int(m.sensor_adr[i]), min(int(m.sensor_dim[i]), len(self.fields))
+            d.sensordata[adr:adr + dim] = self.fields[:dim]
+
+    def _check_radius(self) -> None:
+        rw, rt = self.wheel_radius_m, self._r0
+        if rw is None or abs(rt - rw) <= RADIUS_TOLERANCE * rw:
+            return
+        raise TireElementError(
+            f"tire radius {rt:.4f} m and wheel {self.body!r} radius {rw:.4f} m (geom {self.wheel_geom}) differ by "
+            f"{100 * abs(rt - rw) / rw:.0f} % (more than {100 * RADIUS_TOLERANCE:.0f} %); build the tire for this "
+            f"wheel (TireParams.from_size(radius_m={rw:.4g}, width_m=...)) or pass check_radius=False")
 
     def _check_contact(self, mode: str) -> None:
         if mode not in ("refuse", "disable"):
@@ -261,25 +365,24 @@ class TireElement:
 
     # -- installation ------------------------------------------------------
     def install(self) -> TireElement:
-        """Register on self.data and make sure the dispatcher is the passive callback."""
+        """Register on self.data and make sure the dispatcher is the passive callback
+        (and the sensor callback, when the element fills a user sensor)."""
         if self._installed:
             return self
         self._check_options()
-        _acquire()
-        _registry.setdefault(self.data, []).append(self)
+        _PASSIVE.register(self.data, self)
+        if self.sensor_id >= 0:
+            _SENSOR.register(self.data, self)
         self._installed = True
         return self
 
     def uninstall(self) -> None:
         if not self._installed:
             return
-        lst = _registry.get(self.data, [])
-        if self in lst:
-            lst.remove(self)
-        if not lst:
-            _registry.pop(self.data, None)
+        _PASSIVE.unregister(self.data, self)
+        if self.sensor_id >= 0:
+            _SENSOR.unregister(self.data, self)
         self._installed = False
-        _release()
 
     @contextlib.contextmanager
     def installed(self):
@@ -300,23 +403,35 @@ class TireElement:
         must be current, e.g. after mj_forward or inside the passive callback)."""
         m, d = self.model, data if data is not None else self.data
         mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, self.body_id, self._vel6, 0)
-        w, v = self._vel6[:3], self._vel6[3:]
+        # 3-vectors as Python floats: numpy costs ~1 us per operation on them.
+        wx, wy, wz, vx, vy, vz = self._vel6.tolist()
         centre = d.xpos[self.body_id]
         axis = d.xaxis[self.joint_id]
-        h = np.cross(axis, _Z)
-        nh = float(np.linalg.norm(h))
+        try:
+            contact = self.road.query(d, centre, axis)
+        except ValueError:
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
+        self.contact = contact
+        nx, ny, nz = n = tuple(contact.normal.tolist())
+        ax, ay, az = a = tuple(axis.tolist())
+        hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx  # h = a x n
+        nh = math.sqrt(hx * hx + hy * hy + hz * hz)
         if nh < 1e-9:
-            raise TireError(f"wheel {self.body!r} spin axis is vertical at t = {d.time:.6f} s")
-        h = h / nh
-        left = np.cross(_Z, h)
-        camber = math.asin(max(-1.0, min(1.0, float(axis @ _Z))))
-        height = float(centre[2]) - self.road_height_m
-        comp = self._r0 - height
-        rate = -float(v[2])
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
+        hx, hy, hz = hx / nh, hy / nh, hz / nh
+        lx, ly, lz = ny * hz - nz * hy, nz * hx - nx * hz, nx * hy - ny * hx  # l = n x h
+        camber = math.asin(max(-1.0, min(1.0, ax * nx + ay * ny + az * nz)))
+        if contact.in_contact and contact.body_id > 0:
+            v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
+            vx, vy, vz = vx - float(v_road[0]), vy - float(v_road[1]), vz - float(v_road[2])
+            wx, wy, wz = wx - float(w_road[0]), wy - float(w_road[1]), wz - float(w_road[2])
+        comp = contact.depth_m if contact.in_contact else 0.0
+        rate = -(vx * nx + vy * ny + vz * nz)
         fn = max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0
-        return WheelKinematics(float(d.time), tuple(map(float, centre)), tuple(map(float, h)), tuple(map(float, left)),
-                               tuple(map(float, axis)), float(v @ h), float(v @ left), float(v[2]), float(w @ axis),
-                               camber, height, comp, rate, fn)
+        return WheelKinematics(float(d.time), tuple(centre.tolist()), (hx, hy, hz), (lx, ly, lz), a,
+                               vx * hx + vy * hy + vz * hz, vx * lx + vy * ly + vz * lz, -rate,
+                               wx * ax + wy * ay + wz * az, camber, float(contact.height_m), comp, rate, fn, n,
+                               tuple(contact.point_m.tolist()), contact.geom_id)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
@@ -327,6 +442,7 @@ class TireElement:
                                        "use Euler, implicit or implicitfast")
             if self._t_seen is not None and t < self._t_seen:
                 self.tire.reset(t)
+                self.road.reset()
                 self._spin_prev = None
             self._advance(m, d, t)
         force, torque, point = self._wrench
@@ -335,6 +451,7 @@ class TireElement:
     def _advance(self, m, d, t: float) -> None:
         kin = self.kinematics(d)
         tire = self.tire
+        self.surfaces.update(d, self.contact, kin)
         tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N))
         spin = None
         if kin.normal_load_N > 0.0:
@@ -348,38 +465,112 @@ class TireElement:
         if kin.normal_load_N <= 0.0:
             f = TireForce()
         self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
-        h, left = np.asarray(kin.heading), np.asarray(kin.left)
-        force = float(f.fx_N) * h + float(f.fy_N) * left + float(f.fz_N) * _Z
-        torque = float(f.mz_Nm) * _Z
-        point = np.asarray(kin.centre_m) - tire.rolling_radius_m * _Z
-        self._wrench = (force, torque, point)
+        fx, fy, fz, mz = float(f.fx_N), float(f.fy_N), float(f.fz_N), float(f.mz_Nm)
+        force = tuple(fx * h + fy * l + fz * n for h, l, n in zip(kin.heading, kin.left, kin.normal))
+        torque = tuple(mz * n for n in kin.normal)
+        # w: towards the centre from the contact, in the wheel plane (n less its part along the axis).
+        na = sum(n * a for n, a in zip(kin.normal, kin.axis))
+        w = [n - na * a for n, a in zip(kin.normal, kin.axis)]
+        scale = tire.rolling_radius_m / max(math.sqrt(sum(x * x for x in w)), 1e-12)
+        point = tuple(c - scale * x for c, x in zip(kin.centre_m, w))
+        self._wrench = (np.array(force), np.array(torque), np.array(point))
         self._t_seen = t
         self.advances += 1
-        self.last = ElementState(t, kin, tire.slip, f, tuple(map(float, force)), tuple(map(float, torque)),
-                                 tuple(map(float, point)))
+        self.last = ElementState(t, kin, tire.slip, f, force, torque, point)
+        self._fill_fields(d)
+
+    def _fill_fields(self, d) -> None:
+        last, out = self.last, self.fields
+        out[0:3] = last.force_world_N
+        out[3:6] = last.torque_world_Nm
+        out[6:9] = last.kinematics.contact_m if self.contact is not None and self.contact.in_contact else 0.0
+        f = last.force
+        out[9:13] = (f.fx_N, f.fy_N, f.fz_N, f.mz_Nm)
+        out[13:15] = (last.slip.slip_ratio, last.slip.slip_angle_rad)
+        out[15] = 1.0 if f.fz_N > 0 else 0.0
+        if self.userdata_adr is not None:
+            d.userdata[self.userdata_adr:self.userdata_adr + len(out)] = out
 
     # -- state -------------------------------------------------------------
     def reset(self) -> None:
         """Forget the time seen and reset the tire (next callback advances from d.time)."""
         self.tire.reset(float(self.data.time))
+        self.road.reset()
         self._t_seen = None
         self._spin_prev = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self.last = None
+        self.fields.fill(0.0)
 
     def get_state(self) -> dict:
         """Tire state plus the element's cache (for rewinding with set_state)."""
         return {"tire": self.tire.get_state(), "t_seen": self._t_seen,
                 "wrench": tuple(a.copy() for a in self._wrench), "last": self.last, "advances": self.advances,
-                "spin_prev": self._spin_prev}
+                "spin_prev": self._spin_prev, "road_up": self.road._up.copy(), "fields": self.fields.copy()}
 
     def set_state(self, state: dict) -> None:
         self.tire.set_state(state["tire"])
         self._t_seen = state["t_seen"]
         self._wrench = tuple(a.copy() for a in state["wrench"])
         self.last, self.advances, self._spin_prev = state["last"], state["advances"], state["spin_prev"]
+        self.road._up = state["road_up"].copy()
+        self.fields[:] = state["fields"]
 
     restore = set_state
 
     def __repr__(self) -> str:
         return f"TireElement(body={self.body!r}, hinge={self.hinge!r}, installed={self._installed})"
+
+
+# -- model inspection ---------------------------------------------------------
+
+def find_spin_hinge(m: mujoco.MjModel, body_id: int) -> int:
+    """The body's spin hinge: its only hinge, or its only hinge whose axis is
+    horizontal (|a_z| < 0.5) at the model's reference configuration (a front
+    wheel body that also has a steer hinge); -1 if neither exists."""
+    hinges = [j for j in range(m.njnt) if m.jnt_bodyid[j] == body_id and m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+    if len(hinges) == 1:
+        return hinges[0]
+    if not hinges:
+        return -1
+    d0 = mujoco.MjData(m)
+    mujoco.mj_kinematics(m, d0)
+    flat = [j for j in hinges if abs(float(d0.xaxis[j][2])) < 0.5]
+    return flat[0] if len(flat) == 1 else -1
+
+
+def wheel_geometry_radius(m: mujoco.MjModel, body_id: int, joint_id: int) -> tuple[float | None, str | None]:
+    """(radius, geom name) of the wheel's geometry: the largest distance from the
+    spin axis (the hinge line, body frame) of its cylinder, ellipsoid, sphere
+    and mesh geoms; (None, None) if the body has none."""
+    a = np.asarray(m.jnt_axis[joint_id], dtype=float)
+    a = a / np.linalg.norm(a)
+    origin = np.asarray(m.jnt_pos[joint_id], dtype=float)
+    best, name = None, None
+    G = mujoco.mjtGeom
+    t = np.linspace(0.0, 2.0 * np.pi, 73)[:-1]
+    for g in range(m.ngeom):
+        if m.geom_bodyid[g] != body_id:
+            continue
+        typ, size = int(m.geom_type[g]), m.geom_size[g]
+        if typ == G.mjGEOM_CYLINDER:
+            ring = np.stack([size[0] * np.cos(t), size[0] * np.sin(t), np.zeros_like(t)], 1)
+            pts = np.concatenate([ring + [0, 0, size[1]], ring - [0, 0, size[1]]])
+        elif typ in (G.mjGEOM_ELLIPSOID, G.mjGEOM_SPHERE):
+            sx, sy, sz = (size if typ == G.mjGEOM_ELLIPSOID else (size[0],) * 3)[:3]
+            th, ph = np.meshgrid(t, np.linspace(0.0, np.pi, 37))
+            pts = np.stack([sx * np.sin(ph) * np.cos(th), sy * np.sin(ph) * np.sin(th), sz * np.cos(ph)], -1).reshape(-1, 3)
+        elif typ == G.mjGEOM_MESH:
+            mid = int(m.geom_dataid[g])
+            adr, num = int(m.mesh_vertadr[mid]), int(m.mesh_vertnum[mid])
+            pts = np.asarray(m.mesh_vert[adr:adr + num], dtype=float)
+        else:
+            continue
+        rot = np.zeros(9)
+        mujoco.mju_quat2Mat(rot, m.geom_quat[g])
+        body_pts = pts @ rot.reshape(3, 3).T + m.geom_pos[g] - origin
+        radial = body_pts - np.outer(body_pts @ a, a)
+        r = float(np.max(np.linalg.norm(radial, axis=1)))
+        if best is None or r > best:
+            best, name = r, mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"#{g}"
+    return best, name
