@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import contextlib
 import fnmatch
+from concurrent.futures import ThreadPoolExecutor
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -153,15 +154,19 @@ def _find_wheels(model, wheels) -> list[Wheel]:
 
 def attach(model: mujoco.MjModel, data: mujoco.MjData, wheels=None, params=None, *, exclude_groups=(),
            surfaces=None, surface_user_index: int | None = None, native_contact: str = "refuse",
-           check_radius: bool = True, userdata: bool = False, userdata_offset: int = 0) -> Tires:
+           check_radius: bool = True, userdata: bool = False, userdata_offset: int = 0, threads: int = 1) -> Tires:
     """Tires on the wheels of a car (module docstring); not installed yet.
 
     params: TireParams, a preset name, a size ("205/55 R16"), "from_geometry",
     or {wheel name: one of those}; None: the default passenger tire.
     surfaces, surface_user_index, exclude_groups, native_contact,
     check_radius: passed to every TireElement.  userdata: copy each tire's
-    TIRE_FIELDS to data.userdata[userdata_offset + 16 k : ...].
+    TIRE_FIELDS to data.userdata[userdata_offset + 16 k : ...].  threads > 1:
+    the tires advance together on that many threads while installed
+    (bit-identical to one by one; the kernels release the GIL).
     """
+    if not (isinstance(threads, int) and threads >= 1):
+        raise TireElementError(f"threads must be an integer >= 1, got {threads!r}")
     specs = _find_wheels(model, wheels)
     seen: set[str] = set()
     elements: dict[str, TireElement] = {}
@@ -189,7 +194,7 @@ def attach(model: mujoco.MjModel, data: mujoco.MjData, wheels=None, params=None,
         elements[name] = TireElement(model, data, tire, body=w.body, hinge=w.hinge, native_contact=native_contact,
                                      exclude_groups=exclude_groups, check_radius=check_radius, surfaces=surfaces,
                                      surface_user_index=surface_user_index, userdata_adr=adr)
-    return Tires(model, data, elements)
+    return Tires(model, data, elements, threads)
 
 
 class Tires:
@@ -201,8 +206,10 @@ class Tires:
     the drive motor's actuator id (-1: none).
     """
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, elements: dict[str, TireElement]):
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData, elements: dict[str, TireElement], threads: int = 1):
         self.model, self.data = model, data
+        self.threads = threads
+        self._pool = None
         self.elements = dict(elements)
         self.names = list(self.elements)
         self.brakes: dict[str, Brake | None] = {}
@@ -246,6 +253,10 @@ class Tires:
             for obj in reversed(done):
                 obj.uninstall()
             raise
+        if self.threads > 1 and len(self.names) > 1:
+            self._pool = ThreadPoolExecutor(self.threads, thread_name_prefix="mjtire")
+            for el in self.elements.values():
+                el.executor = self._pool
         self._installed = True
         return self
 
@@ -254,6 +265,10 @@ class Tires:
             if self.brakes[name] is not None:
                 self.brakes[name].uninstall()
             self.elements[name].uninstall()
+            self.elements[name].executor = None
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
         self._installed = False
 
     @contextlib.contextmanager

@@ -91,6 +91,7 @@ import numpy as np
 
 from ._hooks import Hook
 from .road import RoadContact, SceneRoad, point_velocity
+from .lattice import kernels as K
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -169,9 +170,26 @@ def _passive_factory(hook: Hook):
     def _dispatch(m, d):
         if hook.previous is not None:
             hook.previous(m, d)
-        for el in hook.registry.get(d, ()):
+        els = hook.registry.get(d, ())
+        pool = next((el.executor for el in els if el.executor is not None), None)
+        if pool is not None and len(els) > 1:
+            _advance_together(els, m, d, pool)
+        for el in els:
             el._on_passive(m, d)
     return _dispatch
+
+
+def _advance_together(elements, m, d, pool) -> None:
+    """Advance the elements of one MjData that are due, their tires' kernels
+    concurrently on `pool` (threads: the kernels release the GIL); the rest
+    (kinematics, wrench) stays serial, so the result is bit-identical."""
+    t = float(d.time)
+    begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
+    futures = [pool.submit(K.advance, *args) for _, (_, args) in begun if args is not None]
+    for f in futures:
+        f.result()
+    for el, (kin, args) in begun:
+        el._finish(d, t, kin, args is not None)
 
 
 def _sensor_factory(hook: Hook):
@@ -249,6 +267,9 @@ class TireElement:
 
         self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
         self.contact: RoadContact | None = None
+        self.executor = None
+        """A concurrent.futures executor (threads) on which this MjData's tires advance
+        together (`mjtire.attach(..., threads=N)` sets it); None: one after the other."""
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance
@@ -436,19 +457,29 @@ class TireElement:
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
         t = float(d.time)
-        if self._t_seen is None or t != self._t_seen:
-            if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
-                raise TireElementError("the RK4 integrator is not supported by the tire element; "
-                                       "use Euler, implicit or implicitfast")
-            if self._t_seen is not None and t < self._t_seen:
-                self.tire.reset(t)
-                self.road.reset()
-                self._spin_prev = None
-            self._advance(m, d, t)
+        if self._due(m, t):
+            kin, args = self._begin(m, d, t)
+            if args is not None:
+                K.advance(*args)
+            self._finish(d, t, kin, args is not None)
         force, torque, point = self._wrench
         mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, d.qfrc_passive)
 
-    def _advance(self, m, d, t: float) -> None:
+    def _due(self, m, t: float) -> bool:
+        """Whether time t is new (then the tire advances); resets it on a rewind."""
+        if self._t_seen is not None and t == self._t_seen:
+            return False
+        if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+            raise TireElementError("the RK4 integrator is not supported by the tire element; "
+                                   "use Euler, implicit or implicitfast")
+        if self._t_seen is not None and t < self._t_seen:
+            self.tire.reset(t)
+            self.road.reset()
+            self._spin_prev = None
+        return True
+
+    def _begin(self, m, d, t: float):
+        """Kinematics and the tire's kernel arguments for the step from t (None: no body step due)."""
         kin = self.kinematics(d)
         tire = self.tire
         self.surfaces.update(d, self.contact, kin)
@@ -461,7 +492,14 @@ class TireElement:
             if prev is not None and t > prev[0]:
                 other = inertia * (kin.omega_radps - prev[1]) / (t - prev[0]) - prev[2]
             spin = SpinCoupling(inertia, other)
-        f = tire.advance(m.opt.timestep, spin)
+        return kin, tire._kernel_args(m.opt.timestep, spin)
+
+    def _finish(self, d, t: float, kin: WheelKinematics, ran: bool) -> None:
+        """Take the kernel's result (if it ran) and set the wrench for the step."""
+        tire = self.tire
+        if ran:
+            tire._take_kernel_output()
+        f = tire.force
         if kin.normal_load_N <= 0.0:
             f = TireForce()
         self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))

@@ -160,14 +160,14 @@ def test_slip_angle_sign_follows_the_lateral_sliding_in_both_directions():
         assert f.fy_N < -100.0
 
 
-def run_sedan(commands, steps, data_list=None):
+def run_sedan(commands, steps, threads=1):
     """Step sedans with the given brake commands (one MjData each, one model), alternately."""
     m = mujoco.MjModel.from_xml_path(str(SEDAN / "scene.xml"))
     runs = []
     for cmd in commands:
         d = mujoco.MjData(m)
         d.qvel[0] = 15.0
-        tires = attach(m, d)
+        tires = attach(m, d, threads=threads)
         tires.match_spin()
         runs.append((d, tires, cmd))
     for _, tires, _ in runs:
@@ -198,6 +198,14 @@ def test_four_tires_and_two_mjdata_are_independent():
     assert not np.array_equal(alone_a[1], alone_b[1])
     fx = alone_a[2][:, TIRE_FIELDS.index("fx_N")]
     assert fx[0] < fx[2] < -100.0 and abs(fx[1]) < abs(fx[2])  # the harder a wheel is braked, the more it pulls
+
+
+def test_tires_advancing_on_threads_match_one_by_one():
+    """attach(..., threads=2): the four tires' kernels run concurrently, bit-identical to serial."""
+    a = {"front_left_wheel": 900.0, "front_right_wheel": 0.0, "rear_left_wheel": 300.0, "rear_right_wheel": 0.0}
+    (serial,), (threaded,) = run_sedan([a], 40), run_sedan([a], 40, threads=2)
+    for x, y in zip(serial, threaded):
+        assert np.array_equal(x, y)
 
 
 def test_bad_wheel_names_and_missing_actuators_are_named():
