@@ -37,8 +37,8 @@ from __future__ import annotations
 
 import contextlib
 import fnmatch
-from concurrent.futures import ThreadPoolExecutor
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco

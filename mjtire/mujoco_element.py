@@ -90,8 +90,8 @@ import mujoco
 import numpy as np
 
 from ._hooks import Hook
-from .road import RoadContact, SceneRoad, point_velocity
 from .lattice import kernels as K
+from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
