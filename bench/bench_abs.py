@@ -4,7 +4,8 @@
                               [--steps 1000] [--set k=v ...]
 
 Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
-- scenario: simulated s per wall s of the whole run (settling, pre-roll, braking).
+- scenario: simulated s per wall s of the whole run (settling, pre-roll,
+  braking), at the scenario's own step and at MuJoCo's default 2 ms.
 - per step: wall time of a bare mj_step on the quarter car, of mj_step with an
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
   brake 1000 N m), each the median of 5 repeats of --steps steps; the tire's
@@ -67,6 +68,10 @@ def main(argv=None) -> int:
     res = run_vehicle(data, path.parent)
     wall = time.perf_counter() - t0
     s = res.summary
+    data2 = apply_overrides(data, ["model.timestep_s=0.002"])
+    t0 = time.perf_counter()
+    s2 = run_vehicle(data2, path.parent).summary
+    wall2 = time.perf_counter() - t0
 
     m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "quarter_car" / "scene.xml"))
     d = mujoco.MjData(m)
@@ -114,6 +119,9 @@ def main(argv=None) -> int:
         "real_time_factor": s["sim_time_s"] / wall,
         "stop_time_s": s["stop_time_s"],
         "mu_eff": s["mu_eff"],
+        "real_time_factor_2ms": s2["sim_time_s"] / wall2,
+        "stop_time_2ms_s": s2["stop_time_s"],
+        "mu_eff_2ms": s2["mu_eff"],
         "timestep_s": float(m.opt.timestep),
         "mj_step_bare_us": bare_s * 1e6,
         "mj_step_empty_callback_us": empty_s * 1e6,
