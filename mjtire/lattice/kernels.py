@@ -384,7 +384,9 @@ def advance(n_body, body_substeps, dt,
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
     tu, tv (2, nt, n, Nc): tread slices (columns innermost, so that the
-    column sweeps vectorize across columns); r (nt, Nc) slid distance;
+    column sweeps vectorize across columns), tu1, tv1 the previous step's
+    (BDF2's history); r (nt, Nc) slid distance, nu_prev, nu_prev2 the sliding
+    speed of the last two steps;
     last (nt, Nc) the tread step at which a column was last integrated (a
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
