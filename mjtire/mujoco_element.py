@@ -116,7 +116,9 @@ class WheelKinematics:
     the road's tangent plane (along its normal); compression_m,
     compression_rate_mps; normal_load_N; normal: the local road normal;
     contact_m: the contact point on the road; road_geom: the road geom's id
-    (-1 airborne).  Velocities are relative to the road's body.
+    (-1 airborne); spin_radps: the wheel's angular velocity about the road
+    normal (yaw rate plus the camber's share of the spin; the tire's turn
+    slip).  Velocities are relative to the road's body.
     """
 
     t_s: float
@@ -136,6 +138,7 @@ class WheelKinematics:
     normal: tuple[float, float, float] = (0.0, 0.0, 1.0)
     contact_m: tuple[float, float, float] = (math.nan, math.nan, math.nan)
     road_geom: int = -1
+    spin_radps: float = 0.0
 
     @property
     def in_contact(self) -> bool:
@@ -452,7 +455,7 @@ class TireElement:
         return WheelKinematics(float(d.time), tuple(centre.tolist()), (hx, hy, hz), (lx, ly, lz), a,
                                vx * hx + vy * hy + vz * hz, vx * lx + vy * ly + vz * lz, -rate,
                                wx * ax + wy * ay + wz * az, camber, float(contact.height_m), comp, rate, fn, n,
-                               tuple(contact.point_m.tolist()), contact.geom_id)
+                               tuple(contact.point_m.tolist()), contact.geom_id, wx * nx + wy * ny + wz * nz)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
@@ -483,7 +486,7 @@ class TireElement:
         kin = self.kinematics(d)
         tire = self.tire
         self.surfaces.update(d, self.contact, kin)
-        tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N))
+        tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N, kin.spin_radps))
         spin = None
         if kin.normal_load_N > 0.0:
             inertia = float(d.M[self._m_diag])

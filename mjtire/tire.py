@@ -41,13 +41,18 @@ class WheelState:
 
     vx_mps, vy_mps: velocity of the wheel centre over the road along the
     heading and to the left; omega_radps: spin (> 0 rolling forward);
-    normal_load_N: F_N >= 0 (0: airborne).
+    normal_load_N: F_N >= 0 (0: airborne); spin_radps: the wheel's angular
+    velocity about the road normal (> 0 turning left; the yaw rate plus the
+    part of the spin a camber tilts onto the normal): each footprint point
+    (x, y) slips by spin (-y, x) on top of the centre's slip (turn slip,
+    camber spin, the bore torque of a wheel steered at standstill).
     """
 
     vx_mps: float
     vy_mps: float = 0.0
     omega_radps: float = 0.0
     normal_load_N: float = 0.0
+    spin_radps: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -265,7 +270,8 @@ class Tire:
     # -- the three phases ------------------------------------------------
     def synchronize(self, t: float, wheel: WheelState) -> None:
         """Take the wheel's kinematics and load for the coming advance."""
-        if not all(math.isfinite(x) for x in (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N)):
+        if not all(math.isfinite(x) for x in (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N,
+                                              wheel.spin_radps)):
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
         self.wheel = wheel
 
@@ -319,7 +325,7 @@ class Tire:
             alpha = self._alpha  # the spin's own, from the last body step
         self._prev_wheel = w
         # Straight running needs no lateral state until something moves sideways.
-        self._lateral = self._lateral or vsy != 0.0 or ay != 0.0
+        self._lateral = self._lateral or vsy != 0.0 or ay != 0.0 or w.spin_radps != 0.0
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
         # Columns are integrated from a pitch ahead of the footprint (a fresh one
@@ -341,7 +347,7 @@ class Tire:
                 fp.alpha, fp.centre, fp.cover, fp.profile, L,
                 self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
                 tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
-                vsx, vsy, ax, ay, v_R, load,
+                vsx, vsy, ax, ay, v_R, w.spin_radps, load,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
                 R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._out)
 

@@ -300,3 +300,41 @@ def test_tires_advanced_in_threads_match_advancing_them_one_by_one():
     assert forces == expected
     for a, b in zip(serial, threaded):
         assert np.array_equal(a._tu, b._tu) and np.array_equal(a._bu, b._bu)
+
+
+def test_a_wheel_steered_at_standstill_builds_the_bore_torque_of_a_sliding_footprint():
+    """Parking: a wheel turned about the road normal at 0.5 rad/s, not rolling.
+    The twist builds up the aligning moment against the turning, it overshoots
+    while the blocks still slide on cold rubber (the law's memory), and it
+    settles at the bore torque of a rigid uniform-pressure rectangle sliding on
+    the hot branch: M = p * integral of mu_hot(w r) r dA (computed here from the
+    friction law over the footprint, independent of the lattice)."""
+    t, load, w = Tire(), 3000.0, 0.5
+    t.synchronize(0.0, WheelState(0.0, 0.0, 0.0, load, spin_radps=w))
+    mz = np.array([t.advance(1e-3).mz_Nm for _ in range(800)])
+    L, half_w = t.footprint.length_scale_m(load), 0.5 * t.params.footprint.width_m
+    n = 400
+    x = (np.arange(n) + 0.5) / n * 2 * L - L
+    y = (np.arange(n) + 0.5) / n * 2 * half_w - half_w
+    r = np.hypot(*np.meshgrid(x, y)).ravel()
+    bore = load / (4 * L * half_w) * np.sum(t.friction.mu(w * r, np.inf) * r) * (2 * L / n) * (2 * half_w / n)
+    assert np.all(np.diff(mz[:50]) < 0)  # it builds against the turning
+    assert mz[-100:].mean() == pytest.approx(-bore, rel=0.02)
+    assert mz.min() < 1.03 * mz[-1]  # breakaway on the cold branch first
+    t.reset()
+    t.synchronize(0.0, WheelState(0.0, 0.0, 0.0, load, spin_radps=-w))
+    mirrored = np.array([t.advance(1e-3).mz_Nm for _ in range(50)])
+    assert np.array_equal(mirrored, -mz[:50])
+
+
+def test_turn_slip_while_rolling_is_mirror_symmetric_and_zero_spin_changes_nothing():
+    a, b, c = Tire(), Tire(), Tire()
+    R = a.rolling_radius_m
+    for tire, spin in ((a, 0.3), (b, -0.3), (c, 0.0)):
+        tire.synchronize(0.0, WheelState(20.0, 0.0, 20.0 / R, 3000.0, spin_radps=spin))
+    fa, fb = [a.advance(1e-3) for _ in range(150)][-1], [b.advance(1e-3) for _ in range(150)][-1]
+    assert fa.fy_N == pytest.approx(-fb.fy_N, rel=1e-9) and fa.mz_Nm == pytest.approx(-fb.mz_Nm, rel=1e-9)
+    assert abs(fa.fy_N) > 20.0  # turn slip alone makes a lateral force (-34 N at 0.3 rad/s, 20 m/s: run value)
+    ref = Tire()
+    ref.synchronize(0.0, WheelState(20.0, 0.0, 20.0 / R, 3000.0))
+    assert [c.advance(1e-3) for _ in range(20)] == [ref.advance(1e-3) for _ in range(20)]

@@ -56,7 +56,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
                           r, nu, nu1, last, contact, load, stress, layout.mass, layout.k, layout.c, layout.beta, layout.sub,
                           layout.fac_c, layout.fac_inv, layout.green, att_i0, att_w, 0, 0.0, 1.0,
                           tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, -1.0, 0.5,
-                          layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0,
+                          layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
                           s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
         assert err == -1
         times[n], top[n] = t, f_tread[0, 0, 0]

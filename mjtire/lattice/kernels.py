@@ -191,7 +191,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
               t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
               tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
-              v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
+              v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
               s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
 
@@ -204,10 +204,13 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
     the jump and would cost BDF2 its order, so that one step is backward
     Euler (`column_restart`, scheme 1 of layout.SCHEMES).  The friction on
     the bottom slice is solved implicitly at the step's end (see
-    `sliding_speed`).  The column sweeps run across columns in the inner
-    loop (vectorized); the friction solve is per column.  nd = 1 integrates
-    x only (straight running: the lateral state stays exactly zero).
-    Returns -1, or the column whose friction solve saw non-finite input.
+    `sliding_speed`), against the rim's slip velocity at the column: the
+    rim's own plus the spin about the road normal, omega_n (-y, x) (turn
+    slip, camber spin, a steered wheel at standstill).  The column sweeps
+    run across columns in the inner loop (vectorized); the friction solve is
+    per column.  nd = 1 integrates x only (straight running: the lateral
+    state stays exactly zero).  Returns -1, or the column whose friction
+    solve saw non-finite input.
     """
     nx = bu.shape[1]
     ns = tu.shape[2]
@@ -288,12 +291,12 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
         if nload > 0.0:
             bq = t_beta[s_sch[q]]
             comp = bq * green[s_sch[q], ns - 1]  # bottom speed per unit bottom force
-            w_tx = v_slip_x + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
-            w_ty = v_slip_y + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
+            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
+            w_tx = v_slip_x - omega_n * y_row + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
+            w_ty = v_slip_y + omega_n * x_col + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
             wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
             nu0 = nu_prev[jt, k]
             # The road under the column: the surface of its nearest probe.
-            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
             sid = 0
             if tables.shape[0] > 1:
                 ip = int(round((x_col - probe_x0) * probe_inv_dx))
@@ -367,12 +370,14 @@ def advance(n_body, body_substeps, dt,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
             tables, lv0, dlv, r0s, kinks, surface,
             pitch, dx, area, relax_m, lead_m,
-            v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, normal_load,
+            v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, omega_n, normal_load,
             spin_inertia, spin_torque, radius, alpha0,
             roll0, step0, nd, out):
     """Advance the tire by n_body body steps at constant wheel kinematics.
 
-    The rim's acceleration enters as the inertial force of the slip
+    omega_n (rad/s) is the rim's spin about the road normal: the footprint's
+    points slip by omega_n (-y, x) on top of (v_slip_x, v_slip_y); nd must be
+    2 when it is not zero.  The rim's acceleration enters as the inertial force of the slip
     acceleration a_car_x - radius alpha (car acceleration minus the rolling
     velocity's).  With spin_inertia = 0 the spin is held at v_roll / radius
     and alpha = alpha0.  With spin_inertia > 0 (kg m^2) the spin is
@@ -478,7 +483,7 @@ def advance(n_body, body_substeps, dt,
                                     t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
                                     tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
-                                    v_slip_x, v_slip_y, a_slip_x, a_slip_y, roll,
+                                    v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
                                     s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
                     if err >= 0:
                         out[OUT_ERROR] = ERR_FRICTION
