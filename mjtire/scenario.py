@@ -1,6 +1,6 @@
 """Scenario files (TOML): loading, `--set` overrides, and the shared tables.
 
-Every scenario has a top-level `kind` ("sweep" or "vehicle") and the tables
+Every scenario has a top-level `kind` ("sweep", "vehicle" or "car") and the tables
 `[tire]` (preset, or size such as "225/45 R17" with optional inflation_Pa;
 fidelity "full" or "fast"; temperature_C, and optionally dt_s, body_substeps and sub-tables lattice /
 tread overriding the preset or size), `[footprint]` (shape,
@@ -203,6 +203,6 @@ def number_list(value: Any, field: str, minimum: float | None = None, maximum: f
 
 def scenario_kind(data: dict[str, Any]) -> str:
     kind = data.get("kind")
-    if kind not in ("sweep", "vehicle"):
-        raise ScenarioError("kind", f"must be 'sweep' or 'vehicle', got {kind!r}")
+    if kind not in ("sweep", "vehicle", "car"):
+        raise ScenarioError("kind", f"must be 'sweep', 'vehicle' or 'car', got {kind!r}")
     return kind

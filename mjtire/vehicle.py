@@ -135,7 +135,7 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     """Check the scenario's vehicle tables (ScenarioError on any problem)."""
     check_keys(data, _TOP, "scenario")
     if data.get("kind") != "vehicle":
-        raise ScenarioError("kind", f"must be 'vehicle' for mjtire run, got {data.get('kind')!r}")
+        raise ScenarioError("kind", f"must be 'vehicle' or 'car' for mjtire run, got {data.get('kind')!r}")
     mdl = check_keys(data.get("model"), {"mjcf", "body", "hinge", "timestep_s"}, "model")
     mjcf = resolve_path(mdl.get("mjcf", "quarter_car/scene.xml"), base_dir, "model.mjcf", MODELS_DIR)
     body = mdl.get("body", "wheel")
@@ -291,148 +291,68 @@ def _fail_on_warnings(d: mujoco.MjData) -> None:
 
 # -- the run ---------------------------------------------------------------
 
-def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=None,
-                progress: Callable[[float], None] | None = None) -> VehicleResult:
-    """Run a kind = "vehicle" scenario (dict, as from TOML) and return its result.
+class Plant:
+    """One vehicle in the runner's loop (`run_loop`): the quarter car, or a car (`mjtire.maneuvers`).
 
-    recorder: None or an object with `log_step(t, row_dict, data, element)`
-    (called every output step) and `close()` (called at the end).
-    progress: None or `progress(fraction)` with fraction in [0, 1].
+    The loop calls, in order: `installed()` (a context manager around the
+    whole run), `pre_step()` before each of `n_pre` pre-roll steps, `start()`
+    at t = 0, then per step `control(t)` (write data.ctrl), mj_step,
+    `after_step()`, `speed_mps()` (the stop test), `row(t)` at each output
+    step, and `summary(...)` at the end.  `columns` names the row entries.
     """
-    base_dir = Path(base_dir)
-    setup = resolve(scenario, base_dir)
-    params = tire_params(scenario, base_dir)
-    surfaces = scenario_surfaces(scenario, base_dir)
-    wall0 = time.perf_counter()
-    try:
-        model = mujoco.MjModel.from_xml_path(str(setup.mjcf))
-    except Exception as exc:  # compile errors: one line
-        raise ScenarioError("model.mjcf", f"{setup.mjcf}: {str(exc).splitlines()[0] if str(exc) else exc}") from None
-    if setup.timestep_s is not None:
-        model.opt.timestep = setup.timestep_s
-    data = mujoco.MjData(model)
-    tire = Tire(params)
-    try:
-        element = TireElement(model, data, tire, body=setup.body, hinge=setup.hinge, surfaces=surfaces)
-    except TireElementError as exc:
-        if str(exc).startswith("surfaces."):
-            f, _, problem = str(exc).partition(": ")
-            raise ScenarioError(f, problem) from None
-        f = "model.body" if "no body" in str(exc) else ("model.timestep_s" if "timestep" in str(exc) else "model")
-        raise ScenarioError(f, str(exc)) from None
-    dt = float(model.opt.timestep)
-    R = tire.rolling_radius_m
-    hinge_dof = int(model.jnt_dofadr[element.joint_id])
-    brake = None
-    if setup.brake_mechanism == "actuator":
-        a = find_brake(model, element.joint_id)
-        if a < 0:
-            raise ScenarioError("brake.mechanism", f"the model has no mjtire brake actuator on hinge {element.hinge!r}: "
-                                f"add <general joint=\"{element.hinge}\" {BRAKE_XML}/>, or set brake.mechanism = "
-                                f"'frictionloss'")
-        brake = Brake(model, data, a)
-        brake_gear = float(model.actuator_gear[a, 0])
-    xd = _slide_dofs(model, 0)
-    if len(xd) != 1:
-        raise ScenarioError("model.mjcf", f"expected one slide joint along world x for the car, found {len(xd)}")
-    x_dof = xd[0]
-    x_qpos = int(model.jnt_qposadr[[j for j in range(model.njnt) if model.jnt_dofadr[j] == x_dof][0]])
-    car_mass = float(model.body_subtreemass[model.dof_bodyid[x_dof]])
-    out_every = max(int(round(setup.output_dt_s / dt)), 1)
-    controller = make_controller(setup.abs, dt, R) if setup.brake_mode == "abs" else None
-    min_speed = float(setup.abs.get("min_speed_mps", 0.0))
 
-    # Initial state.
-    mujoco.mj_resetData(model, data)
-    mujoco.mj_forward(model, data)
-    settle_vertical(model, data, element)
-    data.qvel[x_dof] = setup.initial_speed_mps
-    data.qvel[hinge_dof] = setup.initial_speed_mps / R
-    data.time = -setup.pre_roll_s
-    model.dof_frictionloss[hinge_dof] = 0.0
-    n_pre = int(round(setup.pre_roll_s / dt))
+    columns: list[str]
+    n_pre: int = 0
+
+    def installed(self):  # pragma: no cover - interface
+        raise NotImplementedError
+
+    def pre_step(self) -> None:
+        pass
+
+
+def run_loop(model: mujoco.MjModel, data: mujoco.MjData, plant, stop_speed_mps: float | None,
+             stop_time_s: float | None, output_dt_s: float, est_total_s: float, recorder=None,
+             progress: Callable[[float], None] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+    """The one stepping loop of every vehicle: pre-roll, then control, step and record until a stop.
+
+    Stops when the plant's speed falls to stop_speed_mps (0: at rest, |v| <
+    0.01 m/s) or at stop_time_s after t = 0.  Returns the rows and
+    {stop_reason, steps, t0}.
+    """
+    dt = float(model.opt.timestep)
+    out_every = max(int(round(output_dt_s / dt)), 1)
     rows: list[tuple] = []
-    brake_work = 0.0
-    lockups, above = 0, False
-    v0 = x0 = None
-    stop_reason = "time"
-    t_limit = setup.stop_time_s if setup.stop_time_s is not None else math.inf
-    v_stop = setup.stop_speed_mps
-    at_rest = v_stop is not None and v_stop == 0.0
-    est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
-    est_total = min(est_total, t_limit)
-    command = 0.0
-    held = None
-    ke0 = None
-    step = 0
-    n_steps = 0
+    t_limit = stop_time_s if stop_time_s is not None else math.inf
+    at_rest = stop_speed_mps is not None and stop_speed_mps == 0.0
+    stop_reason, step = "time", 0
     try:
-        with element.installed(), (brake.installed() if brake is not None else contextlib.nullcontext()):
-            for _ in range(n_pre):
+        with plant.installed():
+            for _ in range(plant.n_pre):
+                plant.pre_step()
                 mujoco.mj_step(model, data)
             mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
-            t_brake0 = data.time
-            v0 = float(element.kinematics().v_c_mps)
-            x0 = float(data.qpos[x_qpos])
-            rim0 = tire.energy.rim_work_J
-            ke0 = _kinetic(model, data)
+            t0 = data.time
+            plant.start()
             while True:
-                t = data.time - t_brake0
-                kin = element.last.kinematics if element.last is not None else element.kinematics()
-                slip = element.last.slip.slip_ratio if element.last is not None else 0.0
-                # The braking friction: the road's friction force summed over the footprint.
-                fx = float(element.last.force.road_fx_N) if element.last is not None else 0.0
-                if setup.brake_mode == "abs":
-                    meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(data.qvel[hinge_dof]),
-                                          car_speed_mps=kin.v_c_mps if controller.name != "wheel_decel" else None)
-                    if kin.v_c_mps >= min_speed or min_speed == 0.0:
-                        command = controller.update(t, meas)
-                    else:
-                        if held is None:
-                            held = float(setup.abs.get("hold_torque_Nm", controller.torque_Nm))
-                        command = held
-                elif setup.brake_mode == "torque":
-                    command = setup.brake_torque_Nm
-                else:
-                    command = setup.lock_torque_Nm
-                if brake is not None:
-                    data.ctrl[brake.actuator_id] = command
-                else:
-                    model.dof_frictionloss[hinge_dof] = command
-                w_before = float(data.qvel[hinge_dof])
+                plant.control(data.time - t0)
                 mujoco.mj_step(model, data)
-                n_steps += 1
-                w_after = float(data.qvel[hinge_dof])
-                # The torque the brake applied over the step, > 0 opposing forward spin.
-                if brake is not None:
-                    brake_torque = -float(data.actuator_force[brake.actuator_id]) * brake_gear
-                else:
-                    brake_torque = -float(data.qfrc_constraint[hinge_dof])
-                brake_work += brake_torque * 0.5 * (w_before + w_after) * dt
+                plant.after_step()
                 step += 1
-                last = element.last
-                s = last.slip.slip_ratio
-                if s > LOCKUP_SLIP and not above:
-                    lockups += 1
-                above = s > LOCKUP_SLIP
-                v_now = float(data.qvel[x_dof])
-                t_now = data.time - t_brake0
+                v_now = plant.speed_mps()
+                t_now = data.time - t0
                 done = False
-                if v_stop is not None and (v_now <= v_stop if not at_rest else abs(v_now) < 0.01):
+                if stop_speed_mps is not None and (v_now <= stop_speed_mps if not at_rest else abs(v_now) < 0.01):
                     done, stop_reason = True, "speed"
                 if t_now >= t_limit - 1e-12:
                     done, stop_reason = True, ("time" if not done else stop_reason)
                 if step % out_every == 0 or done:
-                    f = last.force
-                    fz = float(f.fz_N)
-                    row = (t_now, last.slip.v_c_mps, last.slip.v_R_mps, s, abs(brake_torque), float(f.fx_N), float(f.fy_N),
-                           fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0), w_after,
-                           float(data.qpos[x_qpos]) - x0, command)
+                    row = plant.row(t_now)
                     rows.append(row)
                     if recorder is not None:
-                        recorder.log_step(t_now, dict(zip(COLUMNS, row)), data, element)
-                    if progress is not None and est_total > 0 and math.isfinite(est_total):
-                        progress(min(t_now / est_total, 1.0))
+                        recorder.log_step(t_now, dict(zip(plant.columns, row)), data, plant.recorded_element)
+                    if progress is not None and est_total_s > 0 and math.isfinite(est_total_s):
+                        progress(min(t_now / est_total_s, 1.0))
                 if done:
                     break
                 if not math.isfinite(v_now):
@@ -444,35 +364,194 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     mujoco.mj_forward(model, data)
     if progress is not None:
         progress(1.0)
-    wall = time.perf_counter() - wall0
-    arr = np.array(rows, dtype=float).reshape(-1, len(COLUMNS))
-    t_stop = float(data.time - t_brake0)
-    v1 = float(data.qvel[x_dof])
-    ke1 = _kinetic(model, data)
-    tire_abs = float(tire.energy.rim_work_J - rim0)
-    mean_slip = float(np.mean(arr[:, 3])) if len(arr) else 0.0
-    summary = {
-        "stop_time_s": t_stop,
-        "stop_distance_m": float(data.qpos[x_qpos]) - x0,
-        "stop_reason": stop_reason,
-        "v0_mps": v0,
-        "v1_mps": v1,
-        "mu_eff": (v0 - v1) / (G * t_stop) if t_stop > 0 else 0.0,
-        "mean_slip": mean_slip,
-        "wheel_lockups": lockups,
-        "sim_time_s": float(setup.pre_roll_s + t_stop),
-        "wall_time_s": wall,
-        "real_time_factor": float((setup.pre_roll_s + t_stop) / wall) if wall > 0 else None,
-        "physics_steps": n_steps + n_pre,
-        "timestep_s": dt,
-        "car_mass_kg": car_mass,
-        "energy": {"kinetic_lost_J": ke0 - ke1, "brake_work_J": brake_work, "tire_rim_work_J": tire_abs,
-                   "tire_friction_J": float(tire.energy.friction_J), "tire_body_damping_J": float(tire.energy.body_damping_J)},
-        "brake_mode": setup.brake_mode,
-        "brake_mechanism": setup.brake_mechanism,
-        "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
-        "scenario": {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(setup.mjcf)}},
-    }
+    arr = np.array(rows, dtype=float).reshape(-1, len(plant.columns))
+    return arr, {"stop_reason": stop_reason, "steps": step + plant.n_pre, "t0": t0}
+
+
+class QuarterCar(Plant):
+    """The quarter car of MODEL.md section 8 as a vehicle with one wheel (its x slide the car)."""
+
+    columns = COLUMNS
+
+    def __init__(self, model, data, element: TireElement, setup: VehicleSetup):
+        self.model, self.data, self.element, self.setup = model, data, element, setup
+        self.recorded_element = element
+        self.tire = element.tire
+        self.dt = float(model.opt.timestep)
+        self.R = self.tire.rolling_radius_m
+        self.hinge_dof = int(model.jnt_dofadr[element.joint_id])
+        self.brake = None
+        if setup.brake_mechanism == "actuator":
+            a = find_brake(model, element.joint_id)
+            if a < 0:
+                raise ScenarioError("brake.mechanism", f"the model has no mjtire brake actuator on hinge "
+                                    f"{element.hinge!r}: add <general joint=\"{element.hinge}\" {BRAKE_XML}/>, or "
+                                    f"set brake.mechanism = 'frictionloss'")
+            self.brake = Brake(model, data, a)
+            self.brake_gear = float(model.actuator_gear[a, 0])
+        xd = _slide_dofs(model, 0)
+        if len(xd) != 1:
+            raise ScenarioError("model.mjcf", f"expected one slide joint along world x for the car, found {len(xd)}")
+        self.x_dof = xd[0]
+        self.x_qpos = int(model.jnt_qposadr[[j for j in range(model.njnt) if model.jnt_dofadr[j] == self.x_dof][0]])
+        self.car_mass = float(model.body_subtreemass[model.dof_bodyid[self.x_dof]])
+        self.controller = make_controller(setup.abs, self.dt, self.R) if setup.brake_mode == "abs" else None
+        self.min_speed = float(setup.abs.get("min_speed_mps", 0.0))
+        self.n_pre = int(round(setup.pre_roll_s / self.dt))
+        self.brake_work, self.lockups, self._above = 0.0, 0, False
+        self.command, self.held = 0.0, None
+
+    def initial_state(self) -> None:
+        m, d, s = self.model, self.data, self.setup
+        mujoco.mj_resetData(m, d)
+        mujoco.mj_forward(m, d)
+        settle_vertical(m, d, self.element)
+        d.qvel[self.x_dof] = s.initial_speed_mps
+        d.qvel[self.hinge_dof] = s.initial_speed_mps / self.R
+        d.time = -s.pre_roll_s
+        m.dof_frictionloss[self.hinge_dof] = 0.0
+
+    def installed(self):
+        stack = contextlib.ExitStack()
+        stack.enter_context(self.element.installed())
+        if self.brake is not None:
+            stack.enter_context(self.brake.installed())
+        return stack
+
+    def start(self) -> None:
+        self.v0 = float(self.element.kinematics().v_c_mps)
+        self.x0 = float(self.data.qpos[self.x_qpos])
+        self.rim0 = self.tire.energy.rim_work_J
+        self.ke0 = _kinetic(self.model, self.data)
+
+    def speed_mps(self) -> float:
+        return float(self.data.qvel[self.x_dof])
+
+    def control(self, t: float) -> None:
+        el, d, s = self.element, self.data, self.setup
+        kin = el.last.kinematics if el.last is not None else el.kinematics()
+        slip = el.last.slip.slip_ratio if el.last is not None else 0.0
+        # The braking friction: the road's friction force summed over the footprint.
+        fx = float(el.last.force.road_fx_N) if el.last is not None else 0.0
+        if s.brake_mode == "abs":
+            c = self.controller
+            meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(d.qvel[self.hinge_dof]),
+                                  car_speed_mps=kin.v_c_mps if c.name != "wheel_decel" else None)
+            if kin.v_c_mps >= self.min_speed or self.min_speed == 0.0:
+                self.command = c.update(t, meas)
+            else:
+                if self.held is None:
+                    self.held = float(s.abs.get("hold_torque_Nm", c.torque_Nm))
+                self.command = self.held
+        elif s.brake_mode == "torque":
+            self.command = s.brake_torque_Nm
+        else:
+            self.command = s.lock_torque_Nm
+        if self.brake is not None:
+            d.ctrl[self.brake.actuator_id] = self.command
+        else:
+            self.model.dof_frictionloss[self.hinge_dof] = self.command
+        self._w_before = float(d.qvel[self.hinge_dof])
+
+    def after_step(self) -> None:
+        d = self.data
+        w_after = float(d.qvel[self.hinge_dof])
+        # The torque the brake applied over the step, > 0 opposing forward spin.
+        if self.brake is not None:
+            self.brake_torque = -float(d.actuator_force[self.brake.actuator_id]) * self.brake_gear
+        else:
+            self.brake_torque = -float(d.qfrc_constraint[self.hinge_dof])
+        self.brake_work += self.brake_torque * 0.5 * (self._w_before + w_after) * self.dt
+        s = self.element.last.slip.slip_ratio
+        if s > LOCKUP_SLIP and not self._above:
+            self.lockups += 1
+        self._above = s > LOCKUP_SLIP
+        self._w_after = w_after
+
+    def row(self, t_now: float) -> tuple:
+        last = self.element.last
+        f = last.force
+        fz = float(f.fz_N)
+        return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
+                float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0),
+                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command)
+
+    def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
+        m, d, setup, tire = self.model, self.data, self.setup, self.tire
+        t_stop = float(d.time - info["t0"])
+        v1 = float(d.qvel[self.x_dof])
+        ke1 = _kinetic(m, d)
+        v0 = self.v0
+        return {
+            "stop_time_s": t_stop,
+            "stop_distance_m": float(d.qpos[self.x_qpos]) - self.x0,
+            "stop_reason": info["stop_reason"],
+            "v0_mps": v0,
+            "v1_mps": v1,
+            "mu_eff": (v0 - v1) / (G * t_stop) if t_stop > 0 else 0.0,
+            "mean_slip": float(np.mean(arr[:, 3])) if len(arr) else 0.0,
+            "wheel_lockups": self.lockups,
+            "sim_time_s": float(setup.pre_roll_s + t_stop),
+            "wall_time_s": wall,
+            "real_time_factor": float((setup.pre_roll_s + t_stop) / wall) if wall > 0 else None,
+            "physics_steps": info["steps"],
+            "timestep_s": self.dt,
+            "car_mass_kg": self.car_mass,
+            "energy": {"kinetic_lost_J": self.ke0 - ke1, "brake_work_J": self.brake_work,
+                       "tire_rim_work_J": float(tire.energy.rim_work_J - self.rim0),
+                       "tire_friction_J": float(tire.energy.friction_J),
+                       "tire_body_damping_J": float(tire.energy.body_damping_J)},
+            "brake_mode": setup.brake_mode,
+            "brake_mechanism": setup.brake_mechanism,
+            "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
+            "scenario": {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(setup.mjcf)}},
+        }
+
+
+def load_model(mjcf: Path, timestep_s: float | None) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    try:
+        model = mujoco.MjModel.from_xml_path(str(mjcf))
+    except Exception as exc:  # compile errors: one line
+        raise ScenarioError("model.mjcf", f"{mjcf}: {str(exc).splitlines()[0] if str(exc) else exc}") from None
+    if timestep_s is not None:
+        model.opt.timestep = timestep_s
+    return model, mujoco.MjData(model)
+
+
+def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=None,
+                progress: Callable[[float], None] | None = None) -> VehicleResult:
+    """Run a kind = "vehicle" (quarter car) or kind = "car" scenario (dict, as from TOML).
+
+    recorder: None or an object with `log_step(t, row_dict, data, element)`
+    (called every output step) and `close()` (called at the end).
+    progress: None or `progress(fraction)` with fraction in [0, 1].
+    """
+    if isinstance(scenario, dict) and scenario.get("kind") == "car":
+        from .maneuvers import run_car
+
+        return run_car(scenario, Path(base_dir), recorder=recorder, progress=progress)
+    base_dir = Path(base_dir)
+    setup = resolve(scenario, base_dir)
+    params = tire_params(scenario, base_dir)
+    surfaces = scenario_surfaces(scenario, base_dir)
+    wall0 = time.perf_counter()
+    model, data = load_model(setup.mjcf, setup.timestep_s)
+    tire = Tire(params)
+    try:
+        element = TireElement(model, data, tire, body=setup.body, hinge=setup.hinge, surfaces=surfaces)
+    except TireElementError as exc:
+        if str(exc).startswith("surfaces."):
+            f, _, problem = str(exc).partition(": ")
+            raise ScenarioError(f, problem) from None
+        f = "model.body" if "no body" in str(exc) else ("model.timestep_s" if "timestep" in str(exc) else "model")
+        raise ScenarioError(f, str(exc)) from None
+    plant = QuarterCar(model, data, element, setup)
+    plant.initial_state()
+    v_stop, t_limit = setup.stop_speed_mps, setup.stop_time_s
+    est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
+    est_total = min(est_total, t_limit if t_limit is not None else math.inf)
+    arr, info = run_loop(model, data, plant, v_stop, t_limit, setup.output_dt_s, est_total, recorder, progress)
+    summary = plant.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(COLUMNS, arr, summary, element)
 
 
@@ -489,6 +568,13 @@ def run_main(args) -> int:
 
     path = Path(args.scenario)
     data = apply_overrides(load_toml(path), list(getattr(args, "overrides", []) or []))
+    is_car = data.get("kind") == "car"
+    if is_car:
+        from .maneuvers import resolve_car
+
+        resolve_car(data, path.parent)  # a bad key exits before anything runs
+        if getattr(args, "rrd", None):
+            raise ScenarioError("--rrd", "recording a car run is not supported yet")
     recorder = None
     if getattr(args, "rrd", None):
         recorder = _make_recorder(args.rrd, data)
@@ -500,6 +586,14 @@ def run_main(args) -> int:
     write_csv_atomic(out / "timeseries.csv", result.columns, result.rows.tolist())
     write_json_atomic(out / "summary.json", result.summary)
     s = result.summary
+    if is_car:
+        figs = {k: v for k, v in s["maneuver"].items() if isinstance(v, (int, float, bool)) and v is not None}
+        brake = (f"stop {s['stop_distance_m']:.2f} m in {s['stop_time_s']:.3f} s, mean decel {s['mean_decel_mps2']:.2f} "
+                 f"m/s^2, " if s.get("stop_distance_m") is not None else "")
+        print(f"{path.name}: {brake}max a_y {s['max_lateral_accel_mps2']:.2f} m/s^2, "
+              + ", ".join(f"{k} {v:.4g}" if not isinstance(v, bool) else f"{k} {v}" for k, v in figs.items())
+              + f"; RTF {s['real_time_factor']:.2f} -> {out}")
+        return 0
     print(f"{path.name}: {s['v0_mps']:.2f} -> {s['v1_mps']:.2f} m/s in {s['stop_time_s']:.3f} s, "
           f"{s['stop_distance_m']:.2f} m, mu_eff {s['mu_eff']:.3f}, mean slip {s['mean_slip']:.3f}, "
           f"lockups {s['wheel_lockups']}, wall {s['wall_time_s']:.1f} s -> {out}")
