@@ -1,0 +1,170 @@
+"""Car runs (kind = "car"): the drivers, the scenario contract, and physical facts of short maneuvers."""
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from mjtire.cli import main
+from mjtire.drivers import BrakePedal, CarState, PurePursuit, SineDwellSteer, SpeedController, StepSteer, TableSteer
+from mjtire.maneuvers import WHEELS, car_columns, resolve_car
+from mjtire.scenario import ScenarioError, apply_overrides, load_toml
+from mjtire.vehicle import run_vehicle
+
+ROOT = Path(__file__).resolve().parent.parent
+SCEN = ROOT / "scenarios"
+CAR_SCENARIOS = sorted(p.stem for p in SCEN.glob("car_*.toml"))
+G = 9.80665
+FAST = ['tires.fidelity="fast"']
+
+
+def run(name, *overrides):
+    data = apply_overrides(load_toml(SCEN / f"{name}.toml"), FAST + list(overrides))
+    res = run_vehicle(data, SCEN)
+    return res, {c: res.rows[:, i] for i, c in enumerate(res.columns)}
+
+
+# -- drivers -------------------------------------------------------------------
+
+def test_sine_with_dwell_holds_the_second_peak_and_ends_at_zero():
+    s = SineDwellSteer(10.0, frequency_Hz=0.7, dwell_s=0.5, start_s=1.0)
+    a = math.radians(10.0)
+    assert s.update(0.9) == 0.0 and s.update(1.0 + 0.25 / 0.7) == pytest.approx(a)
+    t_peak = 1.0 + 0.75 / 0.7
+    for t in (t_peak, t_peak + 0.25, t_peak + 0.49):
+        assert s.update(t) == pytest.approx(-a)
+    assert s.end_of_steer_s == pytest.approx(1.0 + 1 / 0.7 + 0.5)
+    assert s.update(s.end_of_steer_s - 1e-4) == pytest.approx(0.0, abs=1e-3)
+    assert s.update(s.end_of_steer_s + 0.1) == 0.0
+
+
+def test_step_and_table_profiles():
+    st = StepSteer(-3.0, start_s=0.5, rise_s=0.2)
+    assert st.update(0.5) == 0.0 and st.update(0.6) == pytest.approx(math.radians(-1.5))
+    assert st.update(2.0) == pytest.approx(math.radians(-3.0)) and st.half_steer_s == pytest.approx(0.6)
+    tb = TableSteer([0.0, 1.0, 2.0], [0.0, 4.0, 0.0])
+    assert tb.update(0.5) == pytest.approx(math.radians(2.0)) and tb.update(5.0) == 0.0
+
+
+def test_pure_pursuit_on_a_circle_steers_the_kinematic_angle():
+    """On the circle, heading along it, pure pursuit's angle is atan(l / R) to within the chord's effect."""
+    R, L = 40.0, 2.7
+    phi = np.linspace(0, 2 * np.pi, 720, endpoint=False)
+    pp = PurePursuit(np.column_stack([R * np.sin(phi), R * (1 - np.cos(phi))]), L, 0.0, lookahead_time_s=0.0,
+                     min_lookahead_m=5.0, closed=True)
+    d = pp.update(0.0, CarState(0.0, 0.0, 0.0, 15.0))
+    assert d == pytest.approx(math.atan(L / R), rel=0.01)
+    pm = PurePursuit(np.column_stack([R * np.sin(phi), -R * (1 - np.cos(phi))]), L, lookahead_time_s=0.0,
+                     min_lookahead_m=5.0, closed=True)
+    assert pm.update(0.0, CarState(0.0, 0.0, 0.0, 15.0)) == pytest.approx(-d, rel=1e-6)
+
+
+def test_speed_controller_and_pedal():
+    sc = SpeedController(20.0, mass_kg=1500.0, wheel_radius_m=0.3)
+    assert sc.update(0.0, CarState(0, 0, 0, 18.0)) > 0 > sc.update(0.01, CarState(0, 0, 0, 22.0))
+    bp = BrakePedal(1500.0, 0.3, decel_mps2=5.0, front_share=0.7, start_s=1.0, rise_s=0.0)
+    c = bp.update(1.5)
+    assert 2 * (c.front_Nm + c.rear_Nm) == pytest.approx(1500 * 5.0 * 0.3) and c.front_Nm / c.rear_Nm == pytest.approx(7 / 3)
+    assert bp.update(0.5).front_Nm == 0.0
+
+
+# -- the scenario contract -----------------------------------------------------
+
+@pytest.mark.parametrize("name", CAR_SCENARIOS)
+def test_shipped_car_scenarios_resolve(name):
+    data = load_toml(SCEN / f"{name}.toml")
+    assert data["kind"] == "car"
+    assert resolve_car(data, SCEN).mjcf.is_file()
+
+
+@pytest.mark.parametrize("override, field", [
+    ("steer.foo=1", "steer.foo"),
+    ("tires.xx.fidelity=\"fast\"", "tires.xx"),
+    ("abs.rx.target_slip=0.1", "abs.rx"),
+    ("brake.mode=\"hard\"", "brake.mode"),
+    ("tires.fl.temperature_Q=3", "tires.fl.temperature_Q"),
+    ("steer.kind=\"path\"", "steer.radius_m"),
+])
+def test_bad_car_keys_exit_2_naming_them(override, field, tmp_path, capsys):
+    rc = main(["run", str(SCEN / "car_step_steer.toml"), "--out", str(tmp_path), "--set", override])
+    err = capsys.readouterr().err.strip()
+    assert rc == 2 and err.startswith(f"error: {field}") and "\n" not in err and not (tmp_path / "summary.json").exists()
+
+
+def test_circle_inside_the_turning_radius_cannot_start(tmp_path, capsys):
+    rc = main(["run", str(SCEN / "car_steady_circle.toml"), "--out", str(tmp_path), "--set", "steer.radius_m=3.0"])
+    err = capsys.readouterr().err
+    assert rc == 2 and "steer.radius_m" in err and "turning radius" in err
+
+
+def test_wheel_override_reaches_that_wheel_only():
+    data = apply_overrides(load_toml(SCEN / "car_step_steer.toml"), ['tires.rr.temperature_C=20.0'])
+    from mjtire.maneuvers import wheel_tire_params
+
+    fl, rr = (wheel_tire_params(data["tires"], w, SCEN) for w in ("fl", "rr"))
+    assert fl.friction.temperature_C == 80.0 and rr.friction.temperature_C == 20.0
+
+
+# -- physics -------------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def step_pair():
+    """Step steer at 15 m/s, +-2 deg, 2 s after the step (fast tires)."""
+    over = ["car.initial_speed_mps=15.0", "speed.target_mps=15.0", "stop.time_s=2.5", "steer.rise_s=0.1"]
+    return run("car_step_steer", *over, "steer.amplitude_deg=2.0"), run("car_step_steer", *over,
+                                                                        "steer.amplitude_deg=-2.0")
+
+
+def test_steady_cornering_ay_is_v_times_yaw_rate_and_loads_carry_the_weight(step_pair):
+    (res, c), _ = step_pair
+    assert res.columns == car_columns()
+    late = c["t_s"] > 2.0
+    ay, v, r = c["ay_mps2"][late].mean(), c["vx_mps"][late].mean(), c["yaw_rate_radps"][late].mean()
+    assert ay > 1.0 and r > 0  # a left turn: positive yaw rate, lateral acceleration to the left
+    assert ay == pytest.approx(v * r, rel=0.02)
+    weight = res.summary["car"]["mass_kg"] * G
+    loads = sum(c[f"{w}_Fz_N"][late] for w in WHEELS)
+    assert loads.mean() == pytest.approx(weight, rel=0.01)
+    assert sum(res.summary["car"]["static_wheel_loads_N"].values()) == pytest.approx(weight, rel=0.01)
+    # Load transfer to the outside (right) wheels, and the front wheels slip outwards (slip angle < 0 on the left turn).
+    assert c["fr_Fz_N"][late].mean() > c["fl_Fz_N"][late].mean()
+    assert c["fl_slip_angle_deg"][late].mean() < 0 and c["fl_Fy_N"][late].mean() > 0
+
+
+def test_mirrored_step_steer_mirrors_the_yaw_rate(step_pair):
+    (_, a), (_, b) = step_pair
+    late = a["t_s"] > 1.0
+    assert np.mean(b["yaw_rate_radps"][late]) == pytest.approx(-np.mean(a["yaw_rate_radps"][late]), rel=0.01)
+    assert np.max(np.abs(a["yaw_rate_radps"] + b["yaw_rate_radps"])) < 0.01 * np.max(np.abs(a["yaw_rate_radps"]))
+
+
+@pytest.fixture(scope="module")
+def braking_pair():
+    over = ["car.initial_speed_mps=12.0"]
+    return run("car_abs_100kmh", *over), run("car_locked_100kmh", *over)
+
+
+@pytest.mark.slow
+def test_abs_stop_beats_the_locked_stop_and_not_the_friction_limit(braking_pair):
+    from mjtire.rig import steady_state
+    from mjtire.scenario import tire_params
+    from mjtire.tire import Tire
+
+    (abs_, ca), (lock, cl) = braking_pair
+    d_abs, d_lock = abs_.summary["stop_distance_m"], lock.summary["stop_distance_m"]
+    assert abs_.summary["stop_reason"] == lock.summary["stop_reason"] == "speed"
+    assert d_abs < d_lock
+    # No car stops shorter than its tires' best friction allows: mu_max on the rig at the static loads.
+    tire = Tire(tire_params({"tire": {"preset": "passenger", "temperature_C": 80.0, "fidelity": "fast"}}, SCEN))
+    loads = abs_.summary["car"]["static_wheel_loads_N"]
+    mu_max = max(steady_state(tire, 10.0, s, 0.0, load, fresh=True).mu_x
+                 for load in (loads["fl"], loads["rl"]) for s in (0.02, 0.025, 0.03, 0.04, 0.06))
+    v0 = abs_.summary["brake_start_speed_mps"]
+    assert d_abs >= v0 ** 2 / (2 * mu_max * G)
+
+
+def test_straight_braking_on_a_symmetric_road_keeps_its_heading(braking_pair):
+    for _, c in braking_pair:
+        assert np.max(np.abs(np.degrees(c["yaw_rad"]))) < 0.5
+        assert c["v_mps"][-1] < 0.05
