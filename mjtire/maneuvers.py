@@ -35,7 +35,9 @@ Scenario contract (tables; unknown keys are errors naming them, exit 2):
   lock_torque_Nm (20000); abs: the four channels of `[abs]`.
 - `[abs]` the quarter car's keys (algorithm, torque_step_Nm, period_s,
   target_slip, ...), `[abs.fl]` etc. per wheel; each wheel's controller sees
-  its own slip, friction force, spin and wheel-centre speed.
+  its own slip, friction force, spin and wheel-centre speed; rear_select_low
+  = true gives both rear wheels the lower of their two torques (production
+  ABS's select-low, for stability on mu-split).
 
 Signs (ISO 8855; MODEL.md section 1 per wheel): x forward, y left, yaw
 counter-clockwise; steer > 0 turns left; a_y > 0 towards the left; sideslip
@@ -89,6 +91,7 @@ WHEEL_COLUMNS = ["slip", "slip_angle_deg", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "bra
                  "omega_radps"]
 BODY_COLUMNS = ["t_s", "x_m", "y_m", "yaw_rad", "v_mps", "vx_mps", "vy_mps", "yaw_rate_radps", "ax_mps2", "ay_mps2",
                 "sideslip_deg", "steer_deg"]
+DLC_START_M = 20.0  # where the double lane change's first section begins (world x)
 STEER_KINDS = ("none", "step", "ramp", "sine_dwell", "table", "path")
 BRAKE_MODES = ("none", "pedal", "abs", "lock")
 _TOP = {"kind", "name", "description", "model", "car", "stop", "tires", "surfaces", "steer", "speed", "brake", "abs"}
@@ -225,8 +228,10 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
     if brake.get("front_share", 0.7) > 1.0:
         raise ScenarioError("brake.front_share", f"must be in [0, 1], got {brake['front_share']!r}")
     ab = dict(check_keys(data.get("abs"), _ABS_KEYS | set(data.get("abs") or {}), "abs"))
+    if not isinstance(ab.get("rear_select_low", False), bool):
+        raise ScenarioError("abs.rear_select_low", f"must be true or false, got {ab['rear_select_low']!r}")
     for k, v in ab.items():
-        if k not in _ABS_KEYS:
+        if k not in _ABS_KEYS and k != "rear_select_low":
             if k not in WHEELS:
                 raise _unknown_wheel("abs", k) if isinstance(v, dict) else ScenarioError(
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
@@ -255,21 +260,23 @@ def dlc_gates(car_width_m: float) -> list[tuple[float, float, float, float]]:
     offset 3.5 m to the left of lane 1's left edge... here its right edge is
     lane 1's left edge + 1 m), 4 (25 m, free), 5 (15 m, 1.3 w + 0.25, lane 1
     line at its right edge... aligned right with lane 1), 6 (15 m).  y = 0
-    is lane 1's centre line.
+    is lane 1's centre line; the course starts at x = DLC_START_M (the car starts near x = 0).
     """
     w1, w3, w5 = 1.1 * car_width_m + 0.25, car_width_m + 1.0, min(1.3 * car_width_m + 0.25, 3.0)
     y1r = -w1 / 2
     y3r = w1 / 2 + 1.0  # lane 3's right edge, 1 m left of lane 1's left edge
-    return [(0.0, 15.0, w1 / 2, y1r), (45.0, 70.0, y3r + w3, y3r), (95.0, 110.0, y1r + w5, y1r)]
+    x = DLC_START_M
+    return [(x, x + 15.0, w1 / 2, y1r), (x + 45.0, x + 70.0, y3r + w3, y3r), (x + 95.0, x + 110.0, y1r + w5, y1r)]
 
 
 def dlc_path(car_width_m: float) -> np.ndarray:
     """Centre line through the ISO 3888-1 gates (straight runs joined by cosine transitions)."""
     g = dlc_gates(car_width_m)
     c = [0.5 * (a[2] + a[3]) for a in g]
-    xs = np.arange(-30.0, 160.0, 0.5)
+    xs = np.arange(-30.0, 180.0, 0.5)
     ys = np.empty_like(xs)
-    for i, x in enumerate(xs):
+    for i, xw in enumerate(xs):
+        x = xw - DLC_START_M
         if x <= 15.0:
             ys[i] = c[0]
         elif x < 45.0:
@@ -389,8 +396,9 @@ class Car:
                                     rise_s=float(b.get("rise_s", 0.1)))
         self.lock_torque = float(b.get("lock_torque_Nm", 2.0e4))
         self.abs = {}
+        self.select_low = False
         if self.brake_mode == "abs":
-            base = {k: v for k, v in s.abs.items() if k not in WHEELS}
+            base = {k: v for k, v in s.abs.items() if k not in WHEELS and k != "rear_select_low"}
             for w in WHEELS:
                 tbl = {**base, **(s.abs.get(w) or {})}
                 try:
@@ -399,6 +407,7 @@ class Car:
                     raise ScenarioError(exc.field if w not in s.abs else exc.field.replace("abs", f"abs.{w}", 1),
                                         exc.problem) from None
             self.abs_min_speed = float(base.get("min_speed_mps", 0.0))
+        self.select_low = bool(s.abs.get("rear_select_low", False))
 
     def _path_follower(self, st: dict) -> PurePursuit:
         path = st.get("path", "circle")
@@ -532,17 +541,21 @@ class Car:
             if self.motor_act[w] >= 0:
                 d.ctrl[self.motor_act[w]] = self.drive[w] / self.motor_gear[w]
         # Brakes.
-        for w in WHEELS:
-            T = 0.0
-            if braking:
+        torque = dict.fromkeys(WHEELS, 0.0)
+        if braking:
+            for w in WHEELS:
                 if self.brake_mode == "lock":
-                    T = self.lock_torque
+                    torque[w] = self.lock_torque
                 elif self.brake_mode == "pedal":
                     cmd = self.pedal.update(t)
-                    T = cmd.front_Nm if w[0] == "f" else cmd.rear_Nm
+                    torque[w] = cmd.front_Nm if w[0] == "f" else cmd.rear_Nm
                 else:
-                    T = self._abs_torque(w, t - self.brake_t0)
-            d.ctrl[self.brake_act[w]] = T
+                    torque[w] = self._abs_torque(w, t - self.brake_t0)
+            if self.brake_mode == "abs" and self.select_low:
+                # Production ABS's select-low rear axle: both rear wheels get the lower torque (stability on mu-split).
+                torque["rl"] = torque["rr"] = min(torque["rl"], torque["rr"])
+        for w in WHEELS:
+            d.ctrl[self.brake_act[w]] = torque[w]
 
     def _abs_torque(self, w: str, t: float) -> float:
         el, c = self.tires[w], self.abs[w]
@@ -563,8 +576,9 @@ class Car:
         pass
 
     def speed_mps(self) -> float:
+        """The CG's speed over the ground (a car sliding sideways is not at rest)."""
         st, _ = self.state()
-        return st.vx_mps
+        return st.speed_mps
 
     def row(self, t_now: float) -> tuple:
         d = self.data
@@ -729,11 +743,12 @@ def dlc_figures(col: dict, car: Car) -> dict:
         margin = np.minimum(yl - (y[sel] + ext), (y[sel] - ext) - yr)
         worst = min(worst, float(np.min(margin)))
         passed = passed and bool(np.all(margin >= 0))
-    course = (x >= 0) & (x <= 125.0)
+    course = (x >= DLC_START_M) & (x <= DLC_START_M + 125.0)
     return {"dlc_passed": passed, "dlc_min_margin_m": worst,
             "dlc_max_lateral_accel_mps2": float(np.max(np.abs(col["ay_mps2"][course]))) if np.any(course) else None,
             "dlc_max_sideslip_deg": float(np.max(np.abs(col["sideslip_deg"][course]))) if np.any(course) else None,
-            "dlc_exit_speed_mps": float(np.interp(125.0, x, col["v_mps"])) if x[-1] >= 125.0 else None}
+            "dlc_exit_speed_mps": (float(np.interp(DLC_START_M + 125.0, x, col["v_mps"]))
+                                   if x[-1] >= DLC_START_M + 125.0 else None)}
 
 
 # -- the run -----------------------------------------------------------------

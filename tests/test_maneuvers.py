@@ -9,7 +9,7 @@ import pytest
 from mjtire.cli import main
 from mjtire.drivers import BrakePedal, CarState, PurePursuit, SineDwellSteer, SpeedController, StepSteer, TableSteer
 from mjtire.maneuvers import WHEELS, car_columns, resolve_car
-from mjtire.scenario import ScenarioError, apply_overrides, load_toml
+from mjtire.scenario import apply_overrides, load_toml
 from mjtire.vehicle import run_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
