@@ -168,3 +168,17 @@ def test_straight_braking_on_a_symmetric_road_keeps_its_heading(braking_pair):
     for _, c in braking_pair:
         assert np.max(np.abs(np.degrees(c["yaw_rad"]))) < 0.5
         assert c["v_mps"][-1] < 0.05
+
+
+# Figures of the quarter-car scenarios from the runner before it ran every vehicle through one loop
+# (main at 08642af): the reshaped runner must give the same physics.
+QUARTER_CAR_BEFORE = {"abs_known_slip": (2.134, 39.504, 0.8127), "locked_wheel": (3.461, 63.513, 0.5010)}
+
+
+@pytest.mark.parametrize("name", sorted(QUARTER_CAR_BEFORE))
+def test_quarter_car_results_unchanged_by_the_common_runner(name):
+    s = run_vehicle(load_toml(SCEN / f"{name}.toml"), SCEN).summary
+    t, x, mu = QUARTER_CAR_BEFORE[name]
+    assert s["stop_time_s"] == pytest.approx(t, rel=0.005)
+    assert s["stop_distance_m"] == pytest.approx(x, rel=0.005)
+    assert s["mu_eff"] == pytest.approx(mu, rel=0.005)
