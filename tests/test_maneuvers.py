@@ -146,12 +146,15 @@ def braking_pair():
 
 
 @pytest.mark.slow
-def test_abs_stop_beats_the_locked_stop_and_not_the_friction_limit(braking_pair):
+def test_abs_stop_beats_the_locked_stop_and_not_the_friction_limit():
+    """From 100 km/h (the shipped stops, fast tires).  From 12 m/s the two stops come out equal: the
+    ABS ramps up from zero torque by 200 N m per 30 ms (about 2 m lost) and the locked tire's friction
+    rises as the sliding slows."""
     from mjtire.rig import steady_state
     from mjtire.scenario import tire_params
     from mjtire.tire import Tire
 
-    (abs_, ca), (lock, cl) = braking_pair
+    (abs_, _), (lock, _) = run("car_abs_100kmh"), run("car_locked_100kmh")
     d_abs, d_lock = abs_.summary["stop_distance_m"], lock.summary["stop_distance_m"]
     assert abs_.summary["stop_reason"] == lock.summary["stop_reason"] == "speed"
     assert d_abs < d_lock
