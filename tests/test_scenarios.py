@@ -28,6 +28,12 @@ def test_scenario_loads_and_resolves(path):
     if kind == "sweep":
         spec = load_sweep(path)
         assert sum(len(c) for c in plan_points(spec)) >= 1
+    elif kind == "car":
+        from mjtire.maneuvers import WHEELS, resolve_car, wheel_tire_params
+
+        resolve_car(data, path.parent)
+        for w in WHEELS:
+            wheel_tire_params(data.get("tires") or {}, w, path.parent)
     else:
         tire_params(data, path.parent)
 
