@@ -612,7 +612,9 @@ class Car:
             out["brake_start_speed_mps"] = self.brake_v0
         else:
             out["stop_time_s"] = out["stop_distance_m"] = out["mean_decel_mps2"] = None
-        out["max_lateral_accel_mps2"] = float(np.max(np.abs(col["ay_mps2"]))) if len(arr) else 0.0
+        # While moving: at rest a held brake rings and the differenced a_y means nothing.
+        moving = col["v_mps"] > 2.0
+        out["max_lateral_accel_mps2"] = float(np.max(np.abs(col["ay_mps2"][moving]))) if np.any(moving) else 0.0
         late = col["t_s"] >= t_end - 0.5
         out["yaw_rate_steady_radps"] = float(np.mean(col["yaw_rate_radps"][late])) if np.any(late) else 0.0
         out["maneuver"] = maneuver_figures(self, col, scenario)
@@ -680,7 +682,7 @@ def maneuver_figures(car: Car, col: dict, scenario: dict) -> dict:
         out["passes_fmvss126"] = bool(abs(out["yaw_rate_ratio_1_00s"]) <= 0.35 and abs(out["yaw_rate_ratio_1_75s"]) <= 0.20
                                       and abs(out["lateral_displacement_1_07s_m"]) >= 1.83)
     st = car.setup.steer
-    if st.get("kind") == "path" and st.get("path", "circle") == "circle" and len(t):
+    if st.get("kind") == "path" and st.get("path", "circle") == "circle" and car.hold_s is None and len(t):
         out.update(circle_figures(col, float(st["radius_m"]), car))
     if st.get("kind") == "path" and st.get("path") == "double_lane_change" and len(t):
         out.update(dlc_figures(col, car))
