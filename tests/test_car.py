@@ -56,18 +56,27 @@ def test_standing_car_carries_its_weight_and_copies_outputs_to_mujoco():
 
 @pytest.mark.slow
 def test_parked_on_a_15_percent_slope_with_brakes_held():
-    """The car settles on the slope and then moves less than 1 mm in 5 s (at MuJoCo's default 2 ms step)."""
+    """The car settles on the slope and then moves less than 1 mm in 5 s (at MuJoCo's default 2 ms step).
+    It settles for 2 s with extra damping on its free joint: its fore-aft mode on the tires (4-5 Hz) is
+    damped by the tires' Kelvin-Voigt dampers alone, under 1 %, and would ring for many seconds."""
     m, d, tires = sedan("scene_slope.xml")
     m.opt.timestep = 0.002
     phi = -math.atan(0.15)
     n = np.array([math.sin(phi), 0.0, math.cos(phi)])
-    d.qpos[0:3] = 0.298 * n
-    d.qpos[3:7] = (math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0)
+    mujoco.mj_resetDataKeyframe(m, d, 0)  # "standing" on level ground, turned onto the slope
+    d.qpos[0:3] = d.qpos[2] * n
+    tilted = np.zeros(4)
+    mujoco.mju_mulQuat(tilted, np.array([math.cos(phi / 2), 0.0, math.sin(phi / 2), 0.0]), d.qpos[3:7].copy())
+    d.qpos[3:7] = tilted
     mujoco.mj_forward(m, d)
     path, along = [], []
+    damping = m.dof_damping.copy()
+    m.dof_damping[0:6] = (2e4, 2e4, 2e4, 5e3, 5e3, 5e3)
     with tires.installed():
         tires.set_brake(3000.0)
         while d.time < 7.0 - 1e-9:
+            if d.time > 2.0 - 1e-9:
+                m.dof_damping[:] = damping
             mujoco.mj_step(m, d)
             if d.time > 2.0 - 1e-9:
                 path.append(d.qpos[0:3].copy())
