@@ -9,7 +9,9 @@ Scenario contract (tables; unknown keys are errors naming them, exit 2):
 
 - `[model]` mjcf (default "sedan/scene.xml", relative to the scenario or to
   `models/`), timestep_s (default 0.002), wheels ({fl = "front_left_wheel",
-  ...}: the wheel bodies; default the sedan's).
+  ...}: the wheel bodies; default the sedan's), threads (the tires' kernels
+  run on that many threads; default the cores, at most 4; the results are
+  the same bits whatever the number).
 - `[car]` initial_speed_mps, pre_roll_s (0.3: settles the tires rolling
   before t = 0), output_dt_s (0.01).
 - `[stop]` speed_mps (0: at rest) and/or time_s (after t = 0).
@@ -59,6 +61,7 @@ static_wheel_loads_N).
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -152,6 +155,7 @@ class CarSetup:
     speed: dict | None
     brake: dict
     abs: dict
+    threads: int = 1
 
 
 def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
@@ -163,7 +167,10 @@ def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
 def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
     """Check a car scenario's tables (ScenarioError naming the key on any problem)."""
     check_keys(data, _TOP, "scenario")
-    mdl = check_keys(data.get("model"), {"mjcf", "timestep_s", "wheels"}, "model")
+    mdl = check_keys(data.get("model"), {"mjcf", "timestep_s", "wheels", "threads"}, "model")
+    threads = mdl.get("threads", min(os.cpu_count() or 1, 4))
+    if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 64:
+        raise ScenarioError("model.threads", f"must be an integer 1..64, got {threads!r}")
     mjcf = resolve_path(mdl.get("mjcf", "sedan/scene.xml"), base_dir, "model.mjcf", MODELS_DIR)
     ts = number(mdl.get("timestep_s", 0.002), "model.timestep_s", 1e-5, 2e-3)
     wb = dict(SEDAN_WHEELS)
@@ -236,7 +243,7 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
                 raise _unknown_wheel("abs", k) if isinstance(v, dict) else ScenarioError(
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
             check_keys(v, _ABS_KEYS - {"algorithm", "sampling"}, f"abs.{k}")
-    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab)
+    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads)
 
 
 # -- the car's geometry and state -------------------------------------------
@@ -302,7 +309,7 @@ class Car:
         surfaces = scenario_surfaces(scenario, base_dir)
         try:
             self.tires = attach(model, data, [Wheel(setup.wheel_bodies[w], params=params[w], name=w) for w in WHEELS],
-                                surfaces=surfaces)
+                                surfaces=surfaces, threads=setup.threads)
         except TireElementError as exc:
             text = str(exc)
             if text.startswith("surfaces."):
