@@ -7,6 +7,9 @@ What is drawn depends on what each result directory holds:
   slip and/or slip angle), each overlaying every sweep given (legend: the
   scenario's name from summary.json, else the directory's name; one line per
   value of the other slip variable when it takes several).
+- ``timeseries.csv`` of a car run: ``car_<label>.png``, its path, yaw rate
+  and lateral acceleration, steer against lateral acceleration, each
+  wheel's slip and load, and the g-g diagram;
 - ``timeseries.csv`` (a vehicle run): ``abs_<label>.png``, the ABS traces
   v_c and v_R, slip and brake torque against time, and
   ``mu_path_<label>.png``, the dynamic path mu_eff(t) against slip(t) over
@@ -239,6 +242,54 @@ def plot_abs(w: _Writer, d: ResultDir) -> None:
     w.save(fig, name)
 
 
+WHEELS = ("fl", "fr", "rl", "rr")
+
+
+def is_car_run(ts: dict[str, np.ndarray]) -> bool:
+    return "x_m" in ts and "fl_slip" in ts
+
+
+def plot_car(w: _Writer, d: ResultDir) -> None:
+    """A car run (mjtire.maneuvers): path, yaw rate and lateral acceleration,
+    steer against lateral acceleration, each wheel's slip and load, g-g."""
+    from matplotlib.ticker import MaxNLocator
+
+    ts = d.timeseries
+    name = f"car_{_slug(d.label)}.png"
+    fig, axes = w.figure(name, 3, 2)
+    t = ts["t_s"]
+    a = axes[0, 0]
+    a.plot(ts["x_m"], ts["y_m"], color="C0")
+    a.set(xlabel="x (m)", ylabel="y (m)", title=f"path: {d.label}", aspect="equal", adjustable="datalim")
+    a = axes[0, 1]
+    a.plot(t, ts["yaw_rate_radps"], color="C0", label="yaw rate (rad/s)")
+    a.plot(t, ts["ay_mps2"] / 9.81, color="C1", label=r"$a_y$ (g)")
+    a.set(xlabel="time t (s)", title=r"yaw rate and $a_y$")
+    a.legend(fontsize="x-small", loc="upper left")
+    a = axes[1, 0]
+    a.plot(ts["ay_mps2"] / 9.81, ts["steer_deg"], ".", ms=2, color="C2")
+    a.set(xlabel=r"lateral acceleration $a_y$ (g)", ylabel="road-wheel steer (deg)", title="steer against $a_y$")
+    a.xaxis.set_major_locator(MaxNLocator(4))
+    a = axes[1, 1]
+    moving = ts["v_mps"] > 1.0  # the slip ratio means nothing near standstill
+    for k, wname in enumerate(WHEELS):
+        a.plot(t, np.where(moving, ts[f"{wname}_slip"], np.nan), color=f"C{k}", lw=0.8, label=wname)
+    a.set(xlabel="time t (s)", ylabel="slip s", title="slip per wheel (above 1 m/s)", ylim=(-0.1, 1.05))
+    a.legend(fontsize="x-small", ncols=4, loc="upper left")
+    a = axes[2, 0]
+    for k, wname in enumerate(WHEELS):
+        a.plot(t, ts[f"{wname}_Fz_N"] / 1e3, color=f"C{k}", lw=0.8, label=wname)
+    a.set(xlabel="time t (s)", ylabel=r"load $F_z$ (kN)", title="load per wheel")
+    a.set_ylim(0.0, 1.25 * max(float(np.nanmax(ts[f"{wname}_Fz_N"])) for wname in WHEELS) / 1e3)
+    a.legend(fontsize="x-small", ncols=4, loc="upper left")
+    a = axes[2, 1]
+    a.plot(ts["ay_mps2"] / 9.81, ts["ax_mps2"] / 9.81, color="C4", lw=0.8)
+    a.set(xlabel=r"$a_y$ (g)", ylabel=r"$a_x$ (g)", title="g-g diagram", aspect="equal", adjustable="datalim")
+    for a in axes.ravel():
+        a.grid(alpha=0.3)
+    w.save(fig, name)
+
+
 def plot_mu_path(w: _Writer, d: ResultDir, sweeps) -> None:
     ts = d.timeseries
     if "slip" not in ts or "mu_eff" not in ts:
@@ -353,7 +404,9 @@ def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
     if mz_slip or mz_angle:
         plot_mz(w, mz_slip, mz_angle)
     for d in dirs:
-        if d.timeseries is not None and "t_s" in d.timeseries:
+        if d.timeseries is not None and is_car_run(d.timeseries):
+            plot_car(w, d)
+        elif d.timeseries is not None and "t_s" in d.timeseries:
             plot_abs(w, d)
             plot_mu_path(w, d, by_slip)
         for p in d.snapshots:

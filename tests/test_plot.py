@@ -153,3 +153,23 @@ def test_without_matplotlib(monkeypatch, tmp_path, capsys):
     assert plot_main(args) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "matplotlib" in err[0]
+
+
+def test_car_run_figure(tmp_path):
+    """A car run's timeseries (the maneuvers' columns) gives car_<label>.png and no ABS figure."""
+    from mjtire.io import write_csv_atomic
+    from mjtire.maneuvers import car_columns
+
+    cols = car_columns()
+    t = np.linspace(0.0, 2.0, 201)
+    data = {c: np.zeros_like(t) for c in cols}
+    data.update(t_s=t, x_m=20.0 * t, y_m=0.5 * t ** 2, v_mps=20.0 - 5.0 * t, ay_mps2=3.0 * np.sin(t),
+                ax_mps2=-5.0 + 0 * t, yaw_rate_radps=0.1 * np.sin(t), steer_deg=2.0 * np.sin(t))
+    for w in ("fl", "fr", "rl", "rr"):
+        data[f"{w}_slip"], data[f"{w}_Fz_N"] = 0.05 + 0 * t, 3500.0 + 100.0 * np.sin(t)
+    run = tmp_path / "car_demo"
+    write_csv_atomic(run / "timeseries.csv", cols, np.column_stack([data[c] for c in cols]).tolist())
+    out = tmp_path / "figs"
+    assert run_plot([run], out) == 0
+    assert {p.name for p in out.iterdir()} == {"car_car_demo.png"}
+    assert png_size(out / "car_car_demo.png") == figure_pixels("car_car_demo.png")
