@@ -202,12 +202,11 @@ def test_two_jobs_match_one_job(tmp_path):
         assert abs(a["mu_x"] - b["mu_x"]) < 0.01, (a, b)
 
 
-def test_dask_missing_is_a_clear_error(tmp_path):
-    try:
-        import dask.distributed  # noqa: F401
-        pytest.skip("dask is installed")
-    except ImportError:
-        pass
+def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
+    # Whether or not dask is installed (the test extra installs it): a None
+    # entry in sys.modules makes `import dask.distributed` raise ImportError.
+    monkeypatch.setitem(sys.modules, "dask", None)
+    monkeypatch.setitem(sys.modules, "dask.distributed", None)
     with pytest.raises(ScenarioError) as exc:
         S.run_sweep(S.load_sweep(scenario(tmp_path), ["sweep.scheduler=dask"]), tmp_path / "o", progress=False)
     assert exc.value.field == "sweep.scheduler" and "dask" in exc.value.problem
