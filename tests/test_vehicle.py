@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from mjtire.friction import compound_path, load_branches
 from mjtire.scenario import ScenarioError, load_toml
 from mjtire.vehicle import COLUMNS, resolve, run_vehicle
 
@@ -64,7 +65,7 @@ def test_run_outputs(torque_run):
                                 "Mz_Nm", "mu_eff"]
     assert np.all(np.isfinite(res.rows))
     assert s["v0_mps"] == pytest.approx(27.0, abs=0.05)
-    assert 0.5 < s["mu_eff"] < 1.3
+    assert 0.5 < s["mu_eff"] < 1.3  # plausibility only; test_locked_wheel_decelerates_the_car_at_mu_hot is the reference
     assert np.allclose(res.column("brake_torque_Nm")[5:], 1000.0, rtol=1e-6)
 
 
@@ -90,13 +91,36 @@ def test_energy_balance(torque_run):
     assert e["tire_rim_work_J"] >= 0.9 * (e["tire_friction_J"] + e["tire_body_damping_J"]) - 50.0
 
 
+def test_locked_wheel_decelerates_the_car_at_mu_hot():
+    """Locked from 27 m/s, the tread slides at the car's speed on the hot branch:
+    M dv/dt = -mu_hot(v) F_z once the lock transient (the belt ringing on the
+    rim, 79 ms decay time) has died out.  M is the MuJoCo car plus the tire's
+    lattice (MODEL.md section 8: the tire's mass is in the lattice, and it
+    decelerates with the car; leaving it out is a 2.2 % error).  mu_hot is read
+    from the compound's branches file, not from the kernel's table."""
+    data = load_toml(SCEN / "locked_wheel.toml")
+    data["vehicle"]["pre_roll_s"] = 0.05
+    data["stop"] = {"time_s": 0.8}
+    res = run_vehicle(data, SCEN)
+    lat = res.element.tire.params.lattice
+    mass = res.summary["car_mass_kg"] + lat.mass_tread_kg + lat.mass_sidewall_kg
+    t, v, fz = res.column("t_s"), res.column("v_c_mps"), res.column("Fz_N")
+    assert np.all(np.abs(res.column("v_R_mps")[t > 0.35]) < 0.01 * v[t > 0.35])  # locked
+    branches = load_branches(compound_path(data["friction"]["compound"]))
+    _, hot = branches.at(data["tire"]["temperature_C"])
+    late = t > 0.35
+    decel = -np.polyfit(t[late], v[late], 1)[0]
+    expected = np.mean(np.interp(np.log10(v[late]), branches.log10_v, hot) * fz[late]) / mass
+    assert decel == pytest.approx(expected, rel=0.02)
+
+
 @pytest.mark.slow
 def test_abs_known_slip_short_run():
     data = scenario(stop__speed_mps=24.0, vehicle__pre_roll_s=0.05)
     res = run_vehicle(data, SCEN)
     s = res.summary
     assert s["stop_reason"] == "speed" and s["v1_mps"] <= 24.0
-    assert 0.3 < s["mu_eff"] < 1.3
+    assert 0.3 < s["mu_eff"] < 1.3  # plausibility only (see the locked-wheel reference)
     assert np.all(res.column("brake_torque_Nm") >= 0)
     T = res.column("brake_command_Nm")
     steps = np.diff(T)
