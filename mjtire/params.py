@@ -14,7 +14,8 @@ refining the mesh refines the same tire.  For the default 100 x 10 mesh
     sidewall k' = 4.87e3 N/m   gamma' = 2.44 N s/m  (x, across the sidewall)
 
 Default passenger tire (205/55 R16-like) and the targets it was chosen for
-(checked by tests/test_tire.py; figures in README.md):
+(the ranges are checked by tests/test_tire.py; the current values are pinned
+as regression guards in tests/regression_values.toml; figures in README.md):
 
 - longitudinal slip stiffness 20-30 F_N per unit slip near 4 kN (22.8 at
   4 kN and 0.15 MPa mean footprint pressure),
@@ -22,8 +23,8 @@ Default passenger tire (205/55 R16-like) and the targets it was chosen for
 - lowest in-plane rotational mode 30-50 Hz (36.2 Hz), lowest lateral mode
   40-60 Hz (49.9 Hz), damping ratios of a few percent (5.6 %, 5.5 %),
 - mu-slip curve at 27 m/s, 80 C, 2000 N, 0.1 MPa (rectangle) peaking near
-  mu 1.1 at a slip of 0.05-0.06 (1.07 at 0.05 with the theory's compound,
-  1.14 at 0.05 with the placeholder).
+  mu 1.1 at a slip of 0.05-0.06 (1.10 at 0.045 with the theory's compound,
+  1.07 at 0.05; 1.14 at 0.05 with the placeholder).
 
 The tread's effective shear modulus sets the slip of the mu-slip peak
 (blocks stick longer on a softer tread) and the slip stiffness; D sets how
