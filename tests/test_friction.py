@@ -81,6 +81,17 @@ def test_csv_round_trip_and_temperature_interpolation(tmp_path):
     assert np.allclose(c70, 0.5 * (c60 + c80))
 
 
+def test_between_tabulated_temperatures_the_branches_interpolate_linearly_in_t():
+    """65 C lies a quarter of the way from the 60 C block to the 80 C block (unequal weights:
+    a swapped weight would show, which the 70 C midpoint of the round-trip test cannot)."""
+    b = placeholder_branches()
+    i60, i80 = list(b.temperatures_C).index(60.0), list(b.temperatures_C).index(80.0)
+    cold, hot = b.at(65.0)
+    assert np.allclose(cold, 0.75 * b.mu_cold[i60] + 0.25 * b.mu_cold[i80], rtol=1e-12)
+    assert np.allclose(hot, 0.75 * b.mu_hot[i60] + 0.25 * b.mu_hot[i80], rtol=1e-12)
+    assert not np.allclose(b.mu_cold[i60], b.mu_cold[i80], rtol=0.05)  # the blocks differ
+
+
 def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
     x = np.linspace(-8, 1.7, 50)
     cold = 1.0 + 0.1 * x
@@ -117,4 +128,6 @@ def test_the_default_compound_is_the_theory_one():
     v = np.logspace(-4, 1, 200)
     hot = law.mu(v, np.inf)
     assert 1.0 < hot.max() < 1.2 and 0.01 < v[np.argmax(hot)] < 0.1
+    # D = 7.77 mm from the theory run (docs/theory.md): a band around that value,
+    # copied from the run; MODEL.md's typical range is 1-10 mm.
     assert 0.005 < law.D_m < 0.01

@@ -283,6 +283,8 @@ def test_two_tires_in_one_model(tire):
     assert el.advances == er.advances == 40
     assert el.last.kinematics.normal_load_N == pytest.approx(0.01 * tire.params.radial_stiffness_N_per_m, rel=1e-6)
     assert abs(el.last.force.fx_N) < 0.2 * abs(er.last.force.fx_N)
-    assert er.last.force.fx_N < -500.0
+    # The brake's 600 N m carried by the road at the rolling radius; the belt still rings
+    # after the brake's step at t = 0 (1.7 % off at 40 ms in a run of 2026-12-16).
+    assert er.last.force.fx_N * tire.rolling_radius_m == pytest.approx(-600.0, rel=0.1)
     assert el.last.kinematics.centre_m[1] == pytest.approx(0.8) and er.last.kinematics.centre_m[1] == pytest.approx(-0.8)
     assert mujoco.get_mjcb_passive() is None

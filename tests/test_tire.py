@@ -73,9 +73,10 @@ def test_stopping_from_speed_to_rest_stays_finite(tire):
     rig = TireTestRig(tire, speed=lambda t: max(10.0 - 40.0 * t, 0.0), normal_load=2000.0, slip=None,
                       omega=lambda t: max(10.0 - 60.0 * t, 0.0) / tire.rolling_radius_m)
     res = rig.run(0.6)
-    assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.6 * 2000.0)
+    assert np.all(np.isfinite(res.fx_N)) and np.all(np.abs(res.fx_N) < 1.6 * 2000.0)  # peak 1.38 F_N (a run)
     # At rest the tread keeps its shear and lets it go only by slow creep: over
     # the last 0.1 s the force relaxes by under 10 %, smoothly (no ringing above 1 %).
+    # Bounds from a run, with margin (2026-12-16: 2.5 % relaxation, 0.02 % ringing).
     tail = np.abs(res.fx_N[-100:])
     assert 0.9 * tail[0] < tail[-1] < tail[0]
     trend = np.polyval(np.polyfit(np.arange(100), tail, 2), np.arange(100))
@@ -104,7 +105,9 @@ def test_aligning_moment_under_pure_braking_only_for_asymmetric_footprint(shape,
     t = with_footprint(shape)
     pt = steady_state(t, 27.0, 0.05, 0.0, 2000.0, QUICK, fresh=True)
     if expect_moment:
-        assert abs(pt.mz_Nm) > 5.0
+        # Sign from the load asymmetry (longer, more loaded shoulder at y > 0); the
+        # magnitude against the load centroid is in test_aligning_moment.py.
+        assert pt.mz_Nm > 0.0
     else:
         assert abs(pt.mz_Nm) < 1e-6
 
