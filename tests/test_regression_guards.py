@@ -11,7 +11,6 @@ output into the TOML file and say why in the commit message.
 
 import dataclasses as dc
 import math
-import sys
 import tomllib
 from pathlib import Path
 
