@@ -1,5 +1,6 @@
 """The MuJoCo tire element: kinematics, time keying, registry, errors, and the steady rig curve."""
 
+import math
 from pathlib import Path
 
 import mujoco
@@ -242,6 +243,36 @@ def test_tire_rig_model_holds_the_slip(tire):
     assert el.last.slip.slip_ratio == pytest.approx(s, abs=2e-3)
     assert el.last.force.fx_N < -0.3 * el.last.force.fz_N
     assert not any(w.number for w in d.warning)
+
+
+def test_a_wheel_steered_left_is_pushed_left_and_twisted_back(tire):
+    """The rig's wheel yawed 2 deg left of its path (slip angle -2 deg in the wheel frame):
+    the road pushes it to the left of its path, and the aligning moment turns the heading
+    back towards the velocity (negative about +z).  The world force and the torque on the
+    steering hinge carry the rig's steady Fy and Mz at the same slip angle and load."""
+    m = mujoco.MjModel.from_xml_path(str(MODELS / "tire_rig" / "scene.xml"))
+    d = mujoco.MjData(m)
+    t = tire.copy()
+    t.reset()
+    el = TireElement(m, d, t)
+    v, th, R = 20.0, math.radians(2.0), t.rolling_radius_m
+    d.qpos[1] = -360 * 9.81 / t.params.radial_stiffness_N_per_m
+    d.qpos[2] = th  # steer
+    d.qvel[0], d.qvel[3] = v, v * math.cos(th) / R  # free rolling along the heading
+    d.ctrl[:] = (v, v * math.cos(th) / R, th)
+    fy_world, steer_torque = [], []
+    with el.installed():
+        for _ in range(300):
+            mujoco.mj_step(m, d)
+            fy_world.append(el.last.force_world_N[1])
+            steer_torque.append(d.qfrc_passive[2])
+    s, load = el.last.slip, el.last.kinematics.normal_load_N
+    assert s.slip_angle_rad == pytest.approx(-th, rel=0.01)
+    ref = steady_state(tire.copy(), s.v_c_mps, s.slip_ratio, s.slip_angle_rad, load, SettleCriterion(max_time_s=0.6),
+                       fresh=True)
+    assert ref.fy_N > 0 and ref.mz_Nm < 0  # the rig's own signs for a negative slip angle
+    assert np.mean(fy_world[-100:]) == pytest.approx(ref.fy_N * math.cos(th) + ref.fx_N * math.sin(th), rel=0.02)
+    assert np.mean(steer_torque[-100:]) == pytest.approx(ref.mz_Nm, rel=0.02)  # steer axis through the centre
 
 
 TWO = """

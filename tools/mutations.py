@@ -1,0 +1,149 @@
+"""The curated physics bugs that `tools/mutation_check.py` plants, one at a time.
+
+Each `Mutation` is a list of exact text replacements (old, new) in one file;
+every `old` must occur exactly once in that file, so that the list fails
+loudly when the code it targets changes (keep the patterns short).  `purpose`
+names the tests written to catch it ("file::test_name", parameters ignored):
+every planted bug must be caught by at least one of them.  Add a mutation with
+every physics feature.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+KERNELS = "mjtire/lattice/kernels.py"
+FRICTION = "mjtire/friction.py"
+FOOTPRINT = "mjtire/footprint.py"
+ELEMENT = "mjtire/mujoco_element.py"
+
+COLUMNS = "test_friction_columns.py::"
+LAW_COLUMNS = COLUMNS + "test_every_column_carries_the_law_at_its_speed_and_slid_distance"
+MZ = "test_aligning_moment.py::"
+ROWS = "test_row_loads.py::"
+
+
+@dataclass(frozen=True)
+class Mutation:
+    name: str
+    file: str
+    edits: tuple[tuple[str, str], ...]
+    purpose: tuple[str, ...]
+    effect: str = ""
+
+
+def _m(name, file, edits, purpose, effect=""):
+    return Mutation(name, file, tuple(edits), tuple(purpose), effect)
+
+
+MUTATIONS: list[Mutation] = [
+    # -- the cold-hot friction law, in the kernel -------------------------------
+    _m("cold-hot weight exp(+r/r0)", KERNELS, [("cw = math.exp(-(", "cw = math.exp(+(")],
+       [LAW_COLUMNS, "test_properties.py::test_friction_never_exceeds_the_branch_maximum_times_the_load"],
+       "locked mu 0.47 -> 760"),
+    _m("slid distance left out of the cold weight", KERNELS, [("math.exp(-(r[jt, k] + ", "math.exp(-(0.0 * r[jt, k] + ")],
+       [LAW_COLUMNS], "every block on the cold branch"),
+    _m("r0 doubled in the kernel", KERNELS, [("/ r0)", "/ (2.0 * r0))")],
+       [LAW_COLUMNS, "test_regression_guards.py::test_default_tire_figure_is_where_it_was_pinned"]),
+    _m("slid distance integrated twice as fast", KERNELS, [("r[jt, k] += nu * h", "r[jt, k] += 2.0 * nu * h")],
+       [LAW_COLUMNS]),
+    _m("slid distance not reset when a block touches down again", KERNELS,
+       [("r[jt, k] = 0.0  # a block entering", "pass  # a block entering")],
+       [COLUMNS + "test_a_wheel_that_hops_lands_on_the_cold_branch"]),
+    _m("slid distance never reset (fresh columns and touch-down)", KERNELS,
+       [("r[jt, k] = 0.0  # a block entering", "pass  # a block entering"),
+        ("contact[jt, k] = 0\n            r[jt, k] = 0.0\n", "contact[jt, k] = 0\n")],
+       [COLUMNS + "test_a_block_entering_the_footprint_starts_cold"]),
+    _m("kernel's mu lookup interpolates backwards", FRICTION,
+       [("return (1.0 - w) * c0 + w * c1", "return w * c0 + (1.0 - w) * c1")], [LAW_COLUMNS]),
+    _m("friction pushes along the sliding", KERNELS, [("fx = -fmag * w_tx / wt", "fx = fmag * w_tx / wt")],
+       [COLUMNS + "test_braking_friction_opposes_the_forward_sliding_of_the_tread"]),
+    _m("friction work counted negative", KERNELS, [("out[OUT_FRICTION_WORK] += fmag", "out[OUT_FRICTION_WORK] -= fmag")],
+       ["test_properties.py::test_dissipated_energy_never_decreases", "test_tire.py::test_energy_ledger_of_a_sliding_wheel"]),
+    # -- the law's own tables (Python side) --------------------------------------
+    _m("law's cold weight exp(+r/r0) (Python path)", FRICTION,
+       [("math.exp(-ri / self.r0_m)", "math.exp(ri / self.r0_m)")],
+       ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot"]),
+    _m("cold and hot tables swapped", FRICTION,
+       [("table[0] = PchipInterpolator(branches.log10_v, cold)", "table[0] = PchipInterpolator(branches.log10_v, hot)"),
+        ("table[1] = PchipInterpolator(branches.log10_v, hot)", "table[1] = PchipInterpolator(branches.log10_v, cold)")],
+       ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot",
+        "test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"]),
+    _m("temperature lookup weights reversed", FRICTION,
+       [("w = (T_C - T[k]) / (T[k + 1] - T[k])", "w = (T[k + 1] - T_C) / (T[k + 1] - T[k])")],
+       ["test_friction.py::test_between_tabulated_temperatures_the_branches_interpolate_linearly_in_t"]),
+    _m("WLF shift with the wrong sign", FRICTION, [("return -C1 * dT / (C2 + dT)", "return C1 * dT / (C2 + dT)")],
+       ["test_friction.py::test_ten_degrees_shift_the_cold_branch_by_about_a_decade",
+        "test_friction.py::test_single_temperature_file_is_shifted_with_wlf"]),
+    # -- footprint and normal load -----------------------------------------------
+    _m("footprint load normalised per tread row", FOOTPRINT,
+       [("    profile /= mean\n",
+         "    profile /= (cover * alpha * profile.mean(axis=1) / np.mean(cover * alpha) + 1e-300)[:, None]\n")],
+       [ROWS + "test_row_loads_follow_cover_length_and_pressure"], "ellipse/trapezoid rows all 333 N"),
+    _m("footprint length ignores partial row cover", FOOTPRINT,
+       [("np.sum(self.alpha * self.cover)", "np.sum(self.alpha * (self.cover > 0))")],
+       [ROWS + "test_contact_pressure_is_the_footprint_pressure"], "pressure 33 % high on a narrow footprint"),
+    _m("footprint area doubled", FOOTPRINT,
+       [("area = max(normal_load_N, 0.0) / self.pressure_Pa", "area = 2.0 * max(normal_load_N, 0.0) / self.pressure_Pa")],
+       [ROWS + "test_contact_pressure_is_the_footprint_pressure",
+        "test_footprint.py::test_shapes_have_equal_area_and_their_own_outline"]),
+    _m("column load ignores the row's cover", KERNELS,
+       [("return (hi - lo) * cover * (", "return (hi - lo) * (")],
+       [ROWS + "test_row_loads_follow_cover_length_and_pressure"]),
+    _m("pressure profile read mirrored (exit for inlet)", KERNELS,
+       [("xi = (0.5 * (lo + hi) - c_row_m) / a_row", "xi = (c_row_m - 0.5 * (lo + hi)) / a_row")],
+       ["test_footprint.py::test_inlet_gradient_raises_the_pressure_at_the_leading_edge"]),
+    _m("a column carries load from first touch", KERNELS,
+       [("if hi - lo < 0.5 * min(pitch, 2.0 * a_row):", "if hi - lo <= 0.0:")],
+       ["test_tire.py::test_stiff_body_constant_mu_agrees_with_brush_model"], "slip stiffness 2 pitch / L high"),
+    _m("trapezoid longer on the wrong shoulder", FOOTPRINT,
+       [("kappa = (p.trapezoid_ratio - 1.0) / (p.trapezoid_ratio + 1.0)",
+         "kappa = (1.0 - p.trapezoid_ratio) / (p.trapezoid_ratio + 1.0)")],
+       ["test_footprint.py::test_shapes_have_equal_area_and_their_own_outline",
+        MZ + "test_braking_trapezoid_turns_towards_its_long_side"]),
+    _m("ellipse rows as a parabola", FOOTPRINT, [("np.sqrt(1.0 - eta ** 2)", "(1.0 - eta ** 2)")],
+       [ROWS + "test_row_loads_follow_cover_length_and_pressure",
+        "test_footprint.py::test_shapes_have_equal_area_and_their_own_outline"]),
+    _m("pressure map read upside down across the width", FOOTPRINT,
+       [("gy = (eta + 1.0) * 0.5 * (ny - 1)", "gy = (1.0 - eta) * 0.5 * (ny - 1)")],
+       ["test_footprint.py::test_pressure_map_sets_the_outline_and_the_pressure",
+        ROWS + "test_row_loads_follow_cover_length_and_pressure"]),
+    # -- the aligning moment -----------------------------------------------------
+    _m("Mz lever arm shifted by half a body block", KERNELS,
+       [("(kk0 + q + 0.5) * pitch - 0.5 * dx", "(kk0 + q + 0.5) * pitch - 1.0 * dx")],
+       [MZ + "test_brush_model_pneumatic_trail_is_a_sixth_of_the_footprint_length"], "Mz at 2 deg 24.0 -> 9.0 N m"),
+    _m("sign of the y Fx term of Mz flipped", KERNELS, [("x_col * fy - y_row * fx", "x_col * fy + y_row * fx")],
+       [MZ + "test_sliding_trapezoid_moment_is_the_braking_force_times_the_load_centroid",
+        MZ + "test_braking_trapezoid_turns_towards_its_long_side"], "trapezoid braking Mz +20.9 -> -20.9 N m"),
+    _m("y Fx term of Mz dropped", KERNELS, [("x_col * fy - y_row * fx", "x_col * fy")],
+       [MZ + "test_sliding_trapezoid_moment_is_the_braking_force_times_the_load_centroid",
+        MZ + "test_braking_trapezoid_turns_towards_its_long_side"]),
+    _m("sign of the x Fy term of Mz flipped", KERNELS, [("x_col * fy - y_row * fx", "-x_col * fy - y_row * fx")],
+       [MZ + "test_brush_model_pneumatic_trail_is_a_sixth_of_the_footprint_length"]),
+    _m("Mz averaged over body steps", KERNELS, [("out[OUT_MZ] /= n_tread", "out[OUT_MZ] /= n_body")],
+       [MZ + "test_brush_model_pneumatic_trail_is_a_sixth_of_the_footprint_length"]),
+    # -- body, rim and inertia ---------------------------------------------------
+    _m("road force averaged over body steps", KERNELS, [("out[OUT_ROAD_X] /= n_tread", "out[OUT_ROAD_X] /= n_body")],
+       ["test_tire.py::test_locked_wheel_slides_on_the_hot_branch"]),
+    _m("one rim's springs left out of the rim force", KERNELS,
+       [("rim += k_link[d, ny] * u_mid + c_link[d, ny] * v_mid", "rim += 0.0")],
+       ["test_tire.py::test_locked_wheel_slides_on_the_hot_branch",
+        "test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"]),
+    _m("the body's inertial force with the wrong sign", KERNELS, [("- mass[j] * a_in", "+ mass[j] * a_in")],
+       ["test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"], "car decelerates as if 16 kg lighter"),
+    _m("rim work counted with the wrong sign", KERNELS,
+       [("out[OUT_RIM_WORK] += -rim * v_slip_x", "out[OUT_RIM_WORK] += rim * v_slip_x")],
+       ["test_tire.py::test_energy_ledger_of_a_sliding_wheel", "test_vehicle.py::test_energy_balance"]),
+    # -- the MuJoCo element --------------------------------------------------------
+    _m("wrench applied at the wheel centre (no lever arm)", ELEMENT,
+       [("point = np.asarray(kin.centre_m) - tire.rolling_radius_m * _Z", "point = np.asarray(kin.centre_m)")],
+       ["test_mujoco_element.py::test_braking_force_acts_backwards_and_spins_wheel_up",
+        "test_readme.py::test_snippet_prints_a_braking_wheel_carrying_the_car"]),
+    _m("lateral force applied to the right", ELEMENT, [("float(f.fy_N) * left", "-float(f.fy_N) * left")],
+       ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
+    _m("aligning moment applied with the wrong sign", ELEMENT,
+       [("torque = float(f.mz_Nm) * _Z", "torque = -float(f.mz_Nm) * _Z")],
+       ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
+    _m("spin read with the wrong sign", ELEMENT, [("float(w @ axis)", "-float(w @ axis)")],
+       ["test_mujoco_element.py::test_kinematics_and_load"]),
+]
