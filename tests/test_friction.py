@@ -21,10 +21,11 @@ def test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot(law):
     x = np.log10(v)
     assert np.allclose(law.mu(v, 0.0), np.interp(x, b.log10_v, cold), atol=2e-3)
     assert np.allclose(law.mu(v, 1e3 * law.r0_m), np.interp(x, b.log10_v, hot), atol=2e-3)
-    # In between it is the exp(-r / r0) mixture.
-    mid = law.mu(v, law.r0_m)
-    w = math.exp(-1.0)
-    assert np.allclose(mid, w * law.mu(v, 0.0) + (1 - w) * law.mu(v, np.inf), atol=1e-9)
+    # In between it is the exp(-r / r0) mixture of the file's branches (not of law.mu itself).
+    for r_over_r0 in (0.5, 1.0, 3.0):
+        w = math.exp(-r_over_r0)
+        mixture = w * np.interp(x, b.log10_v, cold) + (1 - w) * np.interp(x, b.log10_v, hot)
+        assert np.allclose(law.mu(v, r_over_r0 * law.r0_m), mixture, atol=2e-3)
 
 
 def test_placeholder_has_the_published_shape():
