@@ -21,10 +21,11 @@ def test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot(law):
     x = np.log10(v)
     assert np.allclose(law.mu(v, 0.0), np.interp(x, b.log10_v, cold), atol=2e-3)
     assert np.allclose(law.mu(v, 1e3 * law.r0_m), np.interp(x, b.log10_v, hot), atol=2e-3)
-    # In between it is the exp(-r / r0) mixture.
-    mid = law.mu(v, law.r0_m)
-    w = math.exp(-1.0)
-    assert np.allclose(mid, w * law.mu(v, 0.0) + (1 - w) * law.mu(v, np.inf), atol=1e-9)
+    # In between it is the exp(-r / r0) mixture of the file's branches (not of law.mu itself).
+    for r_over_r0 in (0.5, 1.0, 3.0):
+        w = math.exp(-r_over_r0)
+        mixture = w * np.interp(x, b.log10_v, cold) + (1 - w) * np.interp(x, b.log10_v, hot)
+        assert np.allclose(law.mu(v, r_over_r0 * law.r0_m), mixture, atol=2e-3)
 
 
 def test_placeholder_has_the_published_shape():
@@ -81,6 +82,17 @@ def test_csv_round_trip_and_temperature_interpolation(tmp_path):
     assert np.allclose(c70, 0.5 * (c60 + c80))
 
 
+def test_between_tabulated_temperatures_the_branches_interpolate_linearly_in_t():
+    """65 C lies a quarter of the way from the 60 C block to the 80 C block (unequal weights:
+    a swapped weight would show, which the 70 C midpoint of the round-trip test cannot)."""
+    b = placeholder_branches()
+    i60, i80 = list(b.temperatures_C).index(60.0), list(b.temperatures_C).index(80.0)
+    cold, hot = b.at(65.0)
+    assert np.allclose(cold, 0.75 * b.mu_cold[i60] + 0.25 * b.mu_cold[i80], rtol=1e-12)
+    assert np.allclose(hot, 0.75 * b.mu_hot[i60] + 0.25 * b.mu_hot[i80], rtol=1e-12)
+    assert not np.allclose(b.mu_cold[i60], b.mu_cold[i80], rtol=0.05)  # the blocks differ
+
+
 def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
     x = np.linspace(-8, 1.7, 50)
     cold = 1.0 + 0.1 * x
@@ -117,4 +129,6 @@ def test_the_default_compound_is_the_theory_one():
     v = np.logspace(-4, 1, 200)
     hot = law.mu(v, np.inf)
     assert 1.0 < hot.max() < 1.2 and 0.01 < v[np.argmax(hot)] < 0.1
+    # D = 7.77 mm from the theory run (docs/theory.md): a band around that value,
+    # copied from the run; MODEL.md's typical range is 1-10 mm.
     assert 0.005 < law.D_m < 0.01
