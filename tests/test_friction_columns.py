@@ -9,10 +9,12 @@ with r the distance slid since the block entered the footprint.  The
 reference evaluates the law from the law's table with numpy (not the
 kernel's lookup), and the tire takes one tread step per body step, so that
 two consecutive snapshots hold each column's state before and after one
-friction solve.  The kernel evaluates the cold weight at the step's
-mid-point slid distance, r_prev + h nu_prev / 2 (its second-order
-predictor, see `mjtire.lattice.kernels.tread_run`); the reference does the
-same.
+friction solve.  The kernel (BDF2, `mjtire.lattice.kernels.tread_run`)
+evaluates the cold weight at the step's end, the slid distance predicted
+with the previous step's speed, r_prev + h nu_prev, and integrates r with
+the trapezoidal rule; the reference does the same.  A column entering the
+footprint takes a backward-Euler step instead (its own speed in both), so
+these checks leave the entering columns to the test that they start cold.
 """
 
 import math
@@ -63,17 +65,18 @@ def test_every_column_carries_the_law_at_its_speed_and_slid_distance(tire, slip,
     h = tire.params.dt_s
     nu, p = after["sliding_speed_mps"], after["pressure_Pa"]
     mu = np.hypot(after["stress_x_Pa"], after["stress_y_Pa"]) / p
-    sliding = nu > 1e-3
+    sliding = (nu > 1e-3) & (nu_prev > 0.0)  # sliding, and in contact the step before too
     assert sliding.mean() > 0.3  # the comparison is about sliding rubber, not only stuck columns
-    ref = np.where(sliding, law_mu(tire.friction, np.maximum(nu, 1e-300), r_prev + 0.5 * h * nu_prev), 0.0)
+    ref = np.where(sliding, law_mu(tire.friction, np.maximum(nu, 1e-300), r_prev + h * nu_prev), 0.0)
     # The implicit solve stops at |residual| <= SLIDING_TOL * trial speed; in mu that is
-    # SLIDING_TOL (nu / c + mu) with c = g N / h the column's friction-to-speed factor.
-    c = tire.tread.green[-1] * p * tire.tread.area_m2 / h
+    # SLIDING_TOL (nu / c + mu) with c = beta g N the column's friction-to-speed factor (BDF2's beta = 1.5 / h).
+    c = tire.tread.beta[0] * tire.tread.green[0, -1] * p * tire.tread.area_m2
     bound = 2.0 * SLIDING_TOL * (nu / c + ref) + 1e-12
     err = np.abs(mu - ref)[sliding]
     assert np.all(err <= bound[sliding]), f"worst column off by {err.max():.3g} (bound {bound[sliding][err.argmax()]:.3g})"
-    # The slid distance integrates the sliding speed: r = r_prev + nu h.
-    assert np.allclose(after["slid_m"], r_prev + nu * h, rtol=1e-12, atol=1e-15)
+    # The slid distance integrates the sliding speed (trapezoidal rule).
+    steady = nu_prev > 0.0
+    assert np.allclose(after["slid_m"][steady], (r_prev + 0.5 * h * (nu_prev + nu))[steady], rtol=1e-12, atol=1e-15)
 
 
 def test_braking_friction_opposes_the_forward_sliding_of_the_tread(tire):

@@ -12,7 +12,6 @@ from mjtire.rig import SettleCriterion, steady_state
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text()
-G = 9.81  # the snippet's own value for the static deflection
 
 
 def test_quick_start_is_two_lines_and_ci_runs_the_second():
@@ -25,31 +24,38 @@ def test_quick_start_is_two_lines_and_ci_runs_the_second():
 
 @pytest.fixture(scope="module")
 def snippet():
-    """Run the README's Python snippet (plus one line printing the car speed); parse what it prints."""
+    """Run the README's Python snippet (plus lines printing the loads and the front left wheel); parse it."""
     code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
-    code += "print('v_c', element.last.slip.v_c_mps)\n"
+    code += ("fl = tires['front_left_wheel']\n"
+             "print('loads', sum(tires.reading(n).normal_load_N for n in tires.names), "
+             "float(model.body_subtreemass[1]) * 9.81)\n"
+             "print('fl', fl.last.force.fx_N, fl.last.force.fz_N, fl.last.slip.slip_ratio, fl.last.slip.v_c_mps, "
+             "fl.tire.rolling_radius_m)\n")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    m = re.search(r"TireForce\((.*?)\) (\S+)\nv_c (\S+)", out.stdout)
+    m = re.search(r"TireForce\((.*?)\) (\S+)\nloads (\S+) (\S+)\nfl (\S+) (\S+) (\S+) (\S+) (\S+)", out.stdout)
     assert m, out.stdout
-    force = {k: float(v) for k, v in (kv.split("=") for kv in m.group(1).split(", "))}
-    return force, float(m.group(2)), float(m.group(3))
+    printed = {k: float(v) for k, v in (kv.split("=") for kv in m.group(1).split(", "))}
+    rear_slip, loads, weight, fx, fz, slip, v_c, radius = (float(x) for x in m.groups()[1:])
+    return dict(printed=printed, rear_slip=rear_slip, loads=loads, weight=weight, fx=fx, fz=fz, slip=slip, v_c=v_c,
+                radius=radius)
 
 
-def test_snippet_prints_a_braking_wheel_carrying_the_car(snippet):
-    """The car (360 kg) rests on the tire; the 300 N m brake is carried by the road force at the rolling radius."""
-    force, slip, v_c = snippet
-    assert force["fz_N"] == pytest.approx(360 * G, rel=1e-6)
-    assert 0.0 < slip < 0.05 and 15.0 < v_c < 20.0
-    # Wheel moment balance, I dOmega/dt = F_x R_e - M_B: the spin-down term is ~1 %,
-    # the belt still rings by +-3 % at 0.5 s (see the next test).
-    assert -force["fx_N"] * Tire().rolling_radius_m == pytest.approx(300.0, rel=0.05)
+def test_snippet_brakes_a_car_carried_by_its_four_tires(snippet):
+    """The sedan rests on its four tires while braking (pitch moves load, not the sum); each wheel's
+    500 N m brake is carried by its road force at the rolling radius (I dOmega/dt ~ 1 %); nothing locks."""
+    s = snippet
+    assert s["loads"] == pytest.approx(s["weight"], rel=0.02)
+    assert s["printed"]["fx_N"] == s["fx"] and 0.0 < s["slip"] < 0.05 and 0.0 < s["rear_slip"] < 0.1
+    assert -s["fx"] * s["radius"] == pytest.approx(500.0, rel=0.03)
+    assert 15.0 < s["v_c"] < 20.0
 
 
-@pytest.mark.xfail(strict=True, reason="with the quarter car's 1 ms step the explicit MuJoCo coupling keeps the belt-rim "
-                   "mode ringing (rim force +-2.5 %, slip +-10 % at 0.5 s, growing to +-1.2 kN near 15 m/s); at 0.5 ms "
-                   "it decays to 2 N by 0.3 s.  The printed force is 7 % off the steady curve at the printed slip.")
 def test_snippet_force_is_the_rig_force_at_the_same_slip_and_load(snippet):
-    force, slip, v_c = snippet
-    ref = steady_state(Tire(), v_c, slip, 0.0, force["fz_N"], SettleCriterion(max_time_s=0.6), fresh=True)
-    assert force["fx_N"] == pytest.approx(ref.fx_N, rel=0.03)
+    """What the snippet prints is the tire's steady force on the rig at the same speed and load, at a slip
+    within 0.001 of the printed one.  The curve is steep there (mu rises ~40 per unit slip), and in the
+    decelerating car the tire lags the slip by its relaxation, so the comparison is made in slip."""
+    s = snippet
+    crit = SettleCriterion(max_time_s=0.6)
+    lo, hi = (steady_state(Tire(), s["v_c"], s["slip"] + ds, 0.0, s["fz"], crit, fresh=True).fx_N for ds in (-1e-3, 1e-3))
+    assert hi < s["fx"] < lo  # braking forces are negative, more so at more slip
