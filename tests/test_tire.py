@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 
 from mjtire import Tire, TireError, TireParams, WheelState
-from mjtire.friction import Branches
 from mjtire.lattice.modes import lowest_mode
 from mjtire.rig import SettleCriterion, TireTestRig, cornering_stiffness, slip_stiffness, steady_state
 
@@ -112,19 +111,12 @@ def test_aligning_moment_under_pure_braking_only_for_asymmetric_footprint(shape,
         assert abs(pt.mz_Nm) < 1e-6
 
 
-def test_stiff_body_constant_mu_agrees_with_brush_model(tmp_path):
-    """Rigid carcass + constant friction = the brush model with uniform pressure."""
-    x = np.linspace(-8.0, 2.0, 11)
-    mu0 = 0.9
-    flat = np.full((1, len(x)), mu0)
-    path = tmp_path / "flat.csv"
-    Branches(np.array([80.0]), x, flat, flat, D_m=0.005).to_csv(path)
-    p = TireParams()
-    stiff = {f.name: getattr(p.lattice, f.name) * 1e3 for f in dc.fields(p.lattice) if f.name.endswith("_N_per_m")}
-    # An elastic tread (Kelvin-Voigt damping would add tau v_R to every bristle's lever).
-    p = p.replace(lattice=dc.replace(p.lattice, **stiff), friction=dc.replace(p.friction, branches_csv=str(path)),
-                  tread=dc.replace(p.tread, damping_s=1e-6))
-    t = Tire(p)
+def test_stiff_body_constant_mu_agrees_with_brush_model(brush_tire):
+    """Rigid carcass + constant friction = the brush model with uniform pressure (see conftest.brush_tire)."""
+    t = brush_tire()
+    p = t.params
+    mu0 = t.friction.table[0, -1]
+    assert np.all(t.friction.table == mu0)
     G, h = p.tread.shear_modulus_top_Pa, p.tread.height_m
     w, pr, load, v = p.footprint.width_m, p.footprint.pressure_Pa, 2000.0, 10.0
     L = load / (pr * w)

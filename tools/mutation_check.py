@@ -25,7 +25,7 @@ Numba caches: numba does not invalidate a cached kernel when a function it
 calls changes in another file, so a mutation of a file with @njit code runs
 with an empty cache (a full compile); other mutations reuse the baseline's
 cache (the copy keeps its path, and each restored file its mtime).  Not for
-CI: a full run takes ~30-40 minutes on two cores.
+CI: a full run took 40 minutes on two shared cores (2026-12-16).
 """
 
 from __future__ import annotations
