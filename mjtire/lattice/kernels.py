@@ -463,7 +463,7 @@ def advance(n_body, body_substeps, dt,
                     total += wgt
             scale = normal_load / total if total > 0.0 else 0.0
             # Columns just outside the window (it moves by < margin columns a step).
-            margin = 3 + int(abs(v_roll) * h / pitch)
+            margin = min(3 + int(abs(v_roll) * h / pitch), nc)  # bounded even for a runaway spin
             for kk_a, kk_b in ((kk_lo - margin, kk_lo - 1), (kk_hi + 1, kk_hi + margin)):
                 release_columns(kk_a, kk_b, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
             # Pass 2: dynamics of every column in the window, row by row, in
@@ -529,10 +529,8 @@ def advance(n_body, body_substeps, dt,
                 sum_rim_y += rim
                 out[OUT_RIM_WORK] += -rim * v_slip_y * hb
             out[OUT_DAMPING_WORK] += hb * damping_power(work, c_row[d], c_link[d])
-        if roll > circ:
-            roll -= circ
-        elif roll < 0.0:
-            roll += circ
+        if roll > circ or roll < 0.0:
+            roll -= circ * math.floor(roll / circ)  # whole turns, however fast the spin
     n_tread = n_body * body_substeps
     out[OUT_RIM_X] = sum_rim_x / n_body
     out[OUT_RIM_Y] = sum_rim_y / n_body
