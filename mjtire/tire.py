@@ -377,6 +377,8 @@ class Tire:
         t_fail = self.t + step_in_call * self.params.dt_s
         if out[K.OUT_ERROR] == K.ERR_FRICTION:
             where = f"tread row {int(out[K.OUT_ERR_ROW])}, column {int(out[K.OUT_ERR_COL])} (friction solve)"
+        elif out[K.OUT_ERROR] == K.ERR_SPIN:
+            where = "the wheel's spin (integrated with the tire: SpinCoupling)"
         else:
             where = f"body lattice, {'xy'[int(out[K.OUT_ERR_ROW])]} direction"
         raise TireError(f"simulation went non-finite at t = {t_fail:.6f} s in {where}; wheel state {self.wheel}")

@@ -93,3 +93,13 @@ def test_abs_stop_time_independent_of_the_step():
         times[dt] = run_vehicle(s, ROOT / "scenarios").summary["stop_time_s"]
     for value in times.values():
         assert value == pytest.approx(times[0.0005], rel=0.03), times
+
+
+def test_a_runaway_spin_stops_with_where_and_when():
+    """A spin that goes non-finite inside the tire's own integration stops the advance with a message."""
+    from mjtire.tire import SpinCoupling, TireError, WheelState
+
+    t = Tire()
+    t.synchronize(0.0, WheelState(20.0, 0.0, 19.0 / t.rolling_radius_m, 3000.0))
+    with pytest.raises(TireError, match=r"non-finite at t = .* in the wheel's spin"):
+        t.advance(2e-3, SpinCoupling(1e-300, 1e300))

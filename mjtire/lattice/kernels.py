@@ -29,7 +29,7 @@ OUT_CONTACT_COLUMNS, OUT_SLIDING_FRACTION, OUT_RIM_WORK = 13, 14, 15
 OUT_OMEGA, OUT_ALPHA = 16, 17  # spin and spin acceleration at the end (spin coupling)
 OUT_SIZE = 18
 
-ERR_NONE, ERR_FRICTION, ERR_BODY = 0, 1, 2
+ERR_NONE, ERR_FRICTION, ERR_BODY, ERR_SPIN = 0, 1, 2, 3
 
 
 @njit
@@ -437,6 +437,10 @@ def advance(n_body, body_substeps, dt,
     a_slip_x = a_car_x - radius * alpha
     for _ in range(n_body):
         if spin:
+            if not math.isfinite(omega):  # stop before the column window's indices overflow
+                out[OUT_ERROR] = ERR_SPIN
+                out[OUT_ERR_SUBSTEP] = step
+                return
             v_roll = omega * radius
             v_slip_x = v_car_x - v_roll
             a_slip_x = a_car_x - radius * alpha
