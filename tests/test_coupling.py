@@ -41,7 +41,7 @@ def run_quarter_car(tire, dt, v0, torque_Nm, seconds, integrator="implicitfast",
     d.qvel[2] = v0 / t.rolling_radius_m if omega0 is None else omega0
     fx, times = [], []
     with el.installed():
-        while d.time < seconds - 1e-12:
+        for _ in range(round(seconds / dt)):  # a step count: MuJoCo restarts the clock of a run that blows up
             d.ctrl[0] = torque_Nm
             mujoco.mj_step(m, d)
             fx.append(el.last.force.fx_N)
