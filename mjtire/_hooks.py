@@ -13,6 +13,7 @@ is installed.
 
 from __future__ import annotations
 
+import contextlib
 import weakref
 
 import mujoco
@@ -52,3 +53,22 @@ class Hook:
 
     def objects(self, data: mujoco.MjData) -> list:
         return list(self.registry.get(data, ()))
+
+
+class Installable:
+    """`installed()` and `is_installed` for objects with install()/uninstall() and `_installed`."""
+
+    _installed = False
+
+    @contextlib.contextmanager
+    def installed(self):
+        """`with obj.installed(): mj_step(...)`; uninstalls even on error."""
+        self.install()
+        try:
+            yield self
+        finally:
+            self.uninstall()
+
+    @property
+    def is_installed(self) -> bool:
+        return self._installed

@@ -43,13 +43,12 @@ time going backwards forgets it.
 
 from __future__ import annotations
 
-import contextlib
 import math
 
 import mujoco
 import numpy as np
 
-from ._hooks import Hook
+from ._hooks import Hook, Installable
 
 BRAKE_XML = 'gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"'
 HOLD_FRACTION = 0.2  # beta: the fraction of the held-angle error corrected per step
@@ -112,7 +111,7 @@ def add_brakes(spec: mujoco.MjSpec, joints, max_torque_Nm: float = 2.0e4, motors
             mo.gainprm[0] = 1.0
 
 
-class Brake:
+class Brake(Installable):
     """The brake law for one brake actuator on one MjData (module docstring).
 
     `torque_Nm` is the torque of the last evaluation (> 0 opposes forward
@@ -150,15 +149,6 @@ class Brake:
         if self._installed:
             _HOOK.unregister(self.data, self)
             self._installed = False
-
-    @contextlib.contextmanager
-    def installed(self):
-        """`with brake.installed(): mj_step(...)`; uninstalls even on error."""
-        self.install()
-        try:
-            yield self
-        finally:
-            self.uninstall()
 
     @property
     def command_Nm(self) -> float:

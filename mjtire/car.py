@@ -35,7 +35,6 @@ MuJoCo-side code can read them without mjtire objects.
 
 from __future__ import annotations
 
-import contextlib
 import fnmatch
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
@@ -44,6 +43,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from ._hooks import Installable
 from .brakes import BRAKE_XML, Brake, find_brake, find_motor
 from .mujoco_element import TIRE_FIELDS, TireElement, TireElementError, find_spin_hinge, wheel_geometry_radius
 from .params import PRESETS, ParameterError, TireParams, tire_from_size
@@ -197,7 +197,7 @@ def attach(model: mujoco.MjModel, data: mujoco.MjData, wheels=None, params=None,
     return Tires(model, data, elements, threads)
 
 
-class Tires:
+class Tires(Installable):
     """A set of TireElements on one MjData, with their brakes and drive motors.
 
     Index by wheel name (`tires["front_left_wheel"]` is the TireElement);
@@ -270,19 +270,6 @@ class Tires:
             self._pool.shutdown()
             self._pool = None
         self._installed = False
-
-    @contextlib.contextmanager
-    def installed(self):
-        """`with tires.installed(): mj_step(...)`; uninstalls even on error."""
-        self.install()
-        try:
-            yield self
-        finally:
-            self.uninstall()
-
-    @property
-    def is_installed(self) -> bool:
-        return self._installed
 
     def reset(self) -> None:
         """Reset every tire and brake (undeformed, at data.time)."""

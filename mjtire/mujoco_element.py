@@ -82,14 +82,13 @@ wheel-frame `TireForce` and the world wrench applied, for logging.
 
 from __future__ import annotations
 
-import contextlib
 import math
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from ._hooks import Hook
+from ._hooks import Hook, Installable
 from .lattice import kernels as K
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
@@ -222,7 +221,7 @@ def installed_elements(data: mujoco.MjData) -> list[TireElement]:
     return _PASSIVE.objects(data)
 
 
-class TireElement:
+class TireElement(Installable):
     """A Tire on a wheel body of an MjModel (see the module docstring).
 
     body: the wheel body's name; its origin must be the wheel centre.
@@ -407,19 +406,6 @@ class TireElement:
         if self.sensor_id >= 0:
             _SENSOR.unregister(self.data, self)
         self._installed = False
-
-    @contextlib.contextmanager
-    def installed(self):
-        """`with element.installed(): mj_step(...)`; uninstalls even on error."""
-        self.install()
-        try:
-            yield self
-        finally:
-            self.uninstall()
-
-    @property
-    def is_installed(self) -> bool:
-        return self._installed
 
     # -- kinematics --------------------------------------------------------
     def kinematics(self, data: mujoco.MjData | None = None) -> WheelKinematics:
