@@ -8,8 +8,8 @@ call `update` every physics step with the time t (s) and a `CarState`
 Sign conventions (ISO 8855, z up): x forward, y left; yaw positive
 counter-clockwise seen from above; a positive road-wheel steer angle turns
 the car left (positive yaw rate).  Steer commands are road-wheel angles in
-radians (the sedan steers both front wheels by the same angle: no Ackermann
-geometry), drive torques N m (> 0 forward), brake torques N m (>= 0).
+radians (the car's; the runner shares it between the front wheels with
+`ackermann_steer` and drives the steering wheel through the steering ratio), drive torques N m (> 0 forward), brake torques N m (>= 0).
 
 - `StepSteer`: ISO 7401 step, a ramp from 0 to the amplitude in `rise_s`
   (the standard asks for a steering input faster than 0.15 s... 0.2 s).
@@ -18,6 +18,11 @@ geometry), drive torques N m (> 0 forward), brake torques N m (>= 0).
   its second peak (3/4 of a period), held there for `dwell_s`, then the last
   quarter period back to zero.  `end_of_steer_s` is the completion of steer.
 - `TableSteer`: linear interpolation in a (time, angle) table, held at the ends.
+- `FeedforwardFollower`: follows a polyline with the path's curvature as
+  feed-forward and a look-ahead feedback on the lateral and heading errors
+  (Kapania and Gerdes 2015; its docstring): no corner cutting.
+- `ackermann_steer`: the left and right road-wheel angles for a share of
+  Ackermann geometry.
 - `PurePursuit`: follows a polyline (x, y in m, world frame) with the
   pure-pursuit law of Coulter (1992), "Implementation of the pure pursuit
   path tracking algorithm", CMU-RI-TR-92-01: from the rear axle, aim at the
@@ -163,19 +168,16 @@ class TableSteer:
         return float(np.interp(t, self.times_s, self.angles_rad))
 
 
-class PurePursuit:
-    """Pure-pursuit path follower on a polyline (module docstring).
+class Polyline:
+    """A path as a polyline (n, 2) of world (x, y) points in driving order, m.
 
-    path_xy_m: (n, 2) points in driving order; wheelbase_m; rear_axle_offset_m:
-    the rear axle's distance behind the state's reference point; the look-ahead
-    L_d = max(min_lookahead_m, lookahead_time_s * v); max_steer_rad clips the
-    command.  `closed`: the path's last point joins its first (a circle).
-    The progress along the path only moves forward (a window search), so a
-    path that crosses itself is followed in order.
+    Arc length, points, headings and curvatures along it, and the projection
+    of a position within a window ahead of a running progress (so a path
+    that crosses itself is followed in order).  `closed`: the last point
+    joins the first (a circle).
     """
 
-    def __init__(self, path_xy_m, wheelbase_m: float, rear_axle_offset_m: float = 0.0, lookahead_time_s: float = 0.6,
-                 min_lookahead_m: float = 4.0, max_steer_rad: float = 0.6, closed: bool = False):
+    def __init__(self, path_xy_m, closed: bool = False):
         p = np.asarray(path_xy_m, dtype=float)
         if p.ndim != 2 or p.shape[1] != 2 or len(p) < 2 or not np.all(np.isfinite(p)):
             raise DriverError("path_xy_m must be at least two finite (x, y) points")
@@ -185,9 +187,75 @@ class PurePursuit:
         length = np.hypot(seg[:, 0], seg[:, 1])
         if np.any(length <= 0):
             raise DriverError("path_xy_m has repeated consecutive points")
-        self.path_xy_m, self.closed = p, bool(closed)
-        self._s = np.concatenate([[0.0], np.cumsum(length)])
-        self.length_m = float(self._s[-1])
+        self.xy_m, self.closed = p, bool(closed)
+        self.s_m = np.concatenate([[0.0], np.cumsum(length)])
+        self.length_m = float(self.s_m[-1])
+        # Heading per segment, unwrapped; curvature at the vertices as d(heading)/ds between
+        # segment midpoints (zero at an open path's ends).
+        self._heading = np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))
+        mid = 0.5 * (self.s_m[1:] + self.s_m[:-1])
+        kappa = np.zeros(len(p))
+        kappa[1:-1] = np.diff(self._heading) / np.diff(mid)
+        if closed:
+            turn = (self._heading[0] - self._heading[-1] + math.pi) % (2 * math.pi) - math.pi
+            kappa[0] = kappa[-1] = turn / (mid[0] + self.length_m - mid[-1])
+        self._mid, self._kappa = mid, kappa
+
+    def _wrap(self, s: float) -> float:
+        return s % self.length_m if self.closed else min(max(s, 0.0), self.length_m)
+
+    def point_at(self, s: float) -> np.ndarray:
+        s = self._wrap(s)
+        return np.array([np.interp(s, self.s_m, self.xy_m[:, 0]), np.interp(s, self.s_m, self.xy_m[:, 1])])
+
+    def heading_at(self, s: float) -> float:
+        """Path heading (rad, counter-clockwise from world x) at arc length s, linear between the
+        segments' midpoints (a chord's direction belongs to its middle)."""
+        s = self._wrap(s)
+        if self.closed:
+            mid = np.concatenate([[self._mid[-1] - self.length_m], self._mid, [self._mid[0] + self.length_m]])
+            turn = (self._heading[0] - self._heading[-1] + math.pi) % (2 * math.pi) - math.pi
+            head = np.concatenate([[self._heading[0] - turn], self._heading, [self._heading[-1] + turn]])
+            return float(np.interp(s, mid, head))
+        return float(np.interp(s, self._mid, self._heading))
+
+    def curvature_at(self, s: float) -> float:
+        """Path curvature (1/m, > 0 turning left) at arc length s, linear between vertices."""
+        return float(np.interp(self._wrap(s), self.s_m, self._kappa))
+
+    def project(self, q: np.ndarray, progress_m: float, behind_m: float = 1.0, ahead_m: float = 20.0):
+        """(arc length, signed distance, > 0 left of the path) of the nearest point to q within
+        [progress - behind, progress + ahead]."""
+        best = (math.inf, progress_m, 0.0)
+        lo, hi = progress_m - behind_m, progress_m + ahead_m
+        for k in range(len(self.s_m) - 1):
+            s0, s1 = self.s_m[k], self.s_m[k + 1]
+            for shift in ((0.0, self.length_m) if self.closed else (0.0,)):
+                if s1 + shift < lo or s0 + shift > hi:
+                    continue
+                a, b = self.xy_m[k], self.xy_m[k + 1]
+                ab = b - a
+                u = min(max(float(np.dot(q - a, ab) / np.dot(ab, ab)), 0.0), 1.0)
+                foot = a + u * ab
+                dist = float(np.hypot(*(q - foot)))
+                if dist < best[0]:
+                    side = ab[0] * (q - a)[1] - ab[1] * (q - a)[0]
+                    best = (dist, s0 + shift + u * (s1 - s0), math.copysign(dist, side))
+        return best[1], best[2]
+
+
+class PurePursuit:
+    """Pure-pursuit path follower on a polyline (module docstring).
+
+    path_xy_m: (n, 2) points in driving order; wheelbase_m; rear_axle_offset_m:
+    the rear axle's distance behind the state's reference point; the look-ahead
+    L_d = max(min_lookahead_m, lookahead_time_s * v); max_steer_rad clips the
+    command.  `closed`: the path's last point joins its first (a circle).
+    """
+
+    def __init__(self, path_xy_m, wheelbase_m: float, rear_axle_offset_m: float = 0.0, lookahead_time_s: float = 0.6,
+                 min_lookahead_m: float = 4.0, max_steer_rad: float = 0.6, closed: bool = False):
+        self.path = Polyline(path_xy_m, closed)
         self.wheelbase_m = _finite(wheelbase_m, "wheelbase_m", 0.0)
         self.rear_axle_offset_m = _finite(rear_axle_offset_m, "rear_axle_offset_m")
         self.lookahead_time_s = _finite(lookahead_time_s, "lookahead_time_s", 0.0)
@@ -201,42 +269,17 @@ class PurePursuit:
         self._progress_m = 0.0
         self.cross_track_m = 0.0
 
-    def _point_at(self, s: float) -> np.ndarray:
-        if self.closed:
-            s = s % self.length_m
-        s = min(max(s, 0.0), self.length_m)
-        return np.array([np.interp(s, self._s, self.path_xy_m[:, 0]), np.interp(s, self._s, self.path_xy_m[:, 1])])
-
-    def _project(self, q: np.ndarray) -> tuple[float, float]:
-        """Arc length of the nearest path point within a window ahead of the progress, and the signed distance."""
-        best = (math.inf, self._progress_m, 0.0)
-        lo, hi = self._progress_m - 1.0, self._progress_m + 20.0
-        for k in range(len(self._s) - 1):
-            s0, s1 = self._s[k], self._s[k + 1]
-            for shift in ((0.0, self.length_m) if self.closed else (0.0,)):
-                if s1 + shift < lo or s0 + shift > hi:
-                    continue
-                a, b = self.path_xy_m[k], self.path_xy_m[k + 1]
-                ab = b - a
-                u = min(max(float(np.dot(q - a, ab) / np.dot(ab, ab)), 0.0), 1.0)
-                foot = a + u * ab
-                dist = float(np.hypot(*(q - foot)))
-                if dist < best[0]:
-                    side = ab[0] * (q - a)[1] - ab[1] * (q - a)[0]
-                    best = (dist, s0 + shift + u * (s1 - s0), math.copysign(dist, side))
-        return best[1], best[2]
-
     def update(self, t: float, state: CarState) -> float:
         c, s = math.cos(state.yaw_rad), math.sin(state.yaw_rad)
         rear = np.array([state.x_m - self.rear_axle_offset_m * c, state.y_m - self.rear_axle_offset_m * s])
-        arc, self.cross_track_m = self._project(rear)
+        arc, self.cross_track_m = self.path.project(rear, self._progress_m)
         self._progress_m = max(self._progress_m, arc)
         ld = max(self.min_lookahead_m, self.lookahead_time_s * abs(state.vx_mps))
         # The goal: the first path point ahead at distance ld from the rear axle (walk along the arc).
-        target = self._point_at(self._progress_m + ld)
+        target = self.path.point_at(self._progress_m + ld)
         step = 0.25
         for k in range(1, 400):
-            p = self._point_at(self._progress_m + k * step)
+            p = self.path.point_at(self._progress_m + k * step)
             if math.hypot(*(p - rear)) >= ld:
                 target = p
                 break
@@ -245,6 +288,65 @@ class PurePursuit:
         dist = max(math.hypot(dx, dy), 1e-6)
         delta = math.atan(2.0 * self.wheelbase_m * math.sin(alpha) / dist)
         return min(max(delta, -self.max_steer_rad), self.max_steer_rad)
+
+
+class FeedforwardFollower:
+    """Path follower with curvature feed-forward and look-ahead feedback.
+
+    After Kapania and Gerdes (2015), "Design of a feedback-feedforward
+    steering controller for accurate path tracking and stability at the
+    limits of handling", Vehicle System Dynamics 53(12):
+
+        delta = (l + K_ug v^2) kappa  -  k_p (e + x_la dpsi)
+
+    kappa: the path's curvature `preview_s` ahead of the car (the steering
+    and the tires' lag); l: wheelbase; K_ug: the driver's understeer
+    gradient in rad per m/s^2; e: the reference point's lateral distance
+    from the path (m, > 0 left); dpsi: heading minus path heading (rad);
+    k_p (rad/m) and x_la (m): the look-ahead gain and distance (the paper's
+    0.053 rad/m and 14.2 m at 1 g-capable speeds).  Road-wheel angle in rad,
+    clipped to +-max_steer_rad.  Unlike pure pursuit it does not cut corners:
+    the feed-forward steers the path's own curvature, the feedback only
+    corrects the error.
+    """
+
+    def __init__(self, path_xy_m, wheelbase_m: float, understeer_deg_per_g: float = 2.5, gain_radpm: float = 0.053,
+                 lookahead_m: float = 14.2, preview_s: float = 0.1, max_steer_rad: float = 0.6, closed: bool = False):
+        self.path = Polyline(path_xy_m, closed)
+        self.wheelbase_m = _finite(wheelbase_m, "wheelbase_m", 0.0)
+        self.understeer_radpmps2 = math.radians(_finite(understeer_deg_per_g, "understeer_deg_per_g")) / 9.80665
+        self.gain_radpm = _finite(gain_radpm, "gain_radpm", 0.0)
+        self.lookahead_m = _finite(lookahead_m, "lookahead_m", 0.0)
+        self.preview_s = _finite(preview_s, "preview_s", 0.0)
+        self.max_steer_rad = _finite(max_steer_rad, "max_steer_rad", 0.0)
+        self.reset()
+
+    def reset(self) -> None:
+        self._progress_m = 0.0
+        self.cross_track_m = 0.0
+
+    def update(self, t: float, state: CarState) -> float:
+        q = np.array([state.x_m, state.y_m])
+        arc, self.cross_track_m = self.path.project(q, self._progress_m)
+        self._progress_m = max(self._progress_m, arc)
+        v = abs(state.vx_mps)
+        kappa = self.path.curvature_at(self._progress_m + v * self.preview_s)
+        dpsi = (state.yaw_rad - self.path.heading_at(self._progress_m) + math.pi) % (2 * math.pi) - math.pi
+        delta = ((self.wheelbase_m + self.understeer_radpmps2 * v * v) * kappa
+                 - self.gain_radpm * (self.cross_track_m + self.lookahead_m * dpsi))
+        return min(max(delta, -self.max_steer_rad), self.max_steer_rad)
+
+
+def ackermann_steer(delta_rad: float, wheelbase_m: float, track_m: float, share: float) -> tuple[float, float]:
+    """(left, right) road-wheel angles (rad) for the car's steer angle delta: the share (0..1) of
+    the way from parallel steer (delta at both wheels) to Ackermann's geometry, whose wheel axes
+    meet on the rear axle's line at the radius l / tan(delta): atan(l / (l / tan(delta) -+ t / 2))."""
+    if share == 0.0 or delta_rad == 0.0:
+        return delta_rad, delta_rad
+    radius = wheelbase_m / math.tan(delta_rad)  # |radius| > t / 2 within any real steer range
+    left = math.atan(wheelbase_m / (radius - 0.5 * track_m))
+    right = math.atan(wheelbase_m / (radius + 0.5 * track_m))
+    return delta_rad + share * (left - delta_rad), delta_rad + share * (right - delta_rad)
 
 
 class SpeedController:

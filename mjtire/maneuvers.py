@@ -25,7 +25,10 @@ Scenario contract (tables; unknown keys are errors naming them, exit 2):
   step: rise_s; ramp: rate_degps; sine_dwell: frequency_Hz, dwell_s;
   table: times_s, angles_deg; path: path = "circle" | "double_lane_change" |
   "points", radius_m and direction ("left" | "right") for a circle,
-  points_xy_m for "points", lookahead_time_s, min_lookahead_m; any kind:
+  points_xy_m for "points", margin_m (0.1: the double lane change's line
+  keeps the body that far inside the sections); follower = "pure_pursuit" (lookahead_time_s,
+  min_lookahead_m) | "feedforward" (understeer_deg_per_g, gain_radpm,
+  lookahead_m, preview_s: `mjtire.drivers.FeedforwardFollower`); any kind:
   hold_s (from then on the steer is held at its value: ISO 7975's fixed
   steering wheel while braking).
 - `[speed]` target_mps (default the initial speed), ramp_mps2,
@@ -69,6 +72,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+from scipy.optimize import lsq_linear
 
 from .abs import AbsMeasurement
 from .brakes import is_brake, is_motor, joint_actuators
@@ -77,7 +81,9 @@ from .drivers import (
     BrakePedal,
     CarState,
     DriverError,
+    FeedforwardFollower,
     PurePursuit,
+    ackermann_steer,
     RampSteer,
     SineDwellSteer,
     SpeedController,
@@ -94,6 +100,7 @@ WHEEL_COLUMNS = ["slip", "slip_angle_deg", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "bra
                  "omega_radps"]
 BODY_COLUMNS = ["t_s", "x_m", "y_m", "yaw_rad", "v_mps", "vx_mps", "vy_mps", "yaw_rate_radps", "ax_mps2", "ay_mps2",
                 "sideslip_deg", "steer_deg"]
+FOLLOWERS = ("pure_pursuit", "feedforward")
 DLC_START_M = 20.0  # where the double lane change's first section begins (world x)
 STEER_KINDS = ("none", "step", "ramp", "sine_dwell", "table", "path")
 BRAKE_MODES = ("none", "pedal", "abs", "lock")
@@ -101,10 +108,16 @@ _TOP = {"kind", "name", "description", "model", "car", "stop", "tires", "surface
 _TIRE_TABLES = ("footprint", "friction", "lattice", "tread")
 _STEER_KEYS = {"kind", "amplitude_deg", "start_s", "rise_s", "rate_degps", "frequency_Hz", "dwell_s", "times_s",
                "angles_deg", "path", "radius_m", "direction", "points_xy_m", "lookahead_time_s", "min_lookahead_m",
-               "hold_s"}
+               "hold_s", "follower", "lookahead_m", "gain_radpm", "understeer_deg_per_g", "preview_s",
+               "margin_m"}
 _SPEED_KEYS = {"target_mps", "ramp_mps2", "ramp_start_s", "max_target_mps", "kp_per_s", "ki_per_s2", "max_torque_Nm",
                "driven", "until_s"}
 _BRAKE_KEYS = {"mode", "start_s", "decel_mps2", "torque_Nm", "front_share", "rise_s", "lock_torque_Nm"}
+
+
+def _custom_numeric(model: mujoco.MjModel, name: str, default: float) -> float:
+    i = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_NUMERIC, name)
+    return float(model.numeric_data[model.numeric_adr[i]]) if i >= 0 else default
 
 
 def car_columns() -> list[str]:
@@ -201,7 +214,9 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
         raise ScenarioError("steer.kind", f"must be one of {', '.join(STEER_KINDS)}, got {kind!r}")
     _check_number_keys(steer, "steer", ("amplitude_deg", "start_s", "hold_s"))
     _check_number_keys(steer, "steer", ("rise_s", "rate_degps", "frequency_Hz", "dwell_s", "radius_m",
-                                        "lookahead_time_s", "min_lookahead_m"), 0.0)
+                                        "lookahead_time_s", "min_lookahead_m", "lookahead_m", "gain_radpm",
+                                        "preview_s", "margin_m"), 0.0)
+    _check_number_keys(steer, "steer", ("understeer_deg_per_g",))
     if kind in ("step", "ramp", "sine_dwell") and "amplitude_deg" not in steer:
         raise ScenarioError("steer.amplitude_deg", f"is required for kind = {kind!r}")
     if kind == "ramp" and "rate_degps" not in steer:
@@ -218,6 +233,8 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
             raise ScenarioError("steer.direction", f"must be 'left' or 'right', got {steer['direction']!r}")
         if path == "points" and "points_xy_m" not in steer:
             raise ScenarioError("steer.points_xy_m", "is required for path = 'points'")
+        if steer.get("follower", "pure_pursuit") not in FOLLOWERS:
+            raise ScenarioError("steer.follower", f"must be one of {', '.join(FOLLOWERS)}, got {steer['follower']!r}")
     speed = data.get("speed")
     if speed is not None:
         speed = dict(check_keys(speed, _SPEED_KEYS, "speed"))
@@ -276,25 +293,40 @@ def dlc_gates(car_width_m: float) -> list[tuple[float, float, float, float]]:
     return [(x, x + 15.0, w1 / 2, y1r), (x + 45.0, x + 70.0, y3r + w3, y3r), (x + 95.0, x + 110.0, y1r + w5, y1r)]
 
 
-def dlc_path(car_width_m: float) -> np.ndarray:
-    """Centre line through the ISO 3888-1 gates (straight runs joined by cosine transitions)."""
-    g = dlc_gates(car_width_m)
-    c = [0.5 * (a[2] + a[3]) for a in g]
-    xs = np.arange(-30.0, 180.0, 0.5)
-    ys = np.empty_like(xs)
-    for i, xw in enumerate(xs):
-        x = xw - DLC_START_M
-        if x <= 15.0:
-            ys[i] = c[0]
-        elif x < 45.0:
-            ys[i] = c[0] + (c[1] - c[0]) * 0.5 * (1 - math.cos(math.pi * (x - 15.0) / 30.0))
-        elif x <= 70.0:
-            ys[i] = c[1]
-        elif x < 95.0:
-            ys[i] = c[1] + (c[2] - c[1]) * 0.5 * (1 - math.cos(math.pi * (x - 70.0) / 25.0))
-        else:
-            ys[i] = c[2]
-    return np.column_stack([xs, ys])
+def dlc_path(car_width_m: float, half_length_m: float = 2.4, margin_m: float = 0.1) -> np.ndarray:
+    """A line through the ISO 3888-1 lane sections: the smoothest path (least sum of squared
+    curvature, a bounded least-squares problem on a 1 m grid) that keeps the body, half its width
+    plus the sweep of half its length at the path's heading, `margin_m` inside every section.
+
+    The sections' centre line is not drivable at the test's 80 km/h: joining the centres with
+    cosines over the free 30 m and 25 m needs 9.5 and 13 m/s^2.  This line needs about 4.5
+    (`dlc_figures` checks the car's real body against the same sections).
+    """
+    gates = dlc_gates(car_width_m)
+    xs = np.arange(-30.0, 180.0, 1.0)
+    n = len(xs)
+    end = DLC_START_M + 110.0
+    rows = [np.eye(n, k=0)[:-2] - 2 * np.eye(n, k=1)[:-2] + np.eye(n, k=2)[:-2]]
+    # Beyond the last section the path leaves straight: penalise its slope too.
+    after = np.flatnonzero(xs[:-1] >= end)
+    rows.append((np.eye(n, k=1) - np.eye(n))[after])
+    A = np.vstack(rows)
+    inset = np.full(n, 0.5 * car_width_m + margin_m)
+    for _ in range(12):  # the sweep depends on the line's heading: tighten until the line fits its own
+        lo, hi = np.full(n, -1e3), np.full(n, 1e3)
+        for x0, x1, yl, yr in gates:
+            sel = (xs >= x0) & (xs <= x1)
+            # Where the sweep would close a section, aim at its middle (and let dlc_figures judge).
+            c = np.minimum(inset[sel], 0.5 * (yl - yr) - 1e-3)
+            lo[sel], hi[sel] = yr + c, yl - c
+        before = xs <= DLC_START_M - 10.0
+        lo[before], hi[before] = -1e-6, 1e-6
+        y = lsq_linear(A, np.zeros(len(A)), bounds=(lo, hi), method="bvls").x
+        need = 0.5 * car_width_m + half_length_m * np.abs(np.sin(np.arctan(np.gradient(y, xs)))) + margin_m
+        if np.all(need <= inset + 1e-4):
+            break
+        inset = np.maximum(inset, need)
+    return np.column_stack([xs, y])
 
 
 class Car:
@@ -342,6 +374,15 @@ class Car:
                         self.steer_act[w] = (acts[0], j)
         if not self.steer_act and setup.steer.get("kind", "none") != "none":
             raise ScenarioError("steer.kind", "the model has no steering actuator on a wheel's steer hinge")
+        # The steering ratio is the actuators' gear (ctrl: the steering-wheel angle); Ackermann's
+        # share from the model's custom numeric `mjtire_ackermann` (0: both wheels at the same angle).
+        gears = {float(m.actuator_gear[a, 0]) for a, _ in self.steer_act.values()}
+        if len(gears) > 1 or (gears and min(gears) <= 0.0):
+            raise ScenarioError("model.mjcf", f"the steering actuators need one positive gear (the steering ratio), got {sorted(gears)}")
+        self.steering_ratio = gears.pop() if gears else 1.0
+        self.ackermann = _custom_numeric(m, "mjtire_ackermann", 0.0)
+        if not 0.0 <= self.ackermann <= 1.0:
+            raise ScenarioError("model.mjcf", f"custom numeric mjtire_ackermann must be in [0, 1], got {self.ackermann:g}")
         # Geometry in the chassis frame.
         pos = {w: np.array(m.body_pos[self.tires[w].body_id]) for w in WHEELS}
         self.wheelbase_m = float(0.5 * (pos["fl"][0] + pos["fr"][0]) - 0.5 * (pos["rl"][0] + pos["rr"][0]))
@@ -416,7 +457,7 @@ class Car:
             self.abs_min_speed = float(base.get("min_speed_mps", 0.0))
         self.select_low = bool(s.abs.get("rear_select_low", False))
 
-    def _path_follower(self, st: dict) -> PurePursuit:
+    def _path_follower(self, st: dict) -> PurePursuit | FeedforwardFollower:
         path = st.get("path", "circle")
         if path == "circle":
             r = float(st["radius_m"])
@@ -427,9 +468,13 @@ class Car:
                                     f"(wheelbase {self.wheelbase_m:.2f} m, steer limit {math.degrees(delta_max):.1f} deg)")
             pts, closed = circle_path(r, st.get("direction", "left") == "left"), True
         elif path == "double_lane_change":
-            pts, closed = dlc_path(self.car_width_m), False
+            pts, closed = dlc_path(self.car_width_m, margin_m=float(st.get("margin_m", 0.1))), False
         else:
             pts, closed = np.asarray(st["points_xy_m"], dtype=float), False
+        if st.get("follower", "pure_pursuit") == "feedforward":
+            return FeedforwardFollower(pts, self.wheelbase_m, float(st.get("understeer_deg_per_g", 2.5)),
+                                       float(st.get("gain_radpm", 0.053)), float(st.get("lookahead_m", 14.2)),
+                                       float(st.get("preview_s", 0.1)), closed=closed)
         return PurePursuit(pts, self.wheelbase_m, self.rear_offset_m, float(st.get("lookahead_time_s", 0.6)),
                            float(st.get("min_lookahead_m", 4.0)), closed=closed)
 
@@ -508,8 +553,7 @@ class Car:
     def start(self) -> None:
         st, v = self.state()
         self.x0, self.y0, self.v0 = st.x_m, st.y_m, st.speed_mps
-        self._v_prev, self.acc = v, np.zeros(2)
-        self._v_acc_prev = v
+        self._v_acc_prev, self._t_acc_prev = v, 0.0
         self._steer_cmd = 0.0
         self._held = None
         self._abs_hold: dict[str, float] = {}
@@ -534,11 +578,13 @@ class Car:
                 self._held = delta
             else:
                 delta = self.steer.update(t, st)
-        elif self.steer is not None and isinstance(self.steer, PurePursuit):
+        elif self.steer is not None and isinstance(self.steer, (PurePursuit, FeedforwardFollower)):
             delta = self.steer.update(0.0, st)
         self._steer_cmd = delta
-        for a, _ in self.steer_act.values():
-            d.ctrl[a] = delta
+        left, right = ackermann_steer(delta, self.wheelbase_m, self.track_m, self.ackermann)
+        for w, (a, _) in self.steer_act.items():
+            on_left = self.model.body_pos[self.tires[w].body_id][1] > 0.0
+            d.ctrl[a] = self.steering_ratio * (left if on_left else right)
         # Drive.
         total = 0.0
         if self.speed is not None and not braking and (t is None or t < self.speed_until):
@@ -590,7 +636,7 @@ class Car:
     def row(self, t_now: float) -> tuple:
         d = self.data
         st, v = self.state()
-        dt_out = max(t_now - getattr(self, "_t_acc_prev", t_now - self.dt), self.dt)
+        dt_out = max(t_now - self._t_acc_prev, self.dt)
         a = (v - self._v_acc_prev) / dt_out
         self._v_acc_prev, self._t_acc_prev = v, t_now
         c, s = math.cos(st.yaw_rad), math.sin(st.yaw_rad)
@@ -631,6 +677,7 @@ class Car:
         out["car"] = {"mass_kg": self.mass_kg, "wheelbase_m": self.wheelbase_m, "track_m": self.track_m,
                       "cg_height_m": self.cg_height_m, "yaw_inertia_kgm2": self.yaw_inertia,
                       "cg_to_front_axle_m": self.wheelbase_m - self.rear_offset_m,
+                      "steering_ratio": self.steering_ratio, "ackermann": self.ackermann,
                       "static_wheel_loads_N": self.static_loads_N,
                       "front_axle_share": (self.static_loads_N["fl"] + self.static_loads_N["fr"])
                       / sum(self.static_loads_N.values())}

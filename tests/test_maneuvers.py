@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 
 from mjtire.cli import main
-from mjtire.drivers import BrakePedal, CarState, PurePursuit, SineDwellSteer, SpeedController, StepSteer, TableSteer
-from mjtire.maneuvers import WHEELS, car_columns, resolve_car
+from mjtire.drivers import (BrakePedal, CarState, FeedforwardFollower, Polyline, PurePursuit, SineDwellSteer,
+                            SpeedController, StepSteer, TableSteer, ackermann_steer)
+from mjtire.maneuvers import WHEELS, car_columns, dlc_gates, dlc_path, resolve_car
 from mjtire.scenario import apply_overrides, load_toml
 from mjtire.vehicle import run_vehicle
 
@@ -58,6 +59,70 @@ def test_pure_pursuit_on_a_circle_steers_the_kinematic_angle():
     pm = PurePursuit(np.column_stack([R * np.sin(phi), -R * (1 - np.cos(phi))]), L, lookahead_time_s=0.0,
                      min_lookahead_m=5.0, closed=True)
     assert pm.update(0.0, CarState(0.0, 0.0, 0.0, 15.0)) == pytest.approx(-d, rel=1e-6)
+
+
+def _circle(R, left=True, n=720):
+    phi = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return np.column_stack([R * np.sin(phi), (1 if left else -1) * R * (1 - np.cos(phi))])
+
+
+def test_polyline_curvature_and_heading_of_a_circle():
+    R = 25.0
+    pl = Polyline(_circle(R), closed=True)
+    for s in (0.0, 10.0, 0.5 * pl.length_m, pl.length_m - 0.1):
+        assert pl.curvature_at(s) == pytest.approx(1.0 / R, rel=1e-3)
+    assert Polyline(_circle(R, left=False), closed=True).curvature_at(3.0) == pytest.approx(-1.0 / R, rel=1e-3)
+    assert pl.heading_at(0.25 * pl.length_m) == pytest.approx(0.5 * math.pi, abs=0.01)
+
+
+def test_feedforward_follower_steers_the_steady_state_angle_on_the_path_and_corrects_errors():
+    """On the path with the path's heading: delta = (l + K_ug v^2) / R (the steady-state
+    cornering equation); a car left of the path, or yawed left of it, steers less (to the right);
+    the mirrored path mirrors it all."""
+    R, L, v, K = 40.0, 2.7, 15.0, 2.5
+    ff = FeedforwardFollower(_circle(R), L, understeer_deg_per_g=K, preview_s=0.0, closed=True)
+    d0 = ff.update(0.0, CarState(0.0, 0.0, 0.0, v))
+    assert d0 == pytest.approx((L + math.radians(K) / G * v * v) / R, rel=2e-3)
+    ff.reset()
+    assert ff.update(0.0, CarState(0.0, 0.3, 0.0, v)) == pytest.approx(d0 - 0.053 * 0.3, rel=2e-3)
+    ff.reset()
+    assert ff.update(0.0, CarState(0.0, 0.0, 0.02, v)) == pytest.approx(d0 - 0.053 * 14.2 * 0.02, rel=2e-3)
+    fm = FeedforwardFollower(_circle(R, left=False), L, understeer_deg_per_g=K, preview_s=0.0, closed=True)
+    assert fm.update(0.0, CarState(0.0, -0.3, -0.02, v)) == pytest.approx(
+        -FeedforwardFollower(_circle(R), L, understeer_deg_per_g=K, preview_s=0.0, closed=True).update(
+            0.0, CarState(0.0, 0.3, 0.02, v)), rel=1e-9)
+
+
+def test_ackermann_geometry():
+    """Full Ackermann: both front wheels' axes meet on the rear axle's line (the common turn
+    centre); none: both wheels at delta; half: half-way, the inner wheel steering more; mirrored."""
+    L, t, d = 2.7, 1.55, math.radians(20.0)
+    left, right = ackermann_steer(d, L, t, 1.0)
+    assert left > d > right
+    assert L / math.tan(left) + t / 2 == pytest.approx(L / math.tan(right) - t / 2, rel=1e-12)
+    assert L / math.tan(left) + t / 2 == pytest.approx(L / math.tan(d), rel=1e-12)
+    assert ackermann_steer(d, L, t, 0.0) == (d, d)
+    hl, hr = ackermann_steer(d, L, t, 0.5)
+    assert hl == pytest.approx(0.5 * (d + left)) and hr == pytest.approx(0.5 * (d + right))
+    ml, mr = ackermann_steer(-d, L, t, 1.0)
+    assert (ml, mr) == (pytest.approx(-right), pytest.approx(-left))
+
+
+def test_double_lane_change_line_stays_inside_the_sections_and_is_drivable():
+    """The line keeps the body (half width plus half length times its heading's sine) inside
+    every section with its margin, leaves straight, and needs far less lateral acceleration at
+    80 km/h than the sections' centre line joined by cosines (9.5 and 13 m/s^2: beyond grip)."""
+    w, margin, v = 1.755, 0.1, 22.22
+    p = dlc_path(w, margin_m=margin)
+    x, y = p[:, 0], p[:, 1]
+    slope = np.gradient(y, x)
+    for x0, x1, yl, yr in dlc_gates(w):
+        sel = (x >= x0) & (x <= x1)
+        ext = 0.5 * w + 2.4 * np.abs(np.sin(np.arctan(slope[sel])))
+        assert np.all(y[sel] + ext <= yl - margin + 1e-6) and np.all(y[sel] - ext >= yr + margin - 1e-6)
+    ay = np.abs(np.gradient(slope, x)) * v * v
+    assert np.max(ay) < 7.0
+    assert abs(slope[-1]) < 1e-3 and abs(y[0]) < 1e-5
 
 
 def test_speed_controller_and_pedal():

@@ -43,9 +43,16 @@
       <general gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"/>
     </default>
     <default class="steering">
-      <position kp="20000" dampratio="1" ctrllimited="true" ctrlrange="-0.6 0.6"/>
+      <!-- Through the steering ratio 15 (gear): ctrl is the steering-wheel angle (rad, +-1.5 turns);
+           kp 20000 / 15^2 keeps 20 kN m/rad at the road wheel. -->
+      <position gear="15" kp="88.9" dampratio="1" ctrllimited="true" ctrlrange="-9 9"/>
     </default>
   </default>
+
+  <custom>
+    <!-- mjtire's car runner: the share of Ackermann steering geometry (0 parallel, 1 full). -->
+    <numeric name="mjtire_ackermann" data="0.5"/>
+  </custom>
 
   <worldbody>
     <!-- Wheel centres at the chassis origin's height: z = 0.316 m puts the tires on the road unloaded. -->
@@ -105,7 +112,7 @@
   </tendon>
 
   <actuator>
-    <!-- Drive torque on each spin hinge (N m); brake torque command (N m, >= 0); front steering angle (rad). -->
+    <!-- Drive torque on each spin hinge (N m); brake torque command (N m, >= 0); steering-wheel angle (rad) through the steering ratio. -->
     <motor name="front_left_drive" class="drive" joint="front_left_spin"/>
     <motor name="front_right_drive" class="drive" joint="front_right_spin"/>
     <motor name="rear_left_drive" class="drive" joint="rear_left_spin"/>
