@@ -1,0 +1,299 @@
+"""The tire's heat: a rolling ring of tread temperatures, a carcass and the inflation gas.
+
+The tread is a ring of `n_cells` circumferential cells per tread row, each
+with a surface layer (thickness h_s) over a bulk layer (h_b); the ring turns
+with the wheel, so heat put in at the footprint travels round and cools
+before it comes back.  Under the ring lies one carcass node, inside it the
+gas (optional).  Temperatures in deg C, powers in W, energies in J.
+
+Heat sources
+    friction: the power of the tread's sliding friction, per tread row, put
+    into the surface cells under the footprint.  Only the rubber's share
+    beta = e_rubber / (e_rubber + e_road) enters (Blok's partition between
+    two semi-infinite bodies meeting at a heat source; e = sqrt(k rho c) is
+    the effusivity); the rest goes into the road.
+    hysteresis: the body's damping power, put into the bulk cells under the
+    footprint (where the tread is deformed).
+
+Heat losses
+    air: convection from the surface cells outside the footprint,
+    h_air(v) = h_free + c_forced v^0.8 (a turbulent flat plate, Nu = 0.037
+    Re^0.8 Pr^1/3 over 1 m of tread: 7.3 W/(m^2 K) per (m/s)^0.8; Incropera
+    and DeWitt, "Fundamentals of Heat and Mass Transfer", eq. 7.38), and
+    from the carcass through the sidewalls at the same h_air.
+    road: conduction from the surface cells under the footprint,
+    h_road = phi (2 / sqrt(pi)) e_eff / sqrt(t_c), the mean flux of two
+    semi-infinite bodies in contact for the time t_c = footprint length / v
+    (e_eff = e_r e_road / (e_r + e_road)); phi is the share of the nominal
+    footprint where rubber touches the road at the tread's scale.
+    gas: carcass to gas and gas to rim (ambient) by convection.
+
+Conduction: surface to bulk through half of each layer, bulk to carcass
+through the other half of the bulk.  The cells exchange no heat along the
+ring or across the rows (their conduction over a cell's 2-3 cm takes hours).
+
+The step is explicit in time with sub-steps chosen for stability and so
+that the footprint moves at most half a cell per sub-step; `ring_step` is
+compiled, allocation-free, and keeps a ledger whose terms balance the
+stored heat exactly (the tests check it).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ._jit import njit
+
+# Ledger entries (J, cumulative).
+LED_FRICTION_IN, LED_FRICTION_ROAD, LED_DAMPING_IN, LED_AIR, LED_ROAD, LED_RIM = range(6)
+LED_SIZE = 6
+
+
+class ThermalError(ValueError):
+    """A thermal parameter is out of its range (the message names it)."""
+
+
+@dataclass(frozen=True)
+class ThermalParams:
+    """The tire's thermal parameters (SI units; defaults: a passenger tire).
+
+    Rubber: filled tread compounds have rho 1100-1200 kg/m^3, c 1700-2000
+    J/(kg K), k 0.2-0.3 W/(m K) (J. E. Mark, "Physical Properties of Polymers
+    Handbook", 2007).  Road: dense asphalt k 1.2, rho 2300, c 920 (the same
+    ranges in road-engineering tables).  Layers: a 1 mm surface over the
+    rest of an 8 mm passenger tread.  Carcass: 6 kg of steel, textile and
+    rubber at 1500 J/(kg K).  Gas: 0.09 kg of air (250 kPa in 30 l at
+    300 K), c_v 718 J/(kg K).  Film coefficients inside the tire (carcass to
+    gas, gas to rim) 20 W/(m^2 K), natural convection outside 5 W/(m^2 K).
+    road_contact_share 0.3 is a choice (Persson's area of real contact at
+    the tread's macro scale is of this order).
+    """
+
+    n_cells: int = 72
+    surface_thickness_m: float = 1.0e-3
+    bulk_thickness_m: float = 7.0e-3
+    rubber_density_kgpm3: float = 1150.0
+    rubber_heat_capacity_JpkgK: float = 1800.0
+    rubber_conductivity_WpmK: float = 0.25
+    road_effusivity_Ws05pm2K: float = math.sqrt(1.2 * 2300.0 * 920.0)
+    road_contact_share: float = 0.3
+    carcass_heat_capacity_JpK: float = 6.0 * 1500.0
+    sidewall_area_m2: float = 0.37
+    inner_area_m2: float = 0.40
+    rim_area_m2: float = 0.30
+    inner_film_Wpm2K: float = 20.0
+    free_convection_Wpm2K: float = 5.0
+    forced_convection_Wpm2K_per_mps08: float = 7.3
+    gas: bool = True
+    gas_heat_capacity_JpK: float = 0.087 * 718.0
+    max_contact_time_s: float = 1.0
+
+    def __post_init__(self):
+        for name in ("surface_thickness_m", "bulk_thickness_m", "rubber_density_kgpm3", "rubber_heat_capacity_JpkgK",
+                     "rubber_conductivity_WpmK", "road_effusivity_Ws05pm2K", "carcass_heat_capacity_JpK",
+                     "gas_heat_capacity_JpK", "max_contact_time_s"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise ThermalError(f"thermal.{name} must be a positive finite number, got {v!r}")
+        for name in ("road_contact_share", "sidewall_area_m2", "inner_area_m2", "rim_area_m2", "inner_film_Wpm2K",
+                     "free_convection_Wpm2K", "forced_convection_Wpm2K_per_mps08"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ThermalError(f"thermal.{name} must be a finite number >= 0, got {v!r}")
+        if self.road_contact_share > 1.0:
+            raise ThermalError(f"thermal.road_contact_share must be in [0, 1], got {self.road_contact_share!r}")
+        if not (isinstance(self.n_cells, int) and 8 <= self.n_cells <= 4096):
+            raise ThermalError(f"thermal.n_cells must be an integer in 8..4096, got {self.n_cells!r}")
+
+    @property
+    def rubber_effusivity_Ws05pm2K(self) -> float:
+        return math.sqrt(self.rubber_conductivity_WpmK * self.rubber_density_kgpm3 * self.rubber_heat_capacity_JpkgK)
+
+    @property
+    def rubber_share(self) -> float:
+        """beta: the rubber's share of the friction heat."""
+        e_r = self.rubber_effusivity_Ws05pm2K
+        return e_r / (e_r + self.road_effusivity_Ws05pm2K)
+
+    def air_film_Wpm2K(self, speed_mps: float) -> float:
+        return self.free_convection_Wpm2K + self.forced_convection_Wpm2K_per_mps08 * abs(speed_mps) ** 0.8
+
+    def road_film_Wpm2K(self, contact_time_s: float) -> float:
+        """Mean conductance of the footprint to the road over a contact of contact_time_s."""
+        e_r, e_g = self.rubber_effusivity_Ws05pm2K, self.road_effusivity_Ws05pm2K
+        t_c = min(max(contact_time_s, 1e-6), self.max_contact_time_s)
+        return self.road_contact_share * 2.0 / math.sqrt(math.pi) * (e_r * e_g / (e_r + e_g)) / math.sqrt(t_c)
+
+
+@njit(cache=True)
+def _overlap(a0, a1, b0, b1):
+    """Length of [a0, a1] inside [b0, b1] (angles already unwrapped near each other)."""
+    lo = a0 if a0 > b0 else b0
+    hi = a1 if a1 < b1 else b1
+    return hi - lo if hi > lo else 0.0
+
+
+@njit(cache=True)
+def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp, cap_s, cap_b, g_sb, g_bc,
+              a_cell, h_air, h_road, t_air, t_road, cap_c, g_c_air, g_cg, cap_g, g_g_rim, gas_on, ledger):
+    """Advance the ring by dt in n_sub explicit sub-steps; the footprint's centre moves from
+    material angle psi0 by dpsi (rad) over the step.
+
+    ts, tb (n_rows, n_cells): surface and bulk temperatures; lump [carcass, gas]; fp_lo, fp_hi
+    (n_rows,): each row's footprint from its centre (rad, lo < hi); q_fric (n_rows,): friction
+    power into each row's rubber (W); q_damp: hysteresis power into the footprint's bulk (W).
+    cap_s, cap_b: a cell's heat capacities (J/K); g_sb, g_bc: a cell's conductances (W/K);
+    a_cell: a cell's area (m^2); h_air, h_road: film coefficients (W/(m^2 K)); cap_c, cap_g,
+    g_c_air, g_cg, g_g_rim: the carcass and gas nodes.  ledger (LED_SIZE,) accumulates J.
+    """
+    n_rows, n_cells = ts.shape
+    width = 2.0 * math.pi / n_cells
+    h = dt / n_sub
+    fp_total = 0.0
+    for i in range(n_rows):
+        fp_total += fp_hi[i] - fp_lo[i]
+    for k in range(n_sub):
+        centre = psi0 + dpsi * (k + 0.5) / n_sub
+        centre -= 2.0 * math.pi * math.floor(centre / (2.0 * math.pi))
+        tc, tg = lump[0], lump[1]
+        flow_c = 0.0
+        for i in range(n_rows):
+            lo, hi = centre + fp_lo[i], centre + fp_hi[i]
+            span = fp_hi[i] - fp_lo[i]
+            for j in range(n_cells):
+                c0 = j * width
+                # The footprint may wrap past 0 or 2 pi: test the cell at its three images.
+                ov = (_overlap(c0, c0 + width, lo, hi) + _overlap(c0 + 2.0 * math.pi, c0 + width + 2.0 * math.pi, lo, hi)
+                      + _overlap(c0 - 2.0 * math.pi, c0 + width - 2.0 * math.pi, lo, hi))
+                f = ov / width  # the cell's share under the footprint
+                s, b = ts[i, j], tb[i, j]
+                q_in_s = q_fric[i] * ov / span if span > 0.0 else 0.0
+                q_in_b = q_damp * ov / fp_total if fp_total > 0.0 else 0.0
+                q_air = h_air * a_cell * (1.0 - f) * (s - t_air)
+                q_road = h_road * a_cell * f * (s - t_road)
+                q_sb = g_sb * (s - b)
+                q_bc = g_bc * (b - tc)
+                ts[i, j] = s + h * (q_in_s - q_air - q_road - q_sb) / cap_s
+                tb[i, j] = b + h * (q_in_b + q_sb - q_bc) / cap_b
+                flow_c += q_bc
+                ledger[LED_FRICTION_IN] += h * q_in_s
+                ledger[LED_DAMPING_IN] += h * q_in_b
+                ledger[LED_AIR] += h * q_air
+                ledger[LED_ROAD] += h * q_road
+        q_c_air = g_c_air * (tc - t_air)
+        q_cg = g_cg * (tc - tg) if gas_on else 0.0
+        lump[0] = tc + h * (flow_c - q_c_air - q_cg) / cap_c
+        ledger[LED_AIR] += h * q_c_air
+        if gas_on:
+            q_rim = g_g_rim * (tg - t_air)
+            lump[1] = tg + h * (q_cg - q_rim) / cap_g
+            ledger[LED_RIM] += h * q_rim
+
+
+class ThermalRing:
+    """The thermal state of one tire (see the module docstring).
+
+    radius_m, tread_width_m, n_rows: the tread's geometry (a `Tire`'s lattice);
+    initial_C: every node's starting temperature; air_C, road_C: ambient.
+    """
+
+    def __init__(self, params: ThermalParams, radius_m: float, tread_width_m: float, n_rows: int,
+                 initial_C: float = 20.0, air_C: float = 20.0, road_C: float = 20.0):
+        for name, v in (("initial_C", initial_C), ("air_C", air_C), ("road_C", road_C)):
+            if not (math.isfinite(v) and v > -273.15):
+                raise ThermalError(f"thermal.{name} must be a finite temperature above absolute zero, got {v!r}")
+        self.params = p = params
+        self.radius_m, self.n_rows = float(radius_m), int(n_rows)
+        self.air_C, self.road_C = float(air_C), float(road_C)
+        self.cell_area_m2 = (tread_width_m / n_rows) * (2.0 * math.pi * radius_m / p.n_cells)
+        rc = p.rubber_density_kgpm3 * p.rubber_heat_capacity_JpkgK
+        k, a = p.rubber_conductivity_WpmK, self.cell_area_m2
+        self.cap_surface_JpK = rc * p.surface_thickness_m * a
+        self.cap_bulk_JpK = rc * p.bulk_thickness_m * a
+        self.g_surface_bulk_WpK = k * a / (0.5 * (p.surface_thickness_m + p.bulk_thickness_m))
+        self.g_bulk_carcass_WpK = k * a / (0.5 * p.bulk_thickness_m)
+        self.surface_C = np.full((self.n_rows, p.n_cells), float(initial_C))
+        self.bulk_C = np.full((self.n_rows, p.n_cells), float(initial_C))
+        self._lump = np.array([float(initial_C), float(initial_C) if p.gas else float(air_C)])
+        self.ledger = np.zeros(LED_SIZE)
+        self.psi_rad = 0.0  # material angle under the footprint's centre
+        self._stored0 = self.stored_J()
+
+    @property
+    def carcass_C(self) -> float:
+        return float(self._lump[0])
+
+    @property
+    def gas_C(self) -> float | None:
+        return float(self._lump[1]) if self.params.gas else None
+
+    def stored_J(self) -> float:
+        """Heat stored above 0 deg C in every node (J)."""
+        e = self.cap_surface_JpK * float(self.surface_C.sum()) + self.cap_bulk_JpK * float(self.bulk_C.sum())
+        e += self.params.carcass_heat_capacity_JpK * self._lump[0]
+        if self.params.gas:
+            e += self.params.gas_heat_capacity_JpK * self._lump[1]
+        return float(e)
+
+    def stored_change_J(self) -> float:
+        return self.stored_J() - self._stored0
+
+    def sub_steps(self, dt: float, omega_radps: float, speed_mps: float, contact_time_s: float) -> int:
+        """Sub-steps for stability (half the explicit limit) and for the footprint to move at
+        most half a cell each."""
+        p = self.params
+        a = self.cell_area_m2
+        h_max = max(p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(contact_time_s))
+        rate = max((h_max * a + self.g_surface_bulk_WpK) / self.cap_surface_JpK,
+                   (self.g_surface_bulk_WpK + self.g_bulk_carcass_WpK) / self.cap_bulk_JpK)
+        n_cells_total = self.n_rows * p.n_cells
+        rate_c = (n_cells_total * self.g_bulk_carcass_WpK + p.air_film_Wpm2K(speed_mps) * p.sidewall_area_m2
+                  + p.inner_film_Wpm2K * p.inner_area_m2) / p.carcass_heat_capacity_JpK
+        rate = max(rate, rate_c)
+        if p.gas:
+            rate = max(rate, p.inner_film_Wpm2K * (p.inner_area_m2 + p.rim_area_m2) / p.gas_heat_capacity_JpK)
+        n_stable = math.ceil(dt * rate / 0.5)
+        n_move = math.ceil(abs(omega_radps) * dt / (0.5 * 2.0 * math.pi / p.n_cells))
+        return max(1, n_stable, n_move)
+
+    def advance(self, dt: float, omega_radps: float, speed_mps: float, footprint_lo_m, footprint_hi_m,
+                friction_power_W, damping_power_W: float) -> None:
+        """Advance by dt (s).  omega_radps: the wheel's spin (the ring turns with it; the
+        footprint's material angle advances by omega dt); speed_mps: the wheel centre's speed
+        over the road (air and contact time); footprint_lo_m, footprint_hi_m (n_rows,): each
+        row's footprint ends along the road from the contact centre (m); friction_power_W
+        (n_rows,): the friction power of each row (W, >= 0; the rubber's share goes in);
+        damping_power_W: the body's damping power (W, >= 0)."""
+        p = self.params
+        lo = np.asarray(footprint_lo_m, dtype=float) / self.radius_m
+        hi = np.asarray(footprint_hi_m, dtype=float) / self.radius_m
+        length = float(np.max(hi - lo)) * self.radius_m if len(lo) else 0.0
+        t_c = length / abs(speed_mps) if abs(speed_mps) > 1e-9 else p.max_contact_time_s
+        q = np.asarray(friction_power_W, dtype=float) * p.rubber_share
+        self.ledger[LED_FRICTION_ROAD] += dt * float(np.sum(friction_power_W)) * (1.0 - p.rubber_share)
+        n_sub = self.sub_steps(dt, omega_radps, speed_mps, t_c)
+        g_c_air = p.air_film_Wpm2K(speed_mps) * p.sidewall_area_m2
+        ring_step(self.surface_C, self.bulk_C, self._lump, dt, n_sub, self.psi_rad, omega_radps * dt, lo, hi, q,
+                  float(damping_power_W), self.cap_surface_JpK, self.cap_bulk_JpK, self.g_surface_bulk_WpK,
+                  self.g_bulk_carcass_WpK, self.cell_area_m2, p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(t_c),
+                  self.air_C, self.road_C, p.carcass_heat_capacity_JpK, g_c_air, p.inner_film_Wpm2K * p.inner_area_m2,
+                  p.gas_heat_capacity_JpK, p.inner_film_Wpm2K * p.rim_area_m2, p.gas, self.ledger)
+        self.psi_rad = (self.psi_rad + omega_radps * dt) % (2.0 * math.pi)
+
+    def balance_J(self) -> dict[str, float]:
+        """The ledger: heat in (friction's rubber share, damping), heat out (air, road, rim), the
+        friction heat that went into the road, and the change of stored heat."""
+        L = self.ledger
+        return {"friction_to_rubber_J": float(L[LED_FRICTION_IN]), "friction_to_road_J": float(L[LED_FRICTION_ROAD]),
+                "damping_J": float(L[LED_DAMPING_IN]), "to_air_J": float(L[LED_AIR]), "to_road_J": float(L[LED_ROAD]),
+                "to_rim_J": float(L[LED_RIM]), "stored_change_J": self.stored_change_J()}
+
+    def surface_at(self, row: int, x_m) -> np.ndarray:
+        """Surface temperatures (deg C) of row at road positions x_m from the contact centre
+        (the cell of the material there now)."""
+        ang = (self.psi_rad + np.asarray(x_m, dtype=float) / self.radius_m) % (2.0 * math.pi)
+        j = np.minimum((ang / (2.0 * math.pi) * self.params.n_cells).astype(np.int64), self.params.n_cells - 1)
+        return self.surface_C[row, j]

@@ -1,0 +1,136 @@
+"""The thermal ring: closed-form relaxation and steady states, its energy ledger, and transport by rolling."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from mjtire.thermal import ThermalError, ThermalParams, ThermalRing, ring_step
+
+R, WIDTH, ROWS = 0.316, 0.2, 6
+
+
+def ring(**kw):
+    init = {k: kw.pop(k) for k in ("initial_C", "air_C", "road_C") if k in kw}
+    return ThermalRing(ThermalParams(**kw), R, WIDTH, ROWS, **init)
+
+
+def lumped_matrix(r: ThermalRing, speed, everywhere_road: bool, contact_time=0.01):
+    """The four-node network (all surface cells, all bulk cells, carcass, gas) of a ring whose
+    cells are all alike: C dT/dt = A T + b, with the ambient (air, road) in b."""
+    p, n = r.params, r.n_rows * r.params.n_cells
+    CS, CB = n * r.cap_surface_JpK, n * r.cap_bulk_JpK
+    Gsb, Gbc = n * r.g_surface_bulk_WpK, n * r.g_bulk_carcass_WpK
+    h_out = (p.road_film_Wpm2K(contact_time) if everywhere_road else p.air_film_Wpm2K(speed)) * n * r.cell_area_m2
+    t_out = r.road_C if everywhere_road else r.air_C
+    gca, gcg, grim = p.air_film_Wpm2K(speed) * p.sidewall_area_m2, p.inner_film_Wpm2K * p.inner_area_m2, \
+        p.inner_film_Wpm2K * p.rim_area_m2
+    C = np.array([CS, CB, p.carcass_heat_capacity_JpK, p.gas_heat_capacity_JpK])
+    A = np.array([[-h_out - Gsb, Gsb, 0, 0],
+                  [Gsb, -Gsb - Gbc, Gbc, 0],
+                  [0, Gbc, -Gbc - gca - gcg, gcg],
+                  [0, 0, gcg, -gcg - grim]])
+    b = np.array([h_out * t_out, 0, gca * r.air_C, grim * r.air_C])
+    return C, A, b
+
+
+def test_relaxation_to_ambient_follows_the_networks_own_time_constants():
+    """No heat input: a tire at 80 C in 20 C air relaxes as exp(C^-1 A t) (the lumped network's
+    eigenmodes); the explicit sub-stepping converges to it at first order."""
+    speed = 20.0
+    C, A, b = lumped_matrix(ring(initial_C=80.0, air_C=20.0), speed, everywhere_road=False)
+    T_inf = np.linalg.solve(A, -b)
+    t_end = 300.0
+    exact = T_inf + expm(np.diag(1 / C) @ A * t_end) @ (np.full(4, 80.0) - T_inf)
+    errs = []
+    for n_sub in (600, 1200):
+        r = ring(initial_C=80.0, air_C=20.0)
+        z = np.zeros(ROWS)
+        ring_step(r.surface_C, r.bulk_C, r._lump, t_end, n_sub, 0.0, 0.0, z, z, z, 0.0, r.cap_surface_JpK,
+                  r.cap_bulk_JpK, r.g_surface_bulk_WpK, r.g_bulk_carcass_WpK, r.cell_area_m2,
+                  r.params.air_film_Wpm2K(speed), 0.0, 20.0, 20.0, r.params.carcass_heat_capacity_JpK,
+                  r.params.air_film_Wpm2K(speed) * r.params.sidewall_area_m2,
+                  r.params.inner_film_Wpm2K * r.params.inner_area_m2, r.params.gas_heat_capacity_JpK,
+                  r.params.inner_film_Wpm2K * r.params.rim_area_m2, True, r.ledger)
+        got = np.array([r.surface_C.mean(), r.bulk_C.mean(), r.carcass_C, r.gas_C])
+        assert np.ptp(r.surface_C) < 1e-9  # all cells alike
+        errs.append(np.max(np.abs(got - exact)))
+    assert errs[0] < 0.3  # K, after a 60 K relaxation over 300 s
+    assert errs[1] == pytest.approx(errs[0] / 2, rel=0.1)  # first order in the sub-step
+
+
+def test_steady_heat_input_reaches_the_closed_form_steady_state():
+    """A footprint over the whole ring (every cell on the road) with a steady friction power:
+    the steady state solves A T = -(b + q) of the lumped network."""
+    p = ThermalParams()
+    r = ring(initial_C=20.0, air_C=20.0, road_C=30.0)
+    q_total = 400.0  # W of friction, the rubber's share goes in
+    t_c = 0.01
+    q = np.array([q_total * p.rubber_share, 0, 0, 0])
+    lo, hi = np.full(ROWS, -math.pi * R), np.full(ROWS, math.pi * R)
+    # Speed and footprint length set the contact time t_c = 2 pi R / v: pass v so that it is 0.01 s.
+    v = 2 * math.pi * R / t_c
+    C, A, b = lumped_matrix(r, v, everywhere_road=True, contact_time=t_c)
+    T_ss = np.linalg.solve(A, -(b + q))
+    for _ in range(400):
+        r.advance(10.0, 0.0, v, lo, hi, np.full(ROWS, q_total / ROWS), 0.0)
+    got = np.array([r.surface_C.mean(), r.bulk_C.mean(), r.carcass_C, r.gas_C])
+    assert got == pytest.approx(T_ss, abs=0.05)
+
+
+def test_energy_ledger_balances_while_rolling_braking_and_cooling():
+    """Stored change = friction's rubber share + damping - air - road - rim, and the friction's
+    road share is booked: the ledger closes to round-off through a varied history."""
+    r = ring(initial_C=40.0, air_C=15.0, road_C=25.0)
+    rng = np.random.default_rng(3)
+    half = np.linspace(0.05, 0.07, ROWS)
+    fric_total = 0.0
+    for k in range(300):
+        v = 27.0 * (1 - k / 300)
+        omega = v / R * (1 - 0.1 * rng.random())
+        qf = rng.random(ROWS) * 300.0
+        fric_total += 0.01 * qf.sum()
+        r.advance(0.01, omega, v, -half, 0.8 * half, qf, 50.0 * rng.random())
+    bal = r.balance_J()
+    lhs = bal["stored_change_J"]
+    rhs = bal["friction_to_rubber_J"] + bal["damping_J"] - bal["to_air_J"] - bal["to_road_J"] - bal["to_rim_J"]
+    assert lhs == pytest.approx(rhs, rel=1e-9, abs=1e-6)
+    assert bal["friction_to_rubber_J"] + bal["friction_to_road_J"] == pytest.approx(fric_total, rel=1e-12)
+    assert min(bal["friction_to_rubber_J"], bal["to_air_J"], bal["to_road_J"], bal["to_rim_J"]) > 0.0
+
+
+def test_rolling_carries_the_heated_tread_backwards_out_of_the_footprint():
+    """Heat a standing footprint, then roll the wheel forward by an angle: the hot rubber is now
+    behind the contact (x = -angle R), and the rubber under the contact is the cold one that
+    came from ahead."""
+    r = ring(initial_C=20.0, air_C=20.0, road_C=20.0, gas=False)
+    half = np.full(ROWS, 0.06)
+    for _ in range(20):
+        r.advance(0.1, 0.0, 0.0, -half, half, np.full(ROWS, 200.0), 0.0)
+    hot = r.surface_at(2, [0.0])[0]
+    assert hot > 25.0
+    turn = 1.0  # rad
+    r.advance(0.01, turn / 0.01, turn / 0.01 * R, -half, half, np.zeros(ROWS), 0.0)
+    assert r.surface_at(2, [-turn * R])[0] > 0.8 * (hot - 20) + 20
+    assert r.surface_at(2, [0.0])[0] < 21.0
+
+
+def test_friction_heat_splits_by_effusivity():
+    p = ThermalParams()
+    e_r = math.sqrt(0.25 * 1150 * 1800)
+    assert p.rubber_share == pytest.approx(e_r / (e_r + math.sqrt(1.2 * 2300 * 920)))
+    assert ThermalParams(road_effusivity_Ws05pm2K=1e9).rubber_share < 1e-5  # a perfect conductor takes it all
+
+
+@pytest.mark.parametrize("kw, field", [
+    ({"rubber_heat_capacity_JpkgK": -1.0}, "rubber_heat_capacity_JpkgK"),
+    ({"rubber_conductivity_WpmK": 0.0}, "rubber_conductivity_WpmK"),
+    ({"road_contact_share": 1.5}, "road_contact_share"),
+    ({"n_cells": 3}, "n_cells"),
+    ({"initial_C": -300.0}, "initial_C"),
+    ({"air_C": float("nan")}, "air_C"),
+])
+def test_bad_thermal_parameters_are_named(kw, field):
+    with pytest.raises(ThermalError, match=field):
+        ring(**kw)
