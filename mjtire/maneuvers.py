@@ -733,8 +733,11 @@ def maneuver_figures(car: Car, col: dict, scenario: dict) -> dict:
                     "yaw_rate_ratio_1_00s": float(np.interp(cos + 1.0, t, r) / peak),
                     "yaw_rate_ratio_1_75s": float(np.interp(cos + 1.75, t, r) / peak),
                     "lateral_displacement_1_07s_m": float(np.interp(steer.start_s + 1.07, t, _lateral(car, col)))})
-        out["passes_fmvss126"] = bool(abs(out["yaw_rate_ratio_1_00s"]) <= 0.35 and abs(out["yaw_rate_ratio_1_75s"]) <= 0.20
-                                      and abs(out["lateral_displacement_1_07s_m"]) >= 1.83)
+        # The standard's lateral stability (yaw rate ratios) and responsiveness (lateral displacement;
+        # it applies from 5 times the steer angle of 0.3 g, which the scenario's amplitude sets).
+        out["fmvss126_stable"] = bool(abs(out["yaw_rate_ratio_1_00s"]) <= 0.35 and abs(out["yaw_rate_ratio_1_75s"]) <= 0.20)
+        out["fmvss126_responsive"] = bool(abs(out["lateral_displacement_1_07s_m"]) >= 1.83)
+        out["passes_fmvss126"] = out["fmvss126_stable"] and out["fmvss126_responsive"]
     st = car.setup.steer
     if st.get("kind") == "path" and st.get("path", "circle") == "circle" and car.hold_s is None and len(t):
         out.update(circle_figures(col, float(st["radius_m"]), car))
