@@ -60,9 +60,10 @@ class ThermalError(ValueError):
 class ThermalParams:
     """The tire's thermal parameters (SI units; defaults: a passenger tire).
 
-    Rubber: filled tread compounds have rho 1100-1200 kg/m^3, c 1700-2000
-    J/(kg K), k 0.2-0.3 W/(m K) (J. E. Mark, "Physical Properties of Polymers
-    Handbook", 2007).  Road: dense asphalt k 1.2, rho 2300, c 920 (the same
+    Rubber: the default compound's own thermal data (rho 1200 kg/m^3, c 2000
+    J/(kg K), k 0.30 W/(m K): scenarios/theory_passenger.toml, whose flash
+    temperature uses them; filled tread compounds lie at rho 1100-1200,
+    c 1600-2000, k 0.2-0.3).  Road: dense asphalt k 1.2, rho 2300, c 920 (the same
     ranges in road-engineering tables).  Layers: a 1 mm surface over the
     rest of an 8 mm passenger tread.  Carcass: 6 kg of steel, textile and
     rubber at 1500 J/(kg K).  Gas: 0.09 kg of air (250 kPa in 30 l at
@@ -75,9 +76,9 @@ class ThermalParams:
     n_cells: int = 72
     surface_thickness_m: float = 1.0e-3
     bulk_thickness_m: float = 7.0e-3
-    rubber_density_kgpm3: float = 1150.0
-    rubber_heat_capacity_JpkgK: float = 1800.0
-    rubber_conductivity_WpmK: float = 0.25
+    rubber_density_kgpm3: float = 1200.0
+    rubber_heat_capacity_JpkgK: float = 2000.0
+    rubber_conductivity_WpmK: float = 0.30
     road_effusivity_Ws05pm2K: float = math.sqrt(1.2 * 2300.0 * 920.0)
     road_contact_share: float = 0.3
     carcass_heat_capacity_JpK: float = 6.0 * 1500.0

@@ -118,7 +118,7 @@ def test_rolling_carries_the_heated_tread_backwards_out_of_the_footprint():
 
 def test_friction_heat_splits_by_effusivity():
     p = ThermalParams()
-    e_r = math.sqrt(0.25 * 1150 * 1800)
+    e_r = math.sqrt(0.30 * 1200 * 2000)
     assert p.rubber_share == pytest.approx(e_r / (e_r + math.sqrt(1.2 * 2300 * 920)))
     assert ThermalParams(road_effusivity_Ws05pm2K=1e9).rubber_share < 1e-5  # a perfect conductor takes it all
 
