@@ -298,3 +298,64 @@ class ThermalRing:
         ang = (self.psi_rad + np.asarray(x_m, dtype=float) / self.radius_m) % (2.0 * math.pi)
         j = np.minimum((ang / (2.0 * math.pi) * self.params.n_cells).astype(np.int64), self.params.n_cells - 1)
         return self.surface_C[row, j]
+
+
+class TireHeat:
+    """A `ThermalRing` fed by one `Tire`: call `after_advance(tire, dt)` after each advance.
+
+    It takes the tire's friction and damping work from its energy ledger and
+    advances the ring on its own longer step `step_s` with their mean powers.
+    The friction power is shared among the tread rows by their share of the
+    load (each row's footprint area: an approximation that ignores how much
+    more a row slides than another).  The footprint's ends per row come from
+    the tire's footprint at its load; the ring turns with the wheel's spin.
+    """
+
+    def __init__(self, ring: ThermalRing, step_s: float = 0.01):
+        if not (math.isfinite(step_s) and step_s > 0):
+            raise ThermalError(f"thermal.step_s must be a positive number, got {step_s!r}")
+        self.ring, self.step_s = ring, float(step_s)
+        self._elapsed = 0.0
+        self._friction_J = self._damping_J = None
+        self._angle_rad = 0.0
+
+    @classmethod
+    def for_tire(cls, tire, params: ThermalParams | None = None, initial_C: float | None = None,
+                 air_C: float = 20.0, road_C: float = 20.0, step_s: float = 0.01) -> TireHeat:
+        """A ring on this tire's tread (its radius, tread width and rows), starting at
+        initial_C (None: the tire's friction temperature T0)."""
+        lat = tire.params.lattice
+        t0 = tire.params.friction.temperature_C if initial_C is None else initial_C
+        return cls(ThermalRing(params or ThermalParams(), lat.radius_m, lat.tread_width_m, lat.ny_tread, t0, air_C,
+                               road_C), step_s)
+
+    def after_advance(self, tire, dt: float) -> None:
+        e = tire.energy
+        if self._friction_J is None:
+            self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
+        self._elapsed += dt
+        self._angle_rad += tire.wheel.omega_radps * dt
+        if self._elapsed < self.step_s - 1e-12:
+            return
+        t = self._elapsed
+        friction_W = max(e.friction_J - self._friction_J, 0.0) / t
+        damping_W = max(e.body_damping_J - self._damping_J, 0.0) / t
+        fp = tire.footprint
+        load = max(tire.wheel.normal_load_N, 0.0)
+        L = fp.length_scale_m(load) if load > 0 else 0.0
+        lo, hi = (fp.centre - fp.alpha) * L, (fp.centre + fp.alpha) * L
+        share = fp.alpha * fp.cover
+        share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
+        self.ring.advance(t, self._angle_rad / t, tire.wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
+                          np.zeros(len(share)), damping_W if L > 0 else 0.0)
+        self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
+        self._elapsed = self._angle_rad = 0.0
+
+    def temperatures_C(self) -> dict[str, float]:
+        """Means over the ring: surface, bulk; the carcass and gas."""
+        r = self.ring
+        out = {"surface_C": float(r.surface_C.mean()), "surface_max_C": float(r.surface_C.max()),
+               "bulk_C": float(r.bulk_C.mean()), "carcass_C": r.carcass_C}
+        if r.gas_C is not None:
+            out["gas_C"] = r.gas_C
+        return out

@@ -134,3 +134,27 @@ def test_friction_heat_splits_by_effusivity():
 def test_bad_thermal_parameters_are_named(kw, field):
     with pytest.raises(ThermalError, match=field):
         ring(**kw)
+
+
+def test_a_braking_tire_heats_its_ring_and_the_ledgers_agree():
+    """On a tire sliding at 10 % slip: heat stored + heat lost (air, road, rim, and the friction's
+    road share) = friction work + damping work of the tire's own ledger, over the run; the rubber
+    under the footprint is hotter than the rubber that has not been through it."""
+    from mjtire.params import fast_tire
+    from mjtire.thermal import TireHeat
+    from mjtire.tire import Tire, WheelState
+
+    tire = Tire(fast_tire())
+    heat = TireHeat.for_tire(tire, initial_C=80.0, air_C=80.0, road_C=80.0, step_s=0.005)
+    v, s = 20.0, 0.1
+    tire.synchronize(0.0, WheelState(v, 0.0, v * (1 - s) / tire.rolling_radius_m, 3000.0))
+    f0, d0 = tire.energy.friction_J, tire.energy.body_damping_J
+    for _ in range(100):
+        tire.advance(1e-3)
+        heat.after_advance(tire, 1e-3)
+    bal = heat.ring.balance_J()
+    work = (tire.energy.friction_J - f0) + (tire.energy.body_damping_J - d0)
+    assert work > 100.0
+    out = bal["to_air_J"] + bal["to_road_J"] + bal["to_rim_J"] + bal["friction_to_road_J"]
+    assert bal["stored_change_J"] + out == pytest.approx(work, rel=0.01)
+    assert heat.temperatures_C()["surface_max_C"] > 80.1  # ambient at 80 C: only the tire heats it
