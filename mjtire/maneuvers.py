@@ -751,6 +751,13 @@ def maneuver_figures(car: Car, col: dict, scenario: dict) -> dict:
                     "sideslip_change_1s_deg": float(np.interp(tb + 1.0, t, col["sideslip_deg"])
                                                     - np.interp(tb, t, col["sideslip_deg"])),
                     "lateral_accel_at_brake_mps2": float(np.interp(tb, t, col["ay_mps2"]))})
+        if st.get("kind") == "path" and st.get("path", "circle") == "circle":
+            # The distance from the circle (circle_path: tangent to +x at the origin), > 0 outside it.
+            R = float(st["radius_m"])
+            cy = R if st.get("direction", "left") == "left" else -R
+            off = np.hypot(col["x_m"], col["y_m"] - cy) - R
+            out["path_deviation_at_brake_m"] = float(np.interp(tb, t, off))
+            out["path_deviation_1s_after_brake_m"] = float(np.interp(tb + 1.0, t, off))
     return out
 
 
