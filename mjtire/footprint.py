@@ -91,10 +91,18 @@ def footprint_geometry(p: FootprintParams, lattice: LatticeParams) -> FootprintG
 
 
 def _load_map(path: str | None) -> np.ndarray:
-    if not path or not Path(path).is_file():
+    import io
+    import warnings
+
+    from .io import read_text_file
+
+    if not path:
         raise ParameterError("footprint.pressure_map_csv", f"no such file: {path}")
+    text = read_text_file(path, "footprint.pressure_map_csv")
     try:
-        grid = np.loadtxt(path, delimiter=",", comments="#", ndmin=2)
+        with warnings.catch_warnings():  # an empty file: numpy warns before the error below
+            warnings.simplefilter("ignore")
+            grid = np.loadtxt(io.StringIO(text), delimiter=",", comments="#", ndmin=2)
     except ValueError as exc:
         raise ParameterError("footprint.pressure_map_csv", f"{path}: not a numeric CSV grid ({exc})") from None
     if grid.shape[0] < 2 or grid.shape[1] < 3 or np.any(grid < 0) or not np.all(np.isfinite(grid)) or grid.max() <= 0:

@@ -119,7 +119,9 @@ def load_branches(path: str | os.PathLike) -> Branches:
     meta: dict[str, str] = {}
     rows: list[tuple[float, float, float, float]] = []
     header_seen = False
-    for n, raw in enumerate(path.read_text().splitlines(), start=1):
+    from .io import read_text_file
+
+    for n, raw in enumerate(read_text_file(path, "friction.branches_csv").splitlines(), start=1):
         line = raw.strip()
         if not line:
             continue
@@ -146,6 +148,8 @@ def load_branches(path: str | os.PathLike) -> Branches:
     data = np.array(rows)
     temps = np.unique(data[:, 0])
     grid = np.log10(data[data[:, 0] == temps[0], 1])
+    if len(grid) < 2:
+        raise ParameterError("friction.branches_csv", f"{path}: need at least 2 speeds per temperature, got {len(grid)}")
     if np.any(np.diff(grid) <= 0):
         raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within each temperature")
     cold, hot = [], []

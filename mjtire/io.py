@@ -1,4 +1,6 @@
-"""Atomic result files: write to a temporary file beside the target, then rename."""
+"""Result files and user files: atomic writes (a temporary file beside the
+target, then rename), text reads with a one-line error for binary or
+mis-encoded content, and output paths checked before any work starts."""
 
 from __future__ import annotations
 
@@ -67,20 +69,112 @@ def read_numeric_columns(path: str | os.PathLike, n_columns: int, what: str):
 
     rows: list[list[float]] = []
     header_seen = False
-    with open(path) as fh:
-        for n, line in enumerate(fh, start=1):
-            s = line.split("#", 1)[0].strip()
-            if not s:
-                continue
-            parts = s.replace(",", " ").split()
-            try:
-                if len(parts) < n_columns:
-                    raise ValueError
-                rows.append([float(x) for x in parts[:n_columns]])
-            except ValueError:
-                if rows or header_seen:
-                    raise ValueError(f"{what}: {path}:{n}: expected {n_columns} numbers, got {s!r}") from None
-                header_seen = True
+    try:
+        text = read_text_file(path, what)
+    except _user_error() as exc:
+        raise ValueError(f"{what}: {exc.problem}") from None
+    for n, line in enumerate(text.splitlines(), start=1):
+        s = line.split("#", 1)[0].strip()
+        if not s:
+            continue
+        parts = s.replace(",", " ").split()
+        try:
+            if len(parts) < n_columns:
+                raise ValueError
+            rows.append([float(x) for x in parts[:n_columns]])
+        except ValueError:
+            if rows or header_seen:
+                raise ValueError(f"{what}: {path}:{n}: expected {n_columns} numbers, got {s!r}") from None
+            header_seen = True
     if not rows:
         raise ValueError(f"{what}: {path}: no data rows")
     return np.asarray(rows, float)
+
+
+def _user_error():
+    from .params import ParameterError
+
+    return ParameterError
+
+
+def read_text_file(path: str | os.PathLike, field: str) -> str:
+    """A user's text file (UTF-8); ParameterError(field, ...) if it is missing, a
+    directory, binary (NUL bytes) or not UTF-8 (UTF-16 included)."""
+    from .params import ParameterError
+
+    path = Path(path)
+    if path.is_dir():
+        raise ParameterError(field, f"{path} is a directory, not a file")
+    try:
+        raw = path.read_bytes()
+    except FileNotFoundError:
+        raise ParameterError(field, f"no such file: {path}") from None
+    except OSError as exc:
+        raise ParameterError(field, f"{path}: cannot read ({exc.strerror or exc})") from None
+    if b"\0" in raw:
+        raise ParameterError(field, f"{path} is not a text file (binary content)")
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ParameterError(field, f"{path} is not UTF-8 text (byte {exc.start})") from None
+
+
+_VIRTUAL_FS = ("/proc", "/sys", "/dev")
+
+
+def _nearest_existing(path: Path) -> Path:
+    p = path
+    while not p.exists() and p != p.parent:
+        p = p.parent
+    return p
+
+
+def _probe_writable(directory: Path, field: str, target: Path) -> None:
+    from .params import ParameterError
+
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=".mjtire-probe.", dir=directory)
+    except OSError as exc:
+        raise ParameterError(field, f"{target}: cannot write in {directory} ({exc.strerror or exc})") from None
+    os.close(fd)
+    os.unlink(tmp)
+
+
+def _check_place(path: Path, field: str) -> Path:
+    """The absolute path, after refusing kernel virtual filesystems and paths under a file."""
+    from .params import ParameterError
+
+    if not str(path):
+        raise ParameterError(field, "must be a path")
+    path = Path(os.path.abspath(path))
+    real = Path(os.path.realpath(_nearest_existing(path)))
+    if any(real == Path(v) or Path(v) in real.parents for v in _VIRTUAL_FS):
+        raise ParameterError(field, f"{path} is in a kernel virtual filesystem ({real})")
+    return path
+
+
+def check_output_dir(path: str | os.PathLike, field: str = "--out") -> None:
+    """A result directory that can be created or written: not a file, not under a
+    file, not in /proc, /sys or /dev.  Creates nothing (a probe file is removed)."""
+    from .params import ParameterError
+
+    path = _check_place(Path(path), field)
+    if path.exists() and not path.is_dir():
+        raise ParameterError(field, f"{path} is a file, not a directory")
+    base = _nearest_existing(path)
+    if not base.is_dir():
+        raise ParameterError(field, f"{path}: {base} is a file, not a directory")
+    _probe_writable(base, field, path)
+
+
+def check_output_file(path: str | os.PathLike, field: str) -> None:
+    """A result file that can be written: not a directory, its directory creatable and writable."""
+    from .params import ParameterError
+
+    path = _check_place(Path(path), field)
+    if path.is_dir():
+        raise ParameterError(field, f"{path} is a directory, not a file")
+    base = _nearest_existing(path.parent)
+    if not base.is_dir():
+        raise ParameterError(field, f"{path}: {base} is a file, not a directory")
+    _probe_writable(base, field, path)

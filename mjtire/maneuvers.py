@@ -85,6 +85,7 @@ from .drivers import (
     TableSteer,
 )
 from .mujoco_element import TireElementError
+from .limits import check_scenario
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
 from .vehicle import _ABS_KEYS, G, VehicleResult, load_model, make_controller, run_loop, scenario_surfaces
 
@@ -167,6 +168,7 @@ def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
 def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
     """Check a car scenario's tables (ScenarioError naming the key on any problem)."""
     check_keys(data, _TOP, "scenario")
+    check_scenario(data)
     mdl = check_keys(data.get("model"), {"mjcf", "timestep_s", "wheels", "threads"}, "model")
     threads = mdl.get("threads", min(os.cpu_count() or 1, 4))
     if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 64:

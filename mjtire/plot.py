@@ -73,8 +73,11 @@ class ResultDir:
 
 def read_csv_columns(path: Path) -> dict[str, np.ndarray] | None:
     """Numeric columns of a CSV file by header name; None when it has no data rows."""
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    import io
+
+    from .io import read_text_file
+
+    rows = list(csv.DictReader(io.StringIO(read_text_file(path, path.name), newline="")))
     if not rows:
         return None
     out = {}
@@ -449,6 +452,14 @@ def plot_main(args) -> int:
             return 2
         dirs.append(d)
     out = Path(args.out) if getattr(args, "out", None) else Path(args.dirs[0])
+    from .io import check_output_dir
+    from .params import ParameterError
+
+    try:
+        check_output_dir(out, "--out")
+    except ParameterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
     written = make_figures(dirs, out)
     if not written:
         print("error: nothing to plot in the given directories", file=sys.stderr)

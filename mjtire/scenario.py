@@ -10,16 +10,21 @@ relative to the scenario file.  Each kind adds its own tables (see
 `mjtire.sweep` and `mjtire.vehicle`).
 
 Errors are `ScenarioError(field, problem)`: the CLI prints one line and
-exits with status 2.
+exits with status 2.  `read_scenario(path, overrides)` reads a file, applies
+the overrides and runs the value checks of `mjtire.limits` (finite floats,
+the documented ranges) before anything is built.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 import tomllib
 from pathlib import Path
 from typing import Any
 
+from .io import read_text_file
+from .limits import ScenarioError, check_footprint_width, check_scenario
 from .params import (
     FIDELITIES,
     PRESETS,
@@ -37,18 +42,20 @@ SCENARIO_DIR = REPO_ROOT / "scenarios"
 MODELS_DIR = REPO_ROOT / "models"
 
 
-class ScenarioError(ParameterError):
-    """A scenario key or value is wrong; `field` is its dotted path."""
-
-
 def load_toml(path: str | Path) -> dict[str, Any]:
     path = Path(path)
-    if not path.is_file():
-        raise ScenarioError("scenario", f"no such file: {path}")
     try:
-        return tomllib.loads(path.read_text())
+        return tomllib.loads(read_text_file(path, "scenario"))
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("scenario", f"{path}: not valid TOML ({exc})") from None
+
+
+def read_scenario(path: str | Path, overrides: list[str] = ()) -> dict[str, Any]:
+    """A scenario file with its `--set` overrides applied and the value checks of
+    `mjtire.limits` passed (finite floats, documented ranges)."""
+    data = apply_overrides(load_toml(path), list(overrides))
+    check_scenario(data)
+    return data
 
 
 def parse_override(text: str) -> tuple[list[str], Any]:
@@ -98,6 +105,8 @@ def resolve_path(value: str, base_dir: Path, field: str, search: Path | None = N
     p = Path(value)
     candidates = [p] if p.is_absolute() else [base_dir / p] + ([search / p] if search else [])
     for c in candidates:
+        if c.is_dir():
+            raise ScenarioError(field, f"{value} is a directory, not a file")
         if c.exists():
             return c.resolve()
     raise ScenarioError(field, f"no such file: {value}")
@@ -164,6 +173,7 @@ def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
 
     FrictionLaw.from_params(params.friction)
     footprint_geometry(params.footprint, params.lattice)
+    check_footprint_width(params)
     return params
 
 
@@ -171,6 +181,8 @@ def number(value: Any, field: str, minimum: float | None = None, maximum: float 
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise ScenarioError(field, f"must be a number, got {value!r}")
     v = float(value)
+    if not math.isfinite(v):
+        raise ScenarioError(field, f"must be a finite number, got {value!r}")
     if minimum is not None and v < minimum:
         raise ScenarioError(field, f"must be >= {minimum}, got {value!r}")
     if maximum is not None and v > maximum:

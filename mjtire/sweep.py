@@ -76,7 +76,8 @@ import numpy as np
 from . import rig
 from .io import write_csv_atomic, write_json_atomic
 from .params import TireParams
-from .scenario import ScenarioError, apply_overrides, check_keys, load_toml, number_list, scenario_kind, tire_params
+from .limits import check_footprint, check_points, check_scenario
+from .scenario import ScenarioError, check_keys, number_list, read_scenario, scenario_kind, tire_params
 
 CURVE_COLUMNS = ["slip", "slip_angle_deg", "mu_x", "mu_y", "Fx_N", "Fy_N", "Mz_Nm", "Fz_N", "speed_mps", "load_N",
                  "settled"]
@@ -84,6 +85,7 @@ SUMMARY_KEYS = ["mu_max", "slip_at_mu_max", "Cx", "Cx_per_FN", "mu_y_max", "slip
                 "max_body_displacement_m", "n_points", "wall_time_s"]
 BLOCK_HISTORY_COLUMNS = ["t_s", "x_m", "stress_x_Pa", "stress_y_Pa", "slid_m", "in_contact"]
 JOURNAL = "points.jsonl"
+MAX_JOBS = 256
 
 _TOP_KEYS = {"kind", "name", "description", "tire", "footprint", "friction", "sweep", "output"}
 _SWEEP_KEYS = {"speed_mps", "load_N", "slip", "slip_angle_deg", "settle", "stiffness", "scheduler", "dask_address"}
@@ -160,6 +162,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
     for key in data:
         if key not in _TOP_KEYS:
             raise ScenarioError(key, f"unknown key (known: {', '.join(sorted(_TOP_KEYS))})")
+    check_scenario(data)
     for key in ("name", "description"):
         if key in data and not isinstance(data[key], str):
             raise ScenarioError(key, f"must be a string, got {data[key]!r}")
@@ -175,6 +178,9 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
             raise ScenarioError("sweep.load_N" + (f"[{i}]" if len(loads) > 1 else ""), f"must be > 0, got {v}")
     slips = number_list(sw.get("slip", {"start": 0.0, "stop": 0.3, "num": 31}), "sweep.slip", -1.0, 1.0)
     angles = number_list(sw.get("slip_angle_deg", 0.0), "sweep.slip_angle_deg", -80.0, 80.0)
+    check_points(len(speeds) * len(loads) * len(slips) * len(angles))
+    for i, load in enumerate(loads):
+        check_footprint(params, load, "sweep.load_N" + (f"[{i}]" if len(loads) > 1 else ""))
     scheduler = sw.get("scheduler", "processes")
     if scheduler not in ("processes", "dask"):
         raise ScenarioError("sweep.scheduler", f"must be 'processes' or 'dask', got {scheduler!r}")
@@ -197,8 +203,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
 def load_sweep(path: str | Path, overrides: list[str] = ()) -> SweepSpec:
     """Read, override (`--set` texts) and validate a sweep scenario file."""
     path = Path(path)
-    data = apply_overrides(load_toml(path), list(overrides))
-    return spec_from_dict(data, path.resolve().parent)
+    return spec_from_dict(read_scenario(path, overrides), path.resolve().parent)
 
 
 # -- the plan ---------------------------------------------------------------
@@ -526,11 +531,10 @@ def _dask_client(spec: SweepSpec, address: str | None, jobs: int):
 def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, restart: bool = False,
               recorder=None, progress: bool = True, dask_address: str | None = None) -> SweepResult:
     """Run (or resume) a sweep into out_dir; see the module docstring for the files."""
+    check_jobs(jobs)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     jobs = default_jobs() if jobs is None else jobs
-    if not isinstance(jobs, int) or jobs < 1:
-        raise ScenarioError("--jobs", f"must be a positive integer, got {jobs!r}")
     use_dask = spec.scheduler == "dask" or dask_address is not None
     address = dask_address or spec.dask_address
     if use_dask:
@@ -667,9 +671,20 @@ def _run_pool(tasks, jobs, journal, take, tick, write_curve):
     tick(take(journal.read_new()))
 
 
+def check_jobs(jobs) -> None:
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or not 1 <= jobs <= MAX_JOBS):
+        raise ScenarioError("--jobs", f"must be an integer 1..{MAX_JOBS}, got {jobs!r}")
+
+
 def sweep_main(args) -> int:
     """The `mjtire sweep` verb (args: scenario, out, overrides, rrd, jobs, restart[, dask])."""
+    from .io import check_output_dir, check_output_file
+
+    check_jobs(args.jobs)
     spec = load_sweep(args.scenario, args.overrides or [])
+    check_output_dir(args.out, "--out")
+    if getattr(args, "rrd", None):
+        check_output_file(args.rrd, "--rrd")
     recorder = None
     if getattr(args, "rrd", None):
         from .recording import RerunRecorder

@@ -73,13 +73,13 @@ from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .brakes import BRAKE_XML, Brake, find_brake
 from .mujoco_element import TireElement, TireElementError
 from .params import ParameterError
+from .limits import check_scenario
 from .scenario import (
     MODELS_DIR,
     ScenarioError,
-    apply_overrides,
     check_keys,
-    load_toml,
     number,
+    read_scenario,
     resolve_path,
     tire_params,
 )
@@ -133,9 +133,10 @@ class VehicleSetup:
 
 def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     """Check the scenario's vehicle tables (ScenarioError on any problem)."""
-    check_keys(data, _TOP, "scenario")
     if data.get("kind") != "vehicle":
         raise ScenarioError("kind", f"must be 'vehicle' or 'car' for mjtire run, got {data.get('kind')!r}")
+    check_keys(data, _TOP, "scenario")
+    check_scenario(data)
     mdl = check_keys(data.get("model"), {"mjcf", "body", "hinge", "timestep_s"}, "model")
     mjcf = resolve_path(mdl.get("mjcf", "quarter_car/scene.xml"), base_dir, "model.mjcf", MODELS_DIR)
     body = mdl.get("body", "wheel")
@@ -546,7 +547,10 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         f = "model.body" if "no body" in str(exc) else ("model.timestep_s" if "timestep" in str(exc) else "model")
         raise ScenarioError(f, str(exc)) from None
     plant = QuarterCar(model, data, element, setup)
-    plant.initial_state()
+    try:
+        plant.initial_state()
+    except TireError as exc:  # the model as loaded, before any step: a model error
+        raise ScenarioError("model.mjcf", f"{setup.mjcf.name}: {exc}") from None
     v_stop, t_limit = setup.stop_speed_mps, setup.stop_time_s
     est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
     est_total = min(est_total, t_limit if t_limit is not None else math.inf)
@@ -566,15 +570,25 @@ def run_main(args) -> int:
     """`mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]`."""
     from .io import write_csv_atomic, write_json_atomic
 
+    from .io import check_output_dir, check_output_file
+
     path = Path(args.scenario)
-    data = apply_overrides(load_toml(path), list(getattr(args, "overrides", []) or []))
+    data = read_scenario(path, list(getattr(args, "overrides", []) or []))
     is_car = data.get("kind") == "car"
+    # A bad key, value or output path exits before anything runs.
     if is_car:
         from .maneuvers import resolve_car
 
-        resolve_car(data, path.parent)  # a bad key exits before anything runs
+        resolve_car(data, path.parent)
         if getattr(args, "rrd", None):
             raise ScenarioError("--rrd", "recording a car run is not supported yet")
+    else:
+        resolve(data, path.parent)
+        tire_params(data, path.parent)
+        scenario_surfaces(data, path.parent)
+    check_output_dir(args.out, "--out")
+    if getattr(args, "rrd", None):
+        check_output_file(args.rrd, "--rrd")
     recorder = None
     if getattr(args, "rrd", None):
         recorder = _make_recorder(args.rrd, data)

@@ -22,11 +22,15 @@ def branches_main(spec_path: str, out_path: str) -> int:
     Returns 0 on success; on a bad spec prints one line ``error: <field>: <problem>``
     to stderr and returns 2.
     """
+    from ..io import check_output_file
+    from ..params import ParameterError
+
     try:
         spec = load_spec(spec_path)
         th = spec.theory()
         D = th.D_m
-    except SpecError as e:
+        check_output_file(out_path, "--out")  # before the (slow) theory runs
+    except (SpecError, ParameterError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     brs = [th.branches(spec.v_mps, T) for T in spec.temperatures_C]

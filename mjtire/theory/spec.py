@@ -206,11 +206,13 @@ def parse_spec(data: dict, base_dir: str = ".") -> BranchSpec:
 
 
 def load_spec(path: str) -> BranchSpec:
+    from ..io import read_text_file
+    from ..params import ParameterError
+
     try:
-        with open(path, "rb") as fh:
-            data = tomllib.load(fh)
-    except FileNotFoundError:
-        raise SpecError("spec", f"no such file {path!r}") from None
+        data = tomllib.loads(read_text_file(path, "spec"))
+    except ParameterError as e:
+        raise SpecError("spec", e.problem) from None
     except tomllib.TOMLDecodeError as e:
         raise SpecError("spec", f"invalid TOML ({e})") from None
     return parse_spec(data, os.path.dirname(os.path.abspath(path)))
