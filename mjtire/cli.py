@@ -8,12 +8,17 @@
 A user mistake (bad key, value, path or model) prints one line
 `error: <field>: <problem>` and exits with status 2, without a traceback.
 A simulation that goes non-finite exits with status 3 and says where and when.
+SIGINT (130) and SIGTERM (143) stop the whole command promptly: a sweep's
+workers stop with it and its journal keeps the finished points; a run keeps
+its timeseries up to the last checkpoint and closes its recording.
 """
 
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 
 from .params import ParameterError
 
@@ -48,8 +53,44 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like SIGINT's KeyboardInterrupt, so that the same
+    cleanup runs (workers stopped, journal and checkpoints kept, recording closed)."""
+
+
+def _on_sigterm(signum, frame):
+    raise Terminated()
+
+
+_INTERRUPTED = {
+    "sweep": "completed points are kept in {out}/points.jsonl and a rerun resumes",
+    "run": "the timeseries up to the last checkpoint is in {out}/timeseries.csv",
+}
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    old_term = signal.signal(signal.SIGTERM, _on_sigterm) if in_main_thread else None
+    try:
+        return _dispatch(args)
+    except Terminated:
+        print(_interrupted_line(args, "SIGTERM"), file=sys.stderr)
+        return 128 + signal.SIGTERM
+    except KeyboardInterrupt:
+        print(_interrupted_line(args, "SIGINT"), file=sys.stderr)
+        return 130
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, old_term)
+
+
+def _interrupted_line(args, what: str) -> str:
+    tail = _INTERRUPTED.get(args.verb)
+    return f"interrupted ({what})" + (f"; {tail.format(out=args.out)}" if tail else "")
+
+
+def _dispatch(args) -> int:
     try:
         if args.verb == "sweep":
             from .sweep import sweep_main
@@ -70,9 +111,6 @@ def main(argv: list[str] | None = None) -> int:
     except ParameterError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        print("interrupted; completed points are kept and a rerun resumes", file=sys.stderr)
-        return 130
     except _simulation_errors() as exc:
         print(f"simulation failed: {exc}", file=sys.stderr)
         return 3
@@ -80,9 +118,10 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _simulation_errors():
+    from .mj_warnings import MujocoWarning
     from .tire import TireError
 
-    return (TireError,)
+    return (TireError, MujocoWarning)
 
 
 if __name__ == "__main__":

@@ -764,7 +764,7 @@ def dlc_figures(col: dict, car: Car) -> dict:
 
 # -- the run -----------------------------------------------------------------
 
-def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=None) -> VehicleResult:
+def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=None, checkpoint=None) -> VehicleResult:
     """Run a kind = "car" scenario; returns a VehicleResult with `car_columns()`."""
     setup = resolve_car(scenario, base_dir)
     wall0 = time.perf_counter()
@@ -775,6 +775,6 @@ def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=No
     if recorder is not None:
         raise ScenarioError("--rrd", "recording a car run is not supported yet")
     arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, None,
-                         progress)
+                         progress, None if checkpoint is None else (lambda rows: checkpoint(car.columns, rows)))
     summary = car.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(car.columns, arr, summary, None)

@@ -4,8 +4,9 @@ Like Chrono's ChTireTestRig: the inputs are functions of time (car speed
 v_c, longitudinal slip s or spin omega, slip angle theta, normal load F_N),
 and `run` steps in a fixed order: kinematics -> synchronize -> advance ->
 record.  `steady_state` runs until the forces settle and returns their
-mean; `mu_slip_curve` chains steady points with continuation (each point
-starts from the previous point's state, as a real rig ramps slowly).
+mean; `ramped_point` reaches a point from a defined start (`free_rolling`)
+by a linear ramp (`Ramp`) and then holds it, as a rig does, so that its
+result depends on the point alone (sweeps use it).
 
 Settling criterion (documented contract): the forces are averaged over
 consecutive windows of `window_s` (default: three periods of the tire's
@@ -24,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -186,6 +187,46 @@ def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad
     last = np.mean(means[-2:] if settled else means[len(means) // 2:], axis=0)
     return SteadyPoint(speed_mps, slip, slip_angle_rad, load_N, float(last[0]), float(last[1]), float(last[2]),
                        load_N, settled, tire.t - t0, tire.max_body_displacement_m())
+
+
+@dataclass(frozen=True)
+class Ramp:
+    """How a sweep point is reached from free rolling: slip and slip angle rise
+    linearly at these rates (together, over the longer of the two times)."""
+
+    slip_per_s: float = 2.0
+    slip_angle_deg_per_s: float = 50.0
+
+
+def ramp_to(tire: Tire, speed_mps: float, slip: float, slip_angle_rad: float, load_N: float,
+            ramp: Ramp = Ramp(), dt_out: float = 1e-3) -> float:
+    """Ramp the tire from its current kinematics' origin (s = 0, theta = 0) to (slip, theta)
+    at constant speed and load, linearly at `ramp`'s rates; returns the ramp time (s)."""
+    t_ramp = max(abs(slip) / ramp.slip_per_s, abs(math.degrees(slip_angle_rad)) / ramp.slip_angle_deg_per_s)
+    n = int(math.ceil(t_ramp / dt_out - 1e-9))
+    R = tire.rolling_radius_m
+    for k in range(n):
+        f = (k + 0.5) / n  # kinematics at the middle of each output step, as in TireTestRig.run
+        tire.synchronize(tire.t, wheel_state(speed_mps, f * slip, f * slip_angle_rad, load_N, R))
+        tire.advance(dt_out)
+    return n * dt_out
+
+
+def free_rolling(tire: Tire, speed_mps: float, load_N: float, criterion: SettleCriterion = SettleCriterion()) -> Tire:
+    """The tire reset and settled in straight free rolling (s = 0, theta = 0) at speed_mps and load_N:
+    the defined start state of every sweep point (a fixed computation, so the same bits in any process)."""
+    steady_state(tire, speed_mps, 0.0, 0.0, load_N, criterion, fresh=True)
+    return tire
+
+
+def ramped_point(start: Tire, speed_mps: float, slip: float, slip_angle_rad: float, load_N: float,
+                 criterion: SettleCriterion = SettleCriterion(), ramp: Ramp = Ramp()) -> tuple[SteadyPoint, Tire]:
+    """A steady point reached from `start` (left untouched; see `free_rolling`) by `ramp_to`, then
+    held until it settles.  Returns the point (time_s includes the ramp) and the tire after it."""
+    tire = start.copy()
+    t_ramp = ramp_to(tire, speed_mps, slip, slip_angle_rad, load_N, ramp)
+    pt = steady_state(tire, speed_mps, slip, slip_angle_rad, load_N, criterion)
+    return replace(pt, time_s=pt.time_s + t_ramp), tire
 
 
 @dataclass(frozen=True)

@@ -18,6 +18,7 @@ A sweep scenario (top-level `kind = "sweep"`, optional `name`,
     slip = {start = 0, stop = 0.3, num = 31}
     slip_angle_deg = 0.0
     settle = {window_s = 0.083, min_time_s = 0.1, max_time_s = 1.0, tol = 2e-3}
+    ramp = {slip_per_s = 2.0, slip_angle_deg_per_s = 50.0}
     stiffness = true                 # C_x by rig.slip_stiffness (only if the slip varies)
     scheduler = "processes"          # or "dask" (needs dask.distributed)
     dask_address = "tcp://host:8786" # optional, with scheduler = "dask"
@@ -26,27 +27,37 @@ A sweep scenario (top-level `kind = "sweep"`, optional `name`,
     snapshots = false                # DIR/snapshot_<i>.npz at the end of each point
     block_history = false            # DIR/block_history.csv at the last point
 
-`settle` overrides fields of `rig.SettleCriterion` (any subset).
+`settle` overrides fields of `rig.SettleCriterion` (any subset), `ramp`
+those of `rig.Ramp`.  Every value is checked against `mjtire.limits`.
 
 The points are the outer product slip x slip angle, for each speed and
 load.  Each chain (one curve: fixed speed, load and the value on the
-shorter axis) runs along its longer axis with continuation: a point
-starts from the previous point's state (ties: along the slip).  Point
+shorter axis) runs along its longer axis (ties: along the slip).  Point
 indices follow that order, so curve.csv lists the chains one after the
 other.
 
+The start state (why the same bits whatever the jobs or kills): past the
+mu-slip peak the steady state depends on the tire's history, so every
+point has one defined history: the tire settles in straight free rolling
+at the point's speed and load (`rig.free_rolling`, computed once per chunk
+and copied), the slip and slip angle ramp linearly from 0 at `ramp`'s
+rates (`rig.ramp_to`), and the point is held until it settles.  A point's
+result depends on the scenario and the point only: 1, 2 or N jobs, Dask,
+or a run resumed after any kill give bit-identical curves.
+
 Parallel runs: with `jobs` workers each chain is split into
 ceil(jobs / number of chains) contiguous chunks (a single curve into
-`jobs` chunks); a chunk starts from a fresh tire and then continues.
-Chunks run in a `ProcessPoolExecutor` (or on a Dask cluster); with one
-worker they run in this process.
+`jobs` chunks).  Chunks run in a `ProcessPoolExecutor` (or on a Dask
+cluster); with one worker they run in this process.  The pool's workers
+die with the sweep's process (a parent-death signal and a watchdog on the
+parent's pid); SIGINT and SIGTERM stop them at once.
 
 Outputs (all written atomically):
 
 - `points.jsonl`: one line per finished point (and per C_x), appended and
   fsync'ed as it finishes, tagged with a hash of the resolved scenario.  A
-  rerun with the same scenario skips the finished points; a run of missing
-  points starts from a fresh tire (its predecessor's state is not kept).
+  rerun with the same scenario skips the finished points and computes the
+  missing ones (each from its defined start state).
   `restart=True` (`--restart`) empties the journal first.
 - `curve.csv`: columns `CURVE_COLUMNS` (settled is 1 or 0), rewritten after
   each chunk and at the end.
@@ -85,10 +96,12 @@ SUMMARY_KEYS = ["mu_max", "slip_at_mu_max", "Cx", "Cx_per_FN", "mu_y_max", "slip
                 "max_body_displacement_m", "n_points", "wall_time_s"]
 BLOCK_HISTORY_COLUMNS = ["t_s", "x_m", "stress_x_Pa", "stress_y_Pa", "slid_m", "in_contact"]
 JOURNAL = "points.jsonl"
+START_STATE = "free rolling, then a linear ramp"  # in the hash: a journal of the continuation era is not reused
 MAX_JOBS = 256
 
 _TOP_KEYS = {"kind", "name", "description", "tire", "footprint", "friction", "sweep", "output"}
-_SWEEP_KEYS = {"speed_mps", "load_N", "slip", "slip_angle_deg", "settle", "stiffness", "scheduler", "dask_address"}
+_SWEEP_KEYS = {"speed_mps", "load_N", "slip", "slip_angle_deg", "settle", "ramp", "stiffness", "scheduler",
+               "dask_address"}
 _OUTPUT_KEYS = {"snapshots", "block_history"}
 # Keys that do not change any point (left out of the scenario hash).
 _UNHASHED = {("name",), ("description",), ("sweep", "scheduler"), ("sweep", "dask_address")}
@@ -105,6 +118,7 @@ class SweepSpec:
     slips: tuple[float, ...]
     slip_angles_deg: tuple[float, ...]
     criterion: rig.SettleCriterion = rig.SettleCriterion()
+    ramp: rig.Ramp = rig.Ramp()
     stiffness: bool = True
     snapshots: bool = False
     block_history: bool = False
@@ -120,7 +134,8 @@ class SweepSpec:
         data = {k: v for k, v in self.scenario.items() if (k,) not in _UNHASHED}
         data = {k: ({kk: vv for kk, vv in v.items() if (k, kk) not in _UNHASHED} if isinstance(v, dict) else v)
                 for k, v in data.items()}
-        data["_resolved"] = {"params": self.params.to_dict(), "criterion": asdict(self.criterion)}
+        data["_resolved"] = {"params": self.params.to_dict(), "criterion": asdict(self.criterion),
+                             "ramp": asdict(self.ramp), "start": START_STATE}
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
@@ -149,6 +164,11 @@ def _criterion(table: Any) -> rig.SettleCriterion:
         else:
             values[key] = _positive(value, f"sweep.settle.{key}")
     return replace(rig.SettleCriterion(), **values)
+
+
+def _ramp(table: Any) -> rig.Ramp:
+    table = check_keys(table, set(rig.Ramp.__dataclass_fields__), "sweep.ramp")
+    return rig.Ramp(**{k: _positive(v, f"sweep.ramp.{k}") for k, v in table.items()})
 
 
 def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpec:
@@ -195,7 +215,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
     if params.footprint.pressure_map_csv:
         resolved["footprint"]["pressure_map_csv"] = params.footprint.pressure_map_csv
     return SweepSpec(params, tuple(speeds), tuple(loads), tuple(slips), tuple(angles), _criterion(sw.get("settle")),
-                     _flag(sw, "stiffness", "sweep", True), _flag(out, "snapshots", "output", False),
+                     _ramp(sw.get("ramp")), _flag(sw, "stiffness", "sweep", True), _flag(out, "snapshots", "output", False),
                      _flag(out, "block_history", "output", False), scheduler, address,
                      data.get("name", ""), data.get("description", ""), resolved)
 
@@ -337,6 +357,7 @@ class ChunkTask:
     out_dir: str
     scenario_hash: str
     journal: bool = True
+    ramp: rig.Ramp = rig.Ramp()
     """Append each point to the journal here (False: the caller does)."""
     snapshots: bool = False
     block_history_index: int = -1
@@ -365,15 +386,25 @@ def point_record(p: PointSpec, pt: rig.SteadyPoint, wall_s: float) -> dict:
 
 def run_chunk(task: ChunkTask, on_point: Callable[[dict], None] | None = None,
               on_snapshot: Callable[[float, Any, int], None] | None = None) -> list[dict]:
-    """Run a chunk's points in order on one tire; returns their records."""
+    """Run a chunk's points; returns their records.
+
+    Every point starts from the same state, free rolling at its speed and
+    load (computed once per chunk and copied), and ramps to its slip and
+    slip angle (`rig.ramped_point`): its result depends on the scenario and
+    the point only, not on the chunk, the worker or an earlier kill.
+    """
     from .tire import Tire
 
-    tire = Tire(task.params)
     journal = Journal(Path(task.out_dir) / JOURNAL, task.scenario_hash) if task.journal else None
     records = []
+    start: dict[tuple[float, float], Tire] = {}
     for p in task.points:
         t0 = time.perf_counter()
-        pt = rig.steady_state(tire, p.speed_mps, p.slip, math.radians(p.slip_angle_deg), p.load_N, task.criterion)
+        key = (p.speed_mps, p.load_N)
+        if key not in start:
+            start[key] = rig.free_rolling(Tire(task.params), p.speed_mps, p.load_N, task.criterion)
+        pt, tire = rig.ramped_point(start[key], p.speed_mps, p.slip, math.radians(p.slip_angle_deg), p.load_N,
+                                    task.criterion, task.ramp)
         if task.snapshots:
             save_snapshot(Path(task.out_dir) / f"snapshot_{p.index}.npz", tire, p)
             if on_snapshot is not None:
@@ -578,7 +609,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     for chunk in split_chains(chains, 1 if (jobs == 1 and not use_dask) else jobs):
         for run in _missing_runs(chunk, set(records)):
             tasks.append(ChunkTask(spec.params, spec.criterion, tuple(run), str(out), h, not use_dask,
-                                   spec.snapshots, last_index))
+                                   spec.ramp, spec.snapshots, last_index))
     if spec.stiffness and len(set(spec.slips)) > 1:
         for g in sorted({p.group for p in all_points}):
             if g not in cx:
@@ -654,8 +685,52 @@ def _mp_context():
     return multiprocessing.get_context("spawn")
 
 
+def _die_with_parent(parent_pid: int) -> None:
+    """Worker initializer: the worker exits when the sweep's process dies, however it dies.
+
+    On Linux the kernel sends SIGKILL at the parent's death (PR_SET_PDEATHSIG);
+    everywhere a daemon thread checks the parent's pid twice a second.  SIGINT
+    is ignored: a Ctrl-C reaches the whole process group, and the parent stops
+    the workers itself (they would otherwise print tracebacks, or finish).
+    """
+    import signal
+    import threading
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL, 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        except (OSError, AttributeError):
+            pass
+    if os.getppid() != parent_pid:  # the parent died before the line above
+        os._exit(1)
+
+    def watch():
+        while os.getppid() == parent_pid:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="mjtire-parent-watch", daemon=True).start()
+
+
+def _stop_workers(ex: ProcessPoolExecutor) -> None:
+    """Stop the pool now: running points are abandoned (the journal holds the finished ones)."""
+    procs = list((getattr(ex, "_processes", None) or {}).values())
+    ex.shutdown(wait=False, cancel_futures=True)
+    for p in procs:
+        if p.is_alive():
+            p.terminate()
+    for p in procs:
+        p.join(timeout=5.0)
+        if p.is_alive():
+            p.kill()
+
+
 def _run_pool(tasks, jobs, journal, take, tick, write_curve):
-    ex = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=_mp_context())
+    ex = ProcessPoolExecutor(max_workers=min(jobs, len(tasks)), mp_context=_mp_context(),
+                             initializer=_die_with_parent, initargs=(os.getpid(),))
     try:
         pending = {ex.submit(_run_task, t) for t in tasks}
         while pending:
@@ -665,7 +740,7 @@ def _run_pool(tasks, jobs, journal, take, tick, write_curve):
                 tick(take(fut.result()))  # re-raises a worker's error (TireError -> exit 3)
                 write_curve()
     except BaseException:
-        ex.shutdown(wait=False, cancel_futures=True)
+        _stop_workers(ex)
         raise
     ex.shutdown(wait=True)
     tick(take(journal.read_new()))

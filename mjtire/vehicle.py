@@ -50,8 +50,10 @@ the wheel omega = v / R_e, the clock starts at -pre_roll_s and the car rolls
 freely to t = 0 where braking starts.  v0 in the summary is v_c at t = 0.
 
 Outputs: `DIR/timeseries.csv` (t_s, v_c_mps, v_R_mps, slip, brake_torque_Nm,
-Fx_N, Fy_N, Fz_N, Mz_Nm, mu_eff = -Fx/Fz, then omega_radps, x_m,
-brake_command_Nm) and `DIR/summary.json` (stop_time_s, stop_distance_m,
+Fx_N, Fy_N, Fz_N, Mz_Nm (forces on the rim), mu_eff = -road_Fx_N / Fz (the
+road's friction force summed over the footprint), then omega_radps, x_m,
+brake_command_Nm, road_Fx_N; rewritten atomically every CHECKPOINT_S of wall
+time, so that a killed run keeps its rows up to there) and `DIR/summary.json` (stop_time_s, stop_distance_m,
 mu_eff = (v0 - v1) / (g t), mean_slip, wheel_lockups = times the slip rose
 above 0.5, sim_time_s, wall_time_s, energies and the resolved scenario).
 """
@@ -71,6 +73,7 @@ import numpy as np
 
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .brakes import BRAKE_XML, Brake, find_brake
+from .mj_warnings import collected
 from .mujoco_element import TireElement, TireElementError
 from .params import ParameterError
 from .limits import check_scenario
@@ -88,8 +91,10 @@ from .tire import Tire, TireError
 
 G = 9.80665
 COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "mu_eff",
-           "omega_radps", "x_m", "brake_command_Nm"]
+           "omega_radps", "x_m", "brake_command_Nm", "road_Fx_N"]
 LOCKUP_SLIP = 0.5
+CHECKPOINT_S = 2.0
+"""Wall-clock seconds between the timeseries checkpoints of `mjtire run`."""
 
 _TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction",
         "surfaces"}
@@ -314,12 +319,16 @@ class Plant:
 
 def run_loop(model: mujoco.MjModel, data: mujoco.MjData, plant, stop_speed_mps: float | None,
              stop_time_s: float | None, output_dt_s: float, est_total_s: float, recorder=None,
-             progress: Callable[[float], None] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
+             progress: Callable[[float], None] | None = None,
+             checkpoint: Callable[[list[tuple]], None] | None = None,
+             checkpoint_s: float = CHECKPOINT_S) -> tuple[np.ndarray, dict[str, Any]]:
     """The one stepping loop of every vehicle: pre-roll, then control, step and record until a stop.
 
     Stops when the plant's speed falls to stop_speed_mps (0: at rest, |v| <
     0.01 m/s) or at stop_time_s after t = 0.  Returns the rows and
-    {stop_reason, steps, t0}.
+    {stop_reason, steps, t0}.  `checkpoint(rows)` (the rows so far) is called
+    every `checkpoint_s` of wall time and once more if the run is interrupted
+    or fails, so that a killed run keeps its timeseries up to there.
     """
     dt = float(model.opt.timestep)
     out_every = max(int(round(output_dt_s / dt)), 1)
@@ -327,17 +336,20 @@ def run_loop(model: mujoco.MjModel, data: mujoco.MjData, plant, stop_speed_mps: 
     t_limit = stop_time_s if stop_time_s is not None else math.inf
     at_rest = stop_speed_mps is not None and stop_speed_mps == 0.0
     stop_reason, step = "time", 0
+    next_checkpoint = time.monotonic() + checkpoint_s
     try:
-        with plant.installed():
+        with plant.installed(), collected() as warns:
             for _ in range(plant.n_pre):
                 plant.pre_step()
                 mujoco.mj_step(model, data)
+                warns.check(data.time)
             mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
             t0 = data.time
             plant.start()
             while True:
                 plant.control(data.time - t0)
                 mujoco.mj_step(model, data)
+                warns.check(data.time - t0)
                 plant.after_step()
                 step += 1
                 v_now = plant.speed_mps()
@@ -354,14 +366,23 @@ def run_loop(model: mujoco.MjModel, data: mujoco.MjData, plant, stop_speed_mps: 
                         recorder.log_step(t_now, dict(zip(plant.columns, row)), data, plant.recorded_element)
                     if progress is not None and est_total_s > 0 and math.isfinite(est_total_s):
                         progress(min(t_now / est_total_s, 1.0))
+                    if checkpoint is not None and time.monotonic() >= next_checkpoint:
+                        checkpoint(rows)
+                        if recorder is not None and hasattr(recorder, "flush"):
+                            recorder.flush()
+                        next_checkpoint = time.monotonic() + checkpoint_s
                 if done:
                     break
                 if not math.isfinite(v_now):
                     raise TireError(f"car speed went non-finite at t = {t_now:.4f} s")
             _fail_on_warnings(data)
+    except BaseException:
+        if checkpoint is not None:
+            checkpoint(rows)  # interrupted or failed: keep what was computed
+        raise
     finally:
         if recorder is not None:
-            recorder.close()  # writes the footer even when the run fails
+            recorder.close()  # writes the footer even when the run fails or is interrupted
     mujoco.mj_forward(model, data)
     if progress is not None:
         progress(1.0)
@@ -473,9 +494,12 @@ class QuarterCar(Plant):
         last = self.element.last
         f = last.force
         fz = float(f.fz_N)
+        # mu_eff from the road's friction force: the rim force (Fx_N) also carries the belt's
+        # inertia through the rim springs, tens of kN for a few ms when a wheel locks.
+        road = float(f.road_fx_N)
         return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
-                float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-float(f.fx_N) / fz if fz > 0 else 0.0),
-                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command)
+                float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
+                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
         m, d, setup, tire = self.model, self.data, self.setup, self.tire
@@ -520,17 +544,20 @@ def load_model(mjcf: Path, timestep_s: float | None) -> tuple[mujoco.MjModel, mu
 
 
 def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=None,
-                progress: Callable[[float], None] | None = None) -> VehicleResult:
+                progress: Callable[[float], None] | None = None,
+                checkpoint: Callable[[list[str], list[tuple]], None] | None = None) -> VehicleResult:
     """Run a kind = "vehicle" (quarter car) or kind = "car" scenario (dict, as from TOML).
 
     recorder: None or an object with `log_step(t, row_dict, data, element)`
     (called every output step) and `close()` (called at the end).
     progress: None or `progress(fraction)` with fraction in [0, 1].
+    checkpoint: None or `checkpoint(columns, rows)`, the rows so far, every
+    CHECKPOINT_S of wall time and when the run is interrupted or fails.
     """
     if isinstance(scenario, dict) and scenario.get("kind") == "car":
         from .maneuvers import run_car
 
-        return run_car(scenario, Path(base_dir), recorder=recorder, progress=progress)
+        return run_car(scenario, Path(base_dir), recorder=recorder, progress=progress, checkpoint=checkpoint)
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
     params = tire_params(scenario, base_dir)
@@ -548,13 +575,16 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         raise ScenarioError(f, str(exc)) from None
     plant = QuarterCar(model, data, element, setup)
     try:
-        plant.initial_state()
+        with collected() as warns:
+            plant.initial_state()
+            warns.check(data.time)
     except TireError as exc:  # the model as loaded, before any step: a model error
         raise ScenarioError("model.mjcf", f"{setup.mjcf.name}: {exc}") from None
     v_stop, t_limit = setup.stop_speed_mps, setup.stop_time_s
     est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
     est_total = min(est_total, t_limit if t_limit is not None else math.inf)
-    arr, info = run_loop(model, data, plant, v_stop, t_limit, setup.output_dt_s, est_total, recorder, progress)
+    arr, info = run_loop(model, data, plant, v_stop, t_limit, setup.output_dt_s, est_total, recorder, progress,
+                         None if checkpoint is None else (lambda rows: checkpoint(COLUMNS, rows)))
     summary = plant.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(COLUMNS, arr, summary, element)
 
@@ -594,9 +624,13 @@ def run_main(args) -> int:
         recorder = _make_recorder(args.rrd, data)
     from .progress import progress_bar
 
-    with progress_bar(None, path.stem) as bar:
-        result = run_vehicle(data, path.parent, recorder=recorder, progress=bar.set)
     out = Path(args.out)
+
+    def checkpoint(columns, rows):
+        write_csv_atomic(out / "timeseries.csv", columns, [list(r) for r in rows])
+
+    with progress_bar(None, path.stem) as bar:
+        result = run_vehicle(data, path.parent, recorder=recorder, progress=bar.set, checkpoint=checkpoint)
     write_csv_atomic(out / "timeseries.csv", result.columns, result.rows.tolist())
     write_json_atomic(out / "summary.json", result.summary)
     s = result.summary

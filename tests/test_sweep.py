@@ -191,15 +191,12 @@ def test_resume_computes_only_the_missing_points(tmp_path):
 
 
 def test_two_jobs_match_one_job(tmp_path):
-    # The linear range settles quickly; chunk 2 starts fresh at s = 0.02.
+    # Every point starts from free rolling and ramps to its slip: the chunking changes no bit.
     path = scenario(tmp_path, slip="[0.0, 0.01, 0.02, 0.03]", sweep_extra="stiffness = false")
-    settle = ["sweep.settle={window_s = 0.035, min_time_s = 0.105, max_time_s = 0.3, tol = 2e-3}"]
-    spec = S.load_sweep(path, settle)
+    spec = S.load_sweep(path)
     one = S.run_sweep(spec, tmp_path / "one", jobs=1, progress=False).rows
     two = S.run_sweep(spec, tmp_path / "two", jobs=2, progress=False).rows
-    assert [r["slip"] for r in one] == [r["slip"] for r in two]
-    for a, b in zip(one, two):
-        assert abs(a["mu_x"] - b["mu_x"]) < 0.01, (a, b)
+    assert one == two
 
 
 def test_dask_missing_is_a_clear_error(tmp_path, monkeypatch):
