@@ -65,7 +65,7 @@ LIMITS: tuple[Limit, ...] = (
     Limit("sweep.settle.window_s", 1e-3, 1.0, "s", "an averaging window of 1 ms to 1 s"),
     Limit("sweep.settle.min_time_s", 0.0, 10.0, "s", "simulated time per point"),
     Limit("sweep.settle.max_time_s", 1e-2, 10.0, "s", "a point not settled in 10 s of simulated time never settles"),
-    Limit("sweep.settle.tol", 1e-6, 1.0, "", "a change of mu between windows"),
+    Limit("sweep.settle.tol", 1e-9, 1.0, "", "a change of mu between windows"),
     Limit("sweep.ramp.slip_per_s", 0.01, 100.0, "1/s", "the ramp from free rolling to each point's slip"),
     Limit("sweep.ramp.slip_angle_deg_per_s", 0.1, 1.0e4, "deg/s", "the ramp from straight running to each "
           "point's slip angle"),
