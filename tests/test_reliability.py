@@ -23,7 +23,7 @@ from mjtire.mj_warnings import MujocoWarning, collected
 ROOT = Path(__file__).resolve().parent.parent
 # Every point runs to max_time_s (tol is never met): a fixed, short amount of work per point.
 FIXED = "{ window_s = 0.02, min_time_s = 0.04, max_time_s = 0.12, tol = 1e-9 }"
-SLOW = "{ window_s = 0.05, min_time_s = 0.1, max_time_s = 2.0, tol = 1e-9 }"
+SLOW = "{ window_s = 0.05, min_time_s = 0.1, max_time_s = 0.8, tol = 1e-9 }"
 
 
 def scenario(tmp_path, settle=FIXED, slips="[0.0, 0.03, 0.06, 0.1, 0.15, 0.25]") -> Path:
@@ -32,6 +32,15 @@ def scenario(tmp_path, settle=FIXED, slips="[0.0, 0.03, 0.06, 0.1, 0.15, 0.25]")
                     f"[sweep]\nslip = {slips}\nstiffness = false\nsettle = {settle}\n"
                     f"ramp = {{ slip_per_s = 5.0 }}\n")
     return path
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """(scenario path, curve.csv bytes) of a clean run on the process pool (2 jobs)."""
+    d = tmp_path_factory.mktemp("reference")
+    path = scenario(d)
+    S.run_sweep(S.load_sweep(path), d / "pool", jobs=2, progress=False)
+    return path, (d / "pool" / "curve.csv").read_bytes()
 
 
 def env() -> dict:
@@ -112,15 +121,15 @@ def test_mujoco_warning_is_one_line_with_cause_and_time(tmp_path, monkeypatch):
 # -- sweeps: the same bits, whatever the jobs and kills -------------------------------
 
 @pytest.mark.slow
-def test_sweep_bits_do_not_depend_on_jobs_or_kills(tmp_path):
-    spec = S.load_sweep(scenario(tmp_path))
-    S.run_sweep(spec, tmp_path / "one", jobs=1, progress=False)
-    clean = (tmp_path / "one" / "curve.csv").read_bytes()
-    S.run_sweep(spec, tmp_path / "three", jobs=3, progress=False)
-    assert (tmp_path / "three" / "curve.csv").read_bytes() == clean
+def test_sweep_bits_do_not_depend_on_jobs_or_kills(tmp_path, reference):
+    path, clean = reference
+    spec = S.load_sweep(path)
+    for jobs in (1, 3):
+        S.run_sweep(spec, tmp_path / f"jobs{jobs}", jobs=jobs, progress=False)
+        assert (tmp_path / f"jobs{jobs}" / "curve.csv").read_bytes() == clean
     # Killed (SIGKILL to the parent) after some points, then resumed with another job count.
     out = tmp_path / "killed"
-    proc = cli("sweep", scenario(tmp_path), "--out", out, "--jobs", "2")
+    proc = cli("sweep", path, "--out", out, "--jobs", "2")
     wait_for(lambda: journal_points(out) >= 2 or proc.poll() is not None, 120, "two journaled points")
     workers = descendants(proc.pid)
     proc.kill()
@@ -141,7 +150,7 @@ def test_sweep_workers_die_with_their_parent(tmp_path, sig):
     proc = cli("sweep", scenario(tmp_path, SLOW), "--out", out, "--jobs", "2")
     workers = wait_for(lambda: len(descendants(proc.pid)) >= 3 and descendants(proc.pid), 120,
                        "two workers and the resource tracker")
-    time.sleep(1.0)
+    wait_for(lambda: journal_points(out) >= 1, 120, "a first point")  # then the workers are mid-point
     t0 = time.monotonic()
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=20)  # EOF on the pipes: no worker holds them open
@@ -152,21 +161,29 @@ def test_sweep_workers_die_with_their_parent(tmp_path, sig):
     assert proc.returncode == (143 if sig == signal.SIGTERM else 130), err
     assert "Traceback" not in err and err.strip().splitlines() == [err.strip().splitlines()[0]]
     assert f"interrupted ({signal.Signals(sig).name})" in err and "points.jsonl" in err
-    for line in (out / S.JOURNAL).read_text().splitlines():  # intact: every line whole
+    lines = (out / S.JOURNAL).read_text().splitlines()
+    assert 1 <= len(lines) < 6
+    for line in lines:  # intact: every line whole
         json.loads(line)
 
 
 # -- runs: the timeseries and the recording survive ----------------------------------
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings("ignore:RRD file has no footer")
 @pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGTERM])
 def test_killed_run_keeps_timeseries_and_recording(tmp_path, sig):
     out, rrd = tmp_path / "out", tmp_path / "run.rrd"
     proc = cli("run", ROOT / "scenarios" / "abs_known_slip.toml", "--out", out, "--rrd", rrd,
                "--set", "brake.mode=torque", "--set", "brake.torque_Nm=0", "--set", "stop.time_s=60",
                "--set", "stop.speed_mps=1")
-    wait_for(lambda: (out / "timeseries.csv").exists() or proc.poll() is not None, 120, "a checkpoint")
+    def rows_written():
+        p = out / "timeseries.csv"
+        return proc.poll() is not None or (p.exists() and len(p.read_text().splitlines()) > 10)
+
+    wait_for(rows_written, 120, "a checkpoint with rows")
     time.sleep(0.5)
+    assert proc.poll() is None
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=30)
     lines = (out / "timeseries.csv").read_text().splitlines()
@@ -187,22 +204,21 @@ def test_killed_run_keeps_timeseries_and_recording(tmp_path, sig):
 # -- Dask, for real ------------------------------------------------------------------
 
 @pytest.mark.slow
-def test_dask_local_cluster_matches_the_process_pool(tmp_path, monkeypatch):
+def test_dask_local_cluster_matches_the_process_pool(tmp_path, monkeypatch, reference):
     distributed = pytest.importorskip("dask.distributed")
     monkeypatch.setenv("PYTHONPATH", env()["PYTHONPATH"])
-    spec = S.load_sweep(scenario(tmp_path, slips="[0.0, 0.05, 0.15]"))
-    S.run_sweep(spec, tmp_path / "pool", jobs=2, progress=False)
+    path, clean = reference
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl:
-        res = S.run_sweep(spec, tmp_path / "dask", jobs=2, progress=False, dask_address=cl.scheduler_address)
-    assert res.summary["n_computed"] == 3
-    assert (tmp_path / "dask" / "curve.csv").read_bytes() == (tmp_path / "pool" / "curve.csv").read_bytes()
+        res = S.run_sweep(S.load_sweep(path), tmp_path / "dask", jobs=2, progress=False,
+                          dask_address=cl.scheduler_address)
+    assert res.summary["n_computed"] == 6
+    assert (tmp_path / "dask" / "curve.csv").read_bytes() == clean
 
 
 @pytest.mark.slow
-def test_dask_scheduler_and_workers_as_processes_survive_a_killed_worker(tmp_path):
+def test_dask_scheduler_and_workers_as_processes_survive_a_killed_worker(tmp_path, reference):
     pytest.importorskip("dask.distributed")
-    spec = S.load_sweep(scenario(tmp_path))
-    S.run_sweep(spec, tmp_path / "pool", jobs=2, progress=False)
+    path, clean = reference
     sf = tmp_path / "scheduler.json"
     procs = [subprocess.Popen(["dask", "scheduler", "--scheduler-file", str(sf), "--port", "0", "--no-dashboard"],
                               env=env(), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
@@ -214,13 +230,13 @@ def test_dask_scheduler_and_workers_as_processes_survive_a_killed_worker(tmp_pat
                                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
         address = json.loads(sf.read_text())["address"]
         out = tmp_path / "dask"
-        sweep = cli("sweep", scenario(tmp_path), "--out", out, "--dask", address, "--jobs", "6")
+        sweep = cli("sweep", path, "--out", out, "--dask", address, "--jobs", "6")
         wait_for(lambda: journal_points(out) >= 1 or sweep.poll() is not None, 180, "a first point")
         procs[1].kill()  # worker a, with points still queued or running on it
         _, err = sweep.communicate(timeout=300)
         assert sweep.returncode == 0, err
         assert journal_points(out) >= 6
-        assert (out / "curve.csv").read_bytes() == (tmp_path / "pool" / "curve.csv").read_bytes()
+        assert (out / "curve.csv").read_bytes() == clean
     finally:
         for p in reversed(procs):
             p.kill()
