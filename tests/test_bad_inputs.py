@@ -7,7 +7,7 @@ behind (no new file in the case's directory, no MUJOCO_LOG.TXT in the working
 directory).
 
 `python tests/test_bad_inputs.py [PYTHONPATH]` runs every case as a separate
-`python -m mjtire.cli` process instead (a 60 s limit each) and counts the
+`python -m mjtire.cli` process instead (a 40 s limit each) and counts the
 outcomes: clean errors, tracebacks, wrong exit codes, silent results (exit 0),
 unclean exit-2 errors and hangs; with PYTHONPATH another checkout's code.
 """
@@ -120,7 +120,7 @@ def classify(rc: int | None, err: str, key: str, left: bool) -> str:
     return "unclean"
 
 
-def count(pythonpath: str, limit_s: float = 60.0) -> dict[str, list[str]]:
+def count(pythonpath: str, limit_s: float = 40.0) -> dict[str, list[str]]:
     import tempfile
 
     out: dict[str, list[str]] = {}
@@ -131,11 +131,17 @@ def count(pythonpath: str, limit_s: float = 60.0) -> dict[str, list[str]]:
             fx = make_fixtures(d)
             before = tree(d)
             (d / "cwd").mkdir()
+            # Its own session: on a timeout the whole group goes (workers that outlive
+            # their parent would hold the pipes open and load the machine).
+            proc = subprocess.Popen([sys.executable, "-m", "mjtire.cli", *argv_of(case, fx)], stdout=subprocess.PIPE,
+                                    stderr=subprocess.PIPE, text=True, errors="replace", cwd=d / "cwd", env=env,
+                                    start_new_session=True)
             try:
-                r = subprocess.run([sys.executable, "-m", "mjtire.cli", *argv_of(case, fx)], capture_output=True,
-                                   text=True, errors="replace", cwd=d / "cwd", env=env, timeout=limit_s)
-                rc, err = r.returncode, r.stderr
+                _, err = proc.communicate(timeout=limit_s)
+                rc = proc.returncode
             except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, 9)
+                proc.communicate()
                 rc, err = None, ""
             left = bool(list((d / "cwd").iterdir())) or (tree(d) - {"cwd"}) != before
             kind = classify(rc, err, expand(case["key"], fx), left)
