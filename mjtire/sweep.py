@@ -631,15 +631,20 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
             pass
         elif use_dask:
             client = _dask_client(spec, address, jobs)
+            futures = []
             try:
                 from dask.distributed import as_completed
 
-                for fut in as_completed(client.map(_run_task, tasks, pure=False)):
+                futures = client.map(_run_task, tasks, pure=False)
+                for fut in as_completed(futures):
                     recs = fut.result()
                     for r in recs:
                         journal.append({k: v for k, v in r.items() if k != "hash"})
                     tick(take(recs))
                     write_curve()
+            except BaseException:
+                client.cancel(futures)  # interrupted or failed: the cluster stops our points too
+                raise
             finally:
                 client.close()
         elif jobs == 1:

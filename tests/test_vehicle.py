@@ -186,3 +186,18 @@ def test_cli_writes_outputs(tmp_path):
     assert s["wheel_lockups"] == 1
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     assert header[:10] == COLUMNS[:10]
+
+
+def test_mu_eff_at_lock_is_the_road_friction_not_the_rim_force():
+    # A wheel locking at 50 m/s: the rim springs carry the belt's inertia (tens of kN for a few ms),
+    # so -Fx/Fz on the rim overshoots far above any friction coefficient; mu_eff is the road's.
+    from mjtire.scenario import read_scenario
+
+    path = ROOT / "scenarios" / "locked_wheel.toml"
+    data = read_scenario(path, ["vehicle.initial_speed_mps=50", "stop.time_s=0.25", "stop.speed_mps=5"])
+    res = run_vehicle(data, path.parent)
+    mu, fz = res.column("mu_eff"), res.column("Fz_N")
+    assert np.allclose(mu, -res.column("road_Fx_N") / fz)
+    assert res.column("slip").max() > 0.9          # it locked
+    assert 0.2 < mu.max() < 1.6                      # a friction coefficient
+    assert (-res.column("Fx_N") / fz).max() > 2.0    # the rim force's transient, in its own column
