@@ -222,12 +222,12 @@ def check_footprint(params, load_N: float, field: str, prefix: str = "footprint"
     length = 2.0 * float(max(footprint_geometry(fp, lat).half_lengths_m(load_N)))
     longest = 0.25 * lat.circumference_m
     pitch = lat.circumference_m / (lat.nx * params.tread.columns_per_block)
-    what = f"the footprint at {load_N:g} N is {length * 100:.3g} cm long"
+    what = f"the footprint at {load_N:.6g} N and {fp.pressure_Pa:g} Pa is {length * 100:.3g} cm long"
     if length > longest:
-        raise ScenarioError(field, f"{load_N!r}: {what}, longer than a quarter of the circumference "
+        raise ScenarioError(field, f"{what}, longer than a quarter of the circumference "
                                    f"({longest * 100:.3g} cm; raise {prefix}.pressure_Pa or lower the load)")
     if length < 2.0 * pitch:
-        raise ScenarioError(field, f"{load_N!r}: {what}, shorter than two tread columns ({2 * pitch * 1e3:.3g} mm; "
+        raise ScenarioError(field, f"{what}, shorter than two tread columns ({2 * pitch * 1e3:.3g} mm; "
                                    f"lower {prefix}.pressure_Pa or raise the load)")
 
 

@@ -702,6 +702,7 @@ def _die_with_parent(parent_pid: int) -> None:
     import threading
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a forked worker would inherit the CLI's handler
     if sys.platform.startswith("linux"):
         try:
             import ctypes

@@ -76,7 +76,7 @@ from .brakes import BRAKE_XML, Brake, find_brake
 from .mj_warnings import collected
 from .mujoco_element import TireElement, TireElementError
 from .params import ParameterError
-from .limits import check_scenario
+from .limits import check_footprint, check_scenario
 from .scenario import (
     MODELS_DIR,
     ScenarioError,
@@ -557,7 +557,10 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     if isinstance(scenario, dict) and scenario.get("kind") == "car":
         from .maneuvers import run_car
 
-        return run_car(scenario, Path(base_dir), recorder=recorder, progress=progress, checkpoint=checkpoint)
+        with collected() as warns:  # the car's setup; run_loop collects its own
+            result = run_car(scenario, Path(base_dir), recorder=recorder, progress=progress, checkpoint=checkpoint)
+            warns.check(0.0)
+        return result
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
     params = tire_params(scenario, base_dir)
@@ -580,6 +583,8 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
             warns.check(data.time)
     except TireError as exc:  # the model as loaded, before any step: a model error
         raise ScenarioError("model.mjcf", f"{setup.mjcf.name}: {exc}") from None
+    # The footprint at the model's static load, against the tire (a sweep checks its loads likewise).
+    check_footprint(params, element.kinematics().normal_load_N, "footprint.pressure_Pa")
     v_stop, t_limit = setup.stop_speed_mps, setup.stop_time_s
     est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
     est_total = min(est_total, t_limit if t_limit is not None else math.inf)
