@@ -14,7 +14,6 @@ so the load is exact at all times however coarse the mesh.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 

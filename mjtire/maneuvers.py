@@ -84,8 +84,8 @@ from .drivers import (
     StepSteer,
     TableSteer,
 )
-from .mujoco_element import TireElementError
 from .limits import check_scenario
+from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
 from .vehicle import _ABS_KEYS, G, VehicleResult, load_model, make_controller, run_loop, scenario_surfaces
 

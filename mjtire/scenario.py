@@ -46,6 +46,8 @@ def load_toml(path: str | Path) -> dict[str, Any]:
     path = Path(path)
     try:
         return tomllib.loads(read_text_file(path, "scenario"))
+    except ParameterError as exc:
+        raise ScenarioError(exc.field, exc.problem) from None
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError("scenario", f"{path}: not valid TOML ({exc})") from None
 

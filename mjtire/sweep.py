@@ -86,8 +86,8 @@ import numpy as np
 
 from . import rig
 from .io import write_csv_atomic, write_json_atomic
-from .params import TireParams
 from .limits import check_footprint, check_points, check_scenario
+from .params import TireParams
 from .scenario import ScenarioError, check_keys, number_list, read_scenario, scenario_kind, tire_params
 
 CURVE_COLUMNS = ["slip", "slip_angle_deg", "mu_x", "mu_y", "Fx_N", "Fy_N", "Mz_Nm", "Fz_N", "speed_mps", "load_N",

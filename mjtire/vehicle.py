@@ -73,10 +73,10 @@ import numpy as np
 
 from .abs import ALGORITHMS, AbsError, AbsMeasurement
 from .brakes import BRAKE_XML, Brake, find_brake
+from .limits import check_footprint, check_scenario
 from .mj_warnings import collected
 from .mujoco_element import TireElement, TireElementError
 from .params import ParameterError
-from .limits import check_footprint, check_scenario
 from .scenario import (
     MODELS_DIR,
     ScenarioError,
@@ -603,9 +603,7 @@ def _kinetic(m: mujoco.MjModel, d: mujoco.MjData) -> float:
 
 def run_main(args) -> int:
     """`mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]`."""
-    from .io import write_csv_atomic, write_json_atomic
-
-    from .io import check_output_dir, check_output_file
+    from .io import check_output_dir, check_output_file, write_csv_atomic, write_json_atomic
 
     path = Path(args.scenario)
     data = read_scenario(path, list(getattr(args, "overrides", []) or []))
