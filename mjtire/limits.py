@@ -205,6 +205,21 @@ def check_points(n_points: int, field: str = "sweep") -> None:
                                    f"time; split the sweep)")
 
 
+MAX_NODES = 2_000_000
+"""Body blocks plus tread slices of one tire (the default has 1000 + 24000; each costs ~20 ns a step
+and ~200 bytes)."""
+
+
+def check_mesh(params, prefix: str = "tire") -> None:
+    """The tire's node count against memory and time (each limit alone allows too many together)."""
+    lat, tr = params.lattice, params.tread
+    nodes = lat.nx * lat.ny + lat.nx * lat.ny_tread * tr.columns_per_block * tr.n_slices
+    if nodes > MAX_NODES:
+        raise ScenarioError(f"{prefix}.lattice.nx", f"the mesh has {nodes} nodes (nx {lat.nx} x ny {lat.ny} blocks, "
+                                                    f"{tr.columns_per_block} columns of {tr.n_slices} slices per tread "
+                                                    f"block), more than {MAX_NODES}")
+
+
 def check_footprint_width(params, prefix: str = "footprint") -> None:
     """A footprint wider than the tread would be cut to it (the tread rows carry the load)."""
     lat, fp = params.lattice, params.footprint

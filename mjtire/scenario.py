@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from .io import read_text_file
-from .limits import ScenarioError, check_footprint_width, check_scenario
+from .limits import ScenarioError, check_footprint_width, check_mesh, check_scenario
 from .params import (
     FIDELITIES,
     PRESETS,
@@ -176,6 +176,7 @@ def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
     FrictionLaw.from_params(params.friction)
     footprint_geometry(params.footprint, params.lattice)
     check_footprint_width(params)
+    check_mesh(params)
     return params
 
 
