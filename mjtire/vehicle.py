@@ -341,15 +341,17 @@ def run_loop(model: mujoco.MjModel, data: mujoco.MjData, plant, stop_speed_mps: 
         with plant.installed(), collected() as warns:
             for _ in range(plant.n_pre):
                 plant.pre_step()
+                t_step = data.time  # MuJoCo resets the data (and its clock) on a bad state
                 mujoco.mj_step(model, data)
-                warns.check(data.time)
+                warns.check(t_step)
             mujoco.mj_forward(model, data)  # wrench at t = 0 (extra forward: no advance happens twice)
             t0 = data.time
             plant.start()
             while True:
-                plant.control(data.time - t0)
+                t_step = data.time - t0
+                plant.control(t_step)
                 mujoco.mj_step(model, data)
-                warns.check(data.time - t0)
+                warns.check(t_step)
                 plant.after_step()
                 step += 1
                 v_now = plant.speed_mps()

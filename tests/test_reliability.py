@@ -241,3 +241,29 @@ def test_dask_scheduler_and_workers_as_processes_survive_a_killed_worker(tmp_pat
         for p in reversed(procs):
             p.kill()
             p.wait(timeout=30)
+
+
+def test_run_that_goes_unstable_names_mujocos_cause(tmp_path, monkeypatch, capsys):
+    # The car's speed turned NaN mid-run: MuJoCo warns (and resets its data); the run stops with
+    # exit 3 naming the cause and the step's time, keeps its timeseries, and writes no MUJOCO_LOG.TXT.
+    import math
+
+    import mjtire.vehicle as V
+    from mjtire.cli import main
+
+    control = V.QuarterCar.control
+
+    def control_then_nan(self, t):
+        control(self, t)
+        if t > 0.0105:
+            self.data.qvel[self.x_dof] = math.nan
+
+    monkeypatch.setattr(V.QuarterCar, "control", control_then_nan)
+    monkeypatch.chdir(tmp_path)
+    rc = main(["run", str(ROOT / "scenarios" / "abs_known_slip.toml"), "--out", str(tmp_path / "out"),
+               "--set", "stop.time_s=0.05"])
+    err = capsys.readouterr().err.strip()
+    assert rc == 3 and err.splitlines() == [err]
+    assert "bad velocity" in err and "t = 0.011" in err, err
+    assert len((tmp_path / "out" / "timeseries.csv").read_text().splitlines()) > 5
+    assert not (tmp_path / "MUJOCO_LOG.TXT").exists()
