@@ -90,6 +90,7 @@ from .drivers import (
     StepSteer,
     TableSteer,
 )
+from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
 from .vehicle import _ABS_KEYS, G, VehicleResult, load_model, make_controller, run_loop, scenario_surfaces
@@ -180,6 +181,7 @@ def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
 def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
     """Check a car scenario's tables (ScenarioError naming the key on any problem)."""
     check_keys(data, _TOP, "scenario")
+    check_scenario(data)
     mdl = check_keys(data.get("model"), {"mjcf", "timestep_s", "wheels", "threads"}, "model")
     threads = mdl.get("threads", min(os.cpu_count() or 1, 4))
     if isinstance(threads, bool) or not isinstance(threads, int) or not 1 <= threads <= 64:
@@ -819,7 +821,7 @@ def dlc_figures(col: dict, car: Car) -> dict:
 
 # -- the run -----------------------------------------------------------------
 
-def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=None) -> VehicleResult:
+def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=None, checkpoint=None) -> VehicleResult:
     """Run a kind = "car" scenario; returns a VehicleResult with `car_columns()`."""
     setup = resolve_car(scenario, base_dir)
     wall0 = time.perf_counter()
@@ -830,6 +832,6 @@ def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=No
     if recorder is not None:
         raise ScenarioError("--rrd", "recording a car run is not supported yet")
     arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, None,
-                         progress)
+                         progress, None if checkpoint is None else (lambda rows: checkpoint(car.columns, rows)))
     summary = car.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(car.columns, arr, summary, None)
