@@ -4,6 +4,8 @@
     mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]
     mjtire plot DIR [DIR ...] [--out DIR]
     mjtire branches SPEC.toml --out FILE.csv
+    mjtire tir SCENARIO.toml --out FILE.tir [--set k=v ...] [--jobs N] [--dask ADDRESS] [--restart]
+    mjtire fit-body TARGETS.toml --out PARAMS.toml [--restart]
 
 A user mistake (bad key, value, path or model) prints one line
 `error: <field>: <problem>` and exits with status 2, without a traceback.
@@ -41,10 +43,24 @@ def _parser() -> argparse.ArgumentParser:
     pl = sub.add_parser("plot", help="PNG figures from result directories (needs matplotlib)")
     pl.add_argument("dirs", nargs="+")
     pl.add_argument("--out", default=None, help="where to write the PNGs (default: the first DIR)")
+    pl.add_argument("--tir", default=None, metavar="FILE.tir", help="also draw this Magic Formula file over the curves")
 
     br = sub.add_parser("branches", help="friction branches from the full theory, as a CSV the tire reads")
     br.add_argument("spec")
     br.add_argument("--out", required=True)
+
+    tr = sub.add_parser("tir", help="fit a Magic Formula 6.1 .tir file to the tire's sweeps")
+    tr.add_argument("scenario")
+    tr.add_argument("--out", required=True, help="the .tir to write (beside it: _fit.json, _fit.png, _sweeps/)")
+    tr.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    tr.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores, at most 2)")
+    tr.add_argument("--dask", default=None, metavar="ADDRESS", help="run the sweeps' points on a Dask scheduler")
+    tr.add_argument("--restart", action="store_true", help="ignore the sweep points already done")
+
+    fb = sub.add_parser("fit-body", help="fit the eight body springs and dampers to stiffness and mode targets")
+    fb.add_argument("targets")
+    fb.add_argument("--out", required=True, help="the fitted [tire] table as TOML (beside it: _fit.json, _journal.jsonl)")
+    fb.add_argument("--restart", action="store_true", help="ignore the evaluations already journaled")
     return ap
 
 
@@ -67,6 +83,14 @@ def main(argv: list[str] | None = None) -> int:
             from .theory.cli import branches_main
 
             return branches_main(args.spec, args.out)
+        if args.verb == "tir":
+            from .tir_export import tir_main
+
+            return tir_main(args)
+        if args.verb == "fit-body":
+            from .fit_body import fit_body_main
+
+            return fit_body_main(args)
     except ParameterError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2

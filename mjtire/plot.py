@@ -450,6 +450,18 @@ def plot_main(args) -> int:
         dirs.append(d)
     out = Path(args.out) if getattr(args, "out", None) else Path(args.dirs[0])
     written = make_figures(dirs, out)
+    if getattr(args, "tir", None):
+        from .magic_formula import MagicFormula
+        from .tir import TirError
+        from .tir_plot import overlay_figure
+
+        try:
+            mf = MagicFormula.from_tir(args.tir)
+            written.append(overlay_figure([d.path for d in dirs if d.curve is not None], mf,
+                                          out / f"tir_{_slug(Path(args.tir).stem)}.png"))
+        except (TirError, ValueError) as exc:
+            print(f"error: --tir: {exc}", file=sys.stderr)
+            return 2
     if not written:
         print("error: nothing to plot in the given directories", file=sys.stderr)
         return 2

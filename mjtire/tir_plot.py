@@ -1,0 +1,94 @@
+"""A Magic Formula `.tir` drawn over mjtire sweep curves (`mjtire plot DIR ... --tir FILE.tir`).
+
+`overlay_figure(dirs, mf, path)` writes one PNG of three panels: mu_x
+against slip s (points with theta = 0), mu_y against slip angle and M_z
+against slip angle (points with s = 0); combined-slip points (both
+non-zero) go into the first two panels as their own series.  Each series
+of mjtire points (one per load, and per value of the other slip) gets the
+MF curve at the same load and other slip as a line of the same colour, in
+mjtire's signs (mu_x = -F_x / F_N with kappa = -s; mu_y = -F_y / F_N).
+Written atomically with matplotlib's Agg canvas.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from .magic_formula import MagicFormula
+
+
+def _curves(dirs) -> list[dict[str, np.ndarray]]:
+    from .plot import read_csv_columns
+
+    out = []
+    for d in dirs:
+        p = Path(d) / "curve.csv"
+        if p.is_file():
+            c = read_csv_columns(p)
+            if c is not None:
+                out.append(c)
+    return out
+
+
+def _series(c: dict[str, np.ndarray], x: str, other: str):
+    """(load, other value, mask) for each load and value of the other slip."""
+    for load in dict.fromkeys(np.round(c["load_N"], 6).tolist()):
+        for o in dict.fromkeys(np.round(c[other], 9).tolist()):
+            m = np.isclose(c["load_N"], load) & np.isclose(c[other], o)
+            if m.sum() >= 2 and np.ptp(c[x][m]) > 0:
+                yield load, o, m
+
+
+def overlay_figure(dirs, mf: MagicFormula, path: str | Path, title: str = "") -> Path:
+    """The three-panel overlay of the module docstring; returns the path written."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    from .plot import DPI
+    from .plot import _Writer as Writer
+
+    curves = _curves(dirs)
+    if not curves:
+        raise ValueError("no curve.csv with data in the given directories")
+    fig = Figure(figsize=(12.8, 4.8), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    ax_x, ax_y, ax_m = fig.subplots(1, 3)
+    n = 0
+    for c in curves:
+        for load, angle, m in _series(c, "slip", "slip_angle_deg"):
+            order = np.argsort(c["slip"][m])
+            s = c["slip"][m][order]
+            col = f"C{n % 10}"
+            n += 1
+            lab = f"{load / 1e3:g} kN" + (f", theta {angle:g} deg" if angle else "")
+            ax_x.plot(s, c["mu_x"][m][order], "o", ms=3, color=col, label=lab)
+            ss = np.linspace(s.min(), s.max(), 200)
+            r = mf.evaluate(load, -ss, math.radians(angle))
+            ax_x.plot(ss, -r.fx_N / load, "-", lw=1, color=col)
+        for load, slip, m in _series(c, "slip_angle_deg", "slip"):
+            order = np.argsort(c["slip_angle_deg"][m])
+            a = c["slip_angle_deg"][m][order]
+            col = f"C{n % 10}"
+            n += 1
+            lab = f"{load / 1e3:g} kN" + (f", s {slip:g}" if slip else "")
+            aa = np.linspace(a.min(), a.max(), 200)
+            r = mf.evaluate(load, -slip, np.radians(aa))
+            ax_y.plot(a, c["mu_y"][m][order], "o", ms=3, color=col, label=lab)
+            ax_y.plot(aa, -r.fy_N / load, "-", lw=1, color=col)
+            if slip == 0.0:
+                ax_m.plot(a, c["Mz_Nm"][m][order], "o", ms=3, color=col, label=lab)
+                ax_m.plot(aa, r.mz_Nm, "-", lw=1, color=col)
+    ax_x.set(xlabel="slip s (> 0 braking)", ylabel=r"$\mu_x = -F_x/F_N$", title="longitudinal")
+    ax_y.set(xlabel=r"slip angle $\theta$ (deg)", ylabel=r"$\mu_y = -F_y/F_N$", title="lateral")
+    ax_m.set(xlabel=r"slip angle $\theta$ (deg)", ylabel=r"$M_z$ (N m)", title="aligning moment (s = 0)")
+    for ax in (ax_x, ax_y, ax_m):
+        ax.grid(alpha=0.3)
+        if ax.lines:
+            ax.legend(fontsize="x-small")
+    fig.suptitle(title or f"mjtire (points) and {Path(mf.name).name or 'MF 6.1'} (lines)")
+    path = Path(path)
+    w = Writer(path.parent)
+    return w.save(fig, path.name)
