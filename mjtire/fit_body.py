@@ -31,6 +31,7 @@ Targets file:
     initial_step = 0.3                 # simplex edge in log(parameter)
     xatol = 1e-3                       # in log(parameter)
     fatol = 1e-10
+    parameters = [...]                 # optional: fit only these of the eight (the others stay)
 
 Any subset of the targets may be given (at least one); stiffness lists
 must have one value per load.  The objective is the weighted sum of
@@ -40,9 +41,11 @@ from the tire's own values (or `[fit] start`, a table of lattice fields).
 Outputs: PARAMS.toml (a `[tire]` table with the fitted `[tire.lattice]`,
 which a scenario's `[tire]` accepts), `<stem>_fit.json` (targets, model
 values, relative errors, evaluations, convergence) and
-`<stem>_journal.jsonl` (one line per evaluation, fsync'ed; a rerun with the
-same targets replays it, so an interrupted fit resumes where it was; a run
-with other targets starts afresh, `--restart` forces that).  A fit that
+`<stem>_journal.jsonl` (one line per evaluation, fsync'ed: the parameters
+and the model's values; a rerun with the same tire, loads, speed, set of
+targets, start and fitted parameters replays it, so an interrupted fit
+resumes where it was; new target values or weights reuse the model values;
+anything else starts afresh, and `--restart` forces that).  A fit that
 stops at max_evaluations without converging still writes its best point,
 says so, and exits 2.
 """
@@ -71,7 +74,7 @@ BODY_FIELDS = ("tread_elongation_N_per_m", "tread_elongation_damping_s", "tread_
 MODE_TARGETS = ("rotational_mode_Hz", "rotational_damping_ratio", "lateral_mode_Hz", "lateral_damping_ratio")
 LOAD_TARGETS = ("slip_stiffness_N", "cornering_stiffness_N_per_rad")
 _TOP = {"name", "description", "tire", "footprint", "friction", "targets", "weights", "fit"}
-_FIT = {"max_evaluations", "bounds_factor", "initial_step", "xatol", "fatol", "start"}
+_FIT = {"max_evaluations", "bounds_factor", "initial_step", "xatol", "fatol", "start", "parameters"}
 
 
 @dataclass(frozen=True)
@@ -92,12 +95,13 @@ class BodyTargets:
     start: dict = field(default_factory=dict)
     tire_table: dict = field(default_factory=dict)
     name: str = ""
+    parameters: tuple[str, ...] = BODY_FIELDS
 
     @property
     def key(self) -> str:
-        """Hash of everything an evaluation depends on (the journal's tag)."""
+        """Hash of everything a model evaluation depends on (the journal's tag; not the target values)."""
         data = {"params": self.params.to_dict(), "loads": self.loads_N, "speed": self.speed_mps,
-                "which": sorted(self.values)}
+                "which": sorted(self.values), "parameters": self.parameters, "start": self.start}
         return hashlib.sha256(json.dumps(data, sort_keys=True, default=str).encode()).hexdigest()[:16]
 
 
@@ -140,11 +144,16 @@ def targets_from_dict(data: dict, base_dir: Path) -> BodyTargets:
     for k, v in start.items():
         if number(v, f"fit.start.{k}") <= 0:
             raise ScenarioError(f"fit.start.{k}", f"must be > 0, got {v!r}")
+    names = f.get("parameters", list(BODY_FIELDS))
+    if not isinstance(names, list) or not names or any(n not in BODY_FIELDS for n in names) or len(set(names)) < len(names):
+        raise ScenarioError("fit.parameters", f"must be a list of distinct names from {', '.join(BODY_FIELDS)}, "
+                                              f"got {names!r}")
     return BodyTargets(params, tuple(loads), speed, values, weights, nmax,
                        number(f.get("bounds_factor", 20.0), "fit.bounds_factor", 1.0001),
                        number(f.get("initial_step", 0.3), "fit.initial_step", 1e-6, 5.0),
                        number(f.get("xatol", 1e-3), "fit.xatol", 1e-12), number(f.get("fatol", 1e-10), "fit.fatol", 0.0),
-                       {k: float(v) for k, v in start.items()}, dict(data.get("tire") or {}), str(data.get("name", "")))
+                       {k: float(v) for k, v in start.items()}, dict(data.get("tire") or {}), str(data.get("name", "")),
+                       tuple(names))
 
 
 def load_targets(path: str | Path) -> BodyTargets:
@@ -200,7 +209,8 @@ def objective(errors: dict, targets: BodyTargets) -> float:
 
 # -- the journal ------------------------------------------------------------------
 class EvalJournal:
-    """One JSON line per evaluation, tagged with the targets' key; replays matching lines."""
+    """One JSON line per evaluation (the parameters and the model's values), tagged with
+    `BodyTargets.key`; lines with the same key are replayed."""
 
     def __init__(self, path: Path, key: str, restart: bool = False):
         self.path, self.key = path, key
@@ -261,7 +271,8 @@ def fit_body(targets: BodyTargets, journal_path: str | Path | None = None, resta
     for k, v in start.items():
         if v <= 0:
             raise ScenarioError(f"tire.lattice.{k}", f"must be > 0 to start the fit, got {v!r}")
-    p0 = np.array([start[k] for k in BODY_FIELDS])
+    names = targets.parameters
+    p0 = np.array([start[k] for k in names])
     journal = EvalJournal(Path(journal_path), targets.key, restart) if journal_path else None
     bar = progress_bar(targets.max_evaluations, "fit-body") if progress else None
     stats = {"n": 0, "replayed": 0, "best": (math.inf, None)}
@@ -271,26 +282,30 @@ def fit_body(targets: BodyTargets, journal_path: str | Path | None = None, resta
         stats["n"] += 1
         rec = journal.get(u) if journal else None
         if rec is None:
-            body = dict(zip(BODY_FIELDS, (p0 * np.exp(u)).tolist()))
+            body = {**start, **dict(zip(names, (p0 * np.exp(u)).tolist()))}
             try:
                 model = model_values(with_body(targets.params, body), targets)
-                err = relative_errors(model, targets)
-                f = objective(err, targets)
             except Exception as exc:  # a parameter set the tire refuses, or a run that blows up
-                model, err, f = {}, {"failed": str(exc)}, 1e6
-            rec = {"u": u.tolist(), "body": body, "model": model, "errors": err, "objective": f}
+                model = {"failed": f"{type(exc).__name__}: {exc}"}
+            rec = {"u": u.tolist(), "body": body, "model": model}
             if journal:
                 journal.append(rec)
         else:
             stats["replayed"] += 1
         if bar is not None:
             bar.update()
-        if rec["objective"] < stats["best"][0]:
-            stats["best"] = (rec["objective"], rec)
-        return rec["objective"]
+        # The journal keeps model values only: errors follow the current targets and weights.
+        if "failed" in rec["model"]:
+            err, f = {"failed": rec["model"]["failed"]}, 1e6
+        else:
+            err = relative_errors(rec["model"], targets)
+            f = objective(err, targets)
+        if f < stats["best"][0]:
+            stats["best"] = (f, {**rec, "errors": err, "objective": f})
+        return f
 
     lim = math.log(targets.bounds_factor)
-    n = len(BODY_FIELDS)
+    n = len(names)
     simplex = np.vstack([np.zeros(n), targets.initial_step * np.eye(n)])
     try:
         res = minimize(evaluate, np.zeros(n), method="Nelder-Mead", bounds=[(-lim, lim)] * n,

@@ -80,6 +80,8 @@ class Stage:
     success: bool
     message: str
     n_points: int
+    at_bounds: tuple[str, ...] = ()
+    """Coefficients that ended on a bound: the formula's limit of what the data ask for."""
 
 
 @dataclass
@@ -148,7 +150,9 @@ def _stage(name: str, spec, base: dict[str, float], residual: Callable[[MagicFor
         if best is None or res.cost < best.cost:
             best = res
     coeffs.update(zip(names, best.x))
-    return coeffs, Stage(name, tuple(names), float(best.cost), bool(best.success), str(best.message), n_points)
+    tol = 1e-6 * (hi - lo)
+    at = tuple(n for n, x, a, b, t in zip(names, best.x, lo, hi, tol) if x - a < t or b - x < t)
+    return coeffs, Stage(name, tuple(names), float(best.cost), bool(best.success), str(best.message), n_points, at)
 
 
 _E_STARTS = ({}, {"PEX4": 0.5, "PEX1": 0.3}, {"PEX4": -0.5, "PEX1": 0.3}, {"PCX1": 1.3, "PEX1": -0.5})

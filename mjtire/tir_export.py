@@ -289,7 +289,8 @@ def run_tir(spec: TirSpec, out_path: str | Path, jobs: int | None = None, restar
                "n_points": len(data), "n_unsettled": unsettled, "residuals": residuals,
                "headline": headline(mf, spec.loads_N),
                "stages": [{"name": s.name, "coefficients": list(s.names), "cost": s.cost, "success": s.success,
-                           "message": s.message, "n_points": s.n_points} for s in fit.stages],
+                           "message": s.message, "n_points": s.n_points, "at_bounds": list(s.at_bounds)}
+                          for s in fit.stages],
                "converged": fit.success, "sweep_wall_time_s": sweep_wall, "wall_time_s": time.perf_counter() - t0,
                "sweeps_wall_time_s": t_sweeps, "sweep_dirs": {n: str(work / n) for n in SWEEPS}}
     if figure:
@@ -316,6 +317,10 @@ def tir_main(args) -> int:
           f"{max(e['Fy_rms_per_FN'] for e in res.residuals):.4f} F_N, Mz "
           f"{max(e['Mz_rms_Nm'] for e in res.residuals):.2f} N m (worst load {worst['load_N']:g} N); "
           f"{s['wall_time_s']:.1f} s")
+    bounded = [n for st in res.fit.stages for n in st.at_bounds]
+    if bounded:
+        print(f"note: {', '.join(bounded)} ended on their bounds (the Magic Formula's limit of these curves; "
+              f"see {Path(args.out).stem}_fit.json)", file=sys.stderr)
     if not res.fit.success:
         failed = [st.name for st in res.fit.stages if not st.success]
         print(f"error: fit did not converge in stage(s) {', '.join(failed)}; {args.out} and "

@@ -1,12 +1,12 @@
 """A Magic Formula `.tir` drawn over mjtire sweep curves (`mjtire plot DIR ... --tir FILE.tir`).
 
-`overlay_figure(dirs, mf, path)` writes one PNG of three panels: mu_x
-against slip s (points with theta = 0), mu_y against slip angle and M_z
-against slip angle (points with s = 0); combined-slip points (both
-non-zero) go into the first two panels as their own series.  Each series
-of mjtire points (one per load, and per value of the other slip) gets the
-MF curve at the same load and other slip as a line of the same colour, in
-mjtire's signs (mu_x = -F_x / F_N with kappa = -s; mu_y = -F_y / F_N).
+`overlay_figure(dirs, mf, path)` writes one PNG of four panels: mu_x
+against slip s (points with theta = 0), mu_y and M_z against slip angle
+(points with s = 0), one colour per load; and the combined-slip points at
+the load nearest FNOMIN, mu_x and mu_y against s, one colour per slip
+angle.  Each series of mjtire points gets the MF curve at the same load
+and slips as a line, in mjtire's signs (mu_x = -F_x / F_N with kappa = -s;
+mu_y = -F_y / F_N).
 Written atomically with matplotlib's Agg canvas.
 """
 
@@ -43,7 +43,7 @@ def _series(c: dict[str, np.ndarray], x: str, other: str):
 
 
 def overlay_figure(dirs, mf: MagicFormula, path: str | Path, title: str = "") -> Path:
-    """The three-panel overlay of the module docstring; returns the path written."""
+    """The four-panel overlay of the module docstring; returns the path written."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -53,38 +53,48 @@ def overlay_figure(dirs, mf: MagicFormula, path: str | Path, title: str = "") ->
     curves = _curves(dirs)
     if not curves:
         raise ValueError("no curve.csv with data in the given directories")
-    fig = Figure(figsize=(12.8, 4.8), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(12.8, 9.0), dpi=DPI, layout="constrained")
     FigureCanvasAgg(fig)
-    ax_x, ax_y, ax_m = fig.subplots(1, 3)
-    n = 0
+    (ax_x, ax_y), (ax_m, ax_c) = fig.subplots(2, 2)
+    loads = sorted({float(v) for c in curves for v in np.round(c["load_N"], 6)})
+    colour = {L: f"C{i % 10}" for i, L in enumerate(loads)}
+    nominal = min(loads, key=lambda L: abs(L - mf.fz0_N))
+    combined = []
     for c in curves:
         for load, angle, m in _series(c, "slip", "slip_angle_deg"):
             order = np.argsort(c["slip"][m])
             s = c["slip"][m][order]
-            col = f"C{n % 10}"
-            n += 1
-            lab = f"{load / 1e3:g} kN" + (f", theta {angle:g} deg" if angle else "")
-            ax_x.plot(s, c["mu_x"][m][order], "o", ms=3, color=col, label=lab)
             ss = np.linspace(s.min(), s.max(), 200)
             r = mf.evaluate(load, -ss, math.radians(angle))
-            ax_x.plot(ss, -r.fx_N / load, "-", lw=1, color=col)
+            if angle:
+                if load == nominal:
+                    combined.append((angle, s, c["mu_x"][m][order], c["mu_y"][m][order], ss, r))
+                continue
+            ax_x.plot(s, c["mu_x"][m][order], "o", ms=3, color=colour[load], label=f"{load / 1e3:g} kN")
+            ax_x.plot(ss, -r.fx_N / load, "-", lw=1, color=colour[load])
         for load, slip, m in _series(c, "slip_angle_deg", "slip"):
+            if slip != 0.0:
+                continue
             order = np.argsort(c["slip_angle_deg"][m])
             a = c["slip_angle_deg"][m][order]
-            col = f"C{n % 10}"
-            n += 1
-            lab = f"{load / 1e3:g} kN" + (f", s {slip:g}" if slip else "")
             aa = np.linspace(a.min(), a.max(), 200)
-            r = mf.evaluate(load, -slip, np.radians(aa))
-            ax_y.plot(a, c["mu_y"][m][order], "o", ms=3, color=col, label=lab)
-            ax_y.plot(aa, -r.fy_N / load, "-", lw=1, color=col)
-            if slip == 0.0:
-                ax_m.plot(a, c["Mz_Nm"][m][order], "o", ms=3, color=col, label=lab)
-                ax_m.plot(aa, r.mz_Nm, "-", lw=1, color=col)
-    ax_x.set(xlabel="slip s (> 0 braking)", ylabel=r"$\mu_x = -F_x/F_N$", title="longitudinal")
-    ax_y.set(xlabel=r"slip angle $\theta$ (deg)", ylabel=r"$\mu_y = -F_y/F_N$", title="lateral")
+            r = mf.evaluate(load, 0.0, np.radians(aa))
+            ax_y.plot(a, c["mu_y"][m][order], "o", ms=3, color=colour[load], label=f"{load / 1e3:g} kN")
+            ax_y.plot(aa, -r.fy_N / load, "-", lw=1, color=colour[load])
+            ax_m.plot(a, c["Mz_Nm"][m][order], "o", ms=3, color=colour[load], label=f"{load / 1e3:g} kN")
+            ax_m.plot(aa, r.mz_Nm, "-", lw=1, color=colour[load])
+    for i, (angle, s, mux, muy, ss, r) in enumerate(sorted(combined, key=lambda t: t[0])):
+        col = f"C{i % 10}"
+        ax_c.plot(s, mux, "o", ms=3, color=col, label=rf"$\mu_x$, $\theta$ = {angle:g} deg")
+        ax_c.plot(ss, -r.fx_N / nominal, "-", lw=1, color=col)
+        ax_c.plot(s, muy, "s", ms=3, color=col, mfc="none", label=rf"$\mu_y$, $\theta$ = {angle:g} deg")
+        ax_c.plot(ss, -r.fy_N / nominal, "--", lw=1, color=col)
+    ax_x.set(xlabel="slip s (> 0 braking)", ylabel=r"$\mu_x = -F_x/F_N$", title=r"pure longitudinal ($\theta$ = 0)")
+    ax_y.set(xlabel=r"slip angle $\theta$ (deg)", ylabel=r"$\mu_y = -F_y/F_N$", title="pure lateral (s = 0)")
     ax_m.set(xlabel=r"slip angle $\theta$ (deg)", ylabel=r"$M_z$ (N m)", title="aligning moment (s = 0)")
-    for ax in (ax_x, ax_y, ax_m):
+    ax_c.set(xlabel="slip s (> 0 braking)", ylabel=r"$\mu_x$, $\mu_y$",
+             title=f"combined slip at {nominal / 1e3:g} kN")
+    for ax in (ax_x, ax_y, ax_m, ax_c):
         ax.grid(alpha=0.3)
         if ax.lines:
             ax.legend(fontsize="x-small")
