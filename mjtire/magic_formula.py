@@ -191,7 +191,7 @@ class MagicFormula:
         fx0, Kxk, _ = self._fx0(Fz, dfz, dpi, gs, kappa)
         fy0, y = self._fy0(Fz, dfz, dpi, gs, alpha)
         # F_y0 without camber, for the trail term (as in the MF 6.1 aligning moment)
-        fy0_g0, y0 = self._fy0(Fz, dfz, dpi, np.zeros_like(gs), alpha)
+        fy0_g0 = self._fy0(Fz, dfz, dpi, np.zeros_like(gs), alpha)[0]
         m = self._trail_parts(Fz, dfz, dpi, gs, alpha, y)
         if not combined:
             t0 = self._trail(m, m["at"])
@@ -220,8 +220,7 @@ class MagicFormula:
         ar_eq = np.sqrt(m["ar"] ** 2 + ratio2) * np.sign(m["ar"])
         t = self._trail(m, at_eq)
         mzr = m["Dr"] * np.cos(np.arctan(m["Br"] * ar_eq))
-        Gyk0 = Gyk  # F'_y = G_y,kappa F_y0(gamma = 0): the side force without camber and S_Vy,kappa
-        fy_p = Gyk0 * fy0_g0
+        fy_p = Gyk * fy0_g0  # F'_y = G_y,kappa F_y0(gamma = 0): the side force without camber and S_Vy,kappa
         s = m["R0"] * (c["SSZ1"] + c["SSZ2"] * (fy / self.fz0_N) + (c["SSZ3"] + c["SSZ4"] * dfz) * gs) * c["LS"]
         mz = -t * fy_p + mzr + s * fx
         return MFForces(fx, fy, mz)

@@ -101,7 +101,9 @@ def spec_from_dict(data: dict, base_dir: Path) -> TirSpec:
         raise ScenarioError("tir.free_shifts", f"must be true or false, got {free!r}")
     for key in ("slip", "slip_angle_deg", "combined_slip", "combined_slip_angle_deg"):
         number_list(t[key], f"tir.{key}")
-    inflation = (data.get("tire") or {}).get("inflation_Pa", 220.0e3)
+    tire = data.get("tire") or {}
+    lt = str(tire.get("size", "")).strip().upper().startswith("LT")
+    inflation = tire.get("inflation_Pa") or (350.0e3 if lt else 220.0e3)  # as mjtire.params.tire_from_size
     common = {k: data[k] for k in ("tire", "footprint", "friction") if k in data}
     base_name = data.get("name", "tir")
     sw = {"speed_mps": speed, "load_N": loads, "stiffness": False}

@@ -62,7 +62,8 @@ def reference_pure(p, Fz, kappa, alpha):
     Bt = p["QBZ1"] + p["QBZ2"] * dfz + p["QBZ3"] * dfz ** 2
     Ct = p["QCZ1"]
     Dt = Fz * (R0 / Fz0) * (p["QDZ1"] + p["QDZ2"] * dfz)
-    Et = min((p["QEZ1"] + p["QEZ2"] * dfz + p["QEZ3"] * dfz ** 2) * (1 + p["QEZ4"] * (2 / math.pi) * math.atan(Bt * Ct * at)), 1.0)
+    Et = min((p["QEZ1"] + p["QEZ2"] * dfz + p["QEZ3"] * dfz ** 2)
+             * (1 + p["QEZ4"] * (2 / math.pi) * math.atan(Bt * Ct * at)), 1.0)
     t0 = Dt * math.cos(Ct * math.atan(Bt * at - Et * (Bt * at - math.atan(Bt * at)))) * math.cos(alpha)
     Br = p["QBZ9"] + p["QBZ10"] * By * p["PCY1"]
     Dr = Fz * R0 * (p["QDZ6"] + p["QDZ7"] * dfz) * math.cos(alpha)
@@ -123,7 +124,8 @@ def test_published_tir_closed_forms(pub):
     # numerical slopes of the curves at the zero-shift point agree with B C D
     shx = pub["PHX1"]
     h = 1e-6
-    slope = (mf.evaluate(Fz0, -shx + h, 0.0, combined=False).fx_N - mf.evaluate(Fz0, -shx - h, 0.0, combined=False).fx_N) / (2 * h)
+    fx = [mf.evaluate(Fz0, -shx + d, 0.0, combined=False).fx_N for d in (h, -h)]
+    slope = (fx[0] - fx[1]) / (2 * h)
     assert float(slope) == pytest.approx(pub["PKX1"] * Fz0, rel=1e-4)
     k = np.linspace(0.0, 0.5, 20001)
     peak = np.max(mf.evaluate(Fz0, k, 0.0, combined=False).fx_N) - Fz0 * pub["PVX1"]
