@@ -146,7 +146,7 @@ def _stage(name: str, spec, base: dict[str, float], residual: Callable[[MagicFor
         s0 = {**(starts or {}), **v}
         x0 = np.array([s0.get(s[0], s[1]) for s in spec], float)
         x0 = np.clip(x0, lo + 1e-9 * (hi - lo), hi - 1e-9 * (hi - lo))
-        res = least_squares(f, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=4000)
+        res = least_squares(f, x0, bounds=(lo, hi), x_scale="jac", xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=500)
         if best is None or res.cost < best.cost:
             best = res
     coeffs.update(zip(names, best.x))

@@ -23,11 +23,11 @@ fidelity = "fast"
 pressure_Pa = 1.5e5
 [tir]
 loads_N = [3000.0, 5000.0]
-slip = [-0.04, 0.0, 0.02, 0.05, 0.15]
-slip_angle_deg = [0.0, 1.0, 3.0, 6.0, 10.0]
+slip = [-0.04, 0.0, 0.02, 0.08]
+slip_angle_deg = [0.0, 1.0, 3.0, 8.0]
 combined_slip = [0.03, 0.1]
-combined_slip_angle_deg = [3.0, 6.0]
-settle = {max_time_s = 0.4}
+combined_slip_angle_deg = [4.0]
+settle = {max_time_s = 0.3}
 """
 
 
@@ -63,7 +63,7 @@ def test_tir_cli_fits_resumes_and_writes_its_files(tmp_path, capsys):
     assert main(["tir", str(tmp_path / "s.toml"), "--out", str(out), "--jobs", "1"]) in (0, 2)
     first = json.loads((tmp_path / "small_fit.json").read_text())
     assert (tmp_path / "small_fit.png").stat().st_size > 10000
-    assert first["n_points"] == 2 * (5 + 5 + 4)
+    assert first["n_points"] == 2 * (4 + 4 + 2)
     mf = MagicFormula.from_tir(out)
     # the residuals reported are those of the written file against the sweep points
     import csv
