@@ -81,10 +81,11 @@ def test_recovers_a_cornering_stiffness_target():
         "loads_N": [4000.0], "cornering_stiffness_N_per_rad": list(goal["cornering_stiffness_N_per_rad"]),
         "lateral_mode_Hz": goal["lateral_mode_Hz"]},
         "fit": {"parameters": ["tread_bending_N_per_m", "sidewall_elongation_N_per_m"], "max_evaluations": 60,
-                "xatol": 1e-3}}, HERE)
+                "xatol": 1e-2, "fatol": 1e-5}}, HERE)
     fit = fit_body(t, progress=False)
     assert abs(fit.errors["cornering_stiffness_N_per_rad"][0]) < 0.01
     assert abs(fit.errors["lateral_mode_Hz"]) < 0.01
+    assert fit.n_evaluations <= 60
 
 
 def test_bad_targets_exit_2_with_one_line(tmp_path, capsys):
