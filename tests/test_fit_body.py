@@ -122,3 +122,19 @@ def test_cli_writes_a_tire_table_that_a_scenario_accepts(tmp_path, capsys):
     # rerun: everything replayed from the journal
     assert main(["fit-body", str(tmp_path / "t.toml"), "--out", str(tmp_path / "fit.toml")]) == 0
     assert json.loads((tmp_path / "fit_fit.json").read_text())["n_replayed"] == report["n_evaluations"]
+
+
+def test_shipped_body_fit_is_a_tire_table_that_meets_its_mode_targets():
+    import tomllib
+
+    from mjtire.fit_body import load_targets
+    from mjtire.scenario import tire_params
+
+    root = Path(__file__).resolve().parent.parent / "fits"
+    data = tomllib.loads((root / "suv_body_fit.toml").read_text())
+    params = tire_params(data, root)
+    targets = load_targets(root / "suv_body_targets.toml")
+    assert params.lattice.radius_m == targets.params.lattice.radius_m  # the same 255/55 R20 tire
+    modes = model_values(params, dc.replace(targets, values={k: targets.values[k] for k in MODE_TARGETS}))
+    for k in MODE_TARGETS:
+        assert modes[k] == pytest.approx(targets.values[k], rel=0.02), k
