@@ -10,7 +10,13 @@ one or more background temperatures T0, loaded from a CSV file:
   ``wlf_C2`` (WLF shift used when the file has one temperature), ``source``;
 - a header ``T_C,v_mps,mu_cold,mu_hot`` then rows: background temperature
   (C), sliding speed (m/s, increasing within each temperature, > 0), and the
-  two branches.  Several temperatures may be given as blocks of rows.
+  two branches.  Several temperatures may be given as blocks of rows;
+- or, with the contact pressure (the theory's nominal pressure sigma0), a
+  header ``T_C,p_Pa,v_mps,mu_cold,mu_hot``: a full grid of blocks, every
+  temperature at every pressure (Pa, > 0), and a metadata line
+  ``# D_m_at_p_Pa = p1:D1, p2:D2, ...`` giving the macroasperity diameter
+  at each pressure (else ``D_m`` at all).  A file without the pressure
+  column means friction independent of pressure, exactly as before.
 
 At a temperature between blocks the branches are interpolated linearly in T
 (at fixed log10 v); outside them, or with a single block, they are shifted
@@ -69,7 +75,9 @@ def wlf_log10_shift(T_C: float, T_ref_C: float, C1: float, C2: float) -> float:
 
 @dataclass(frozen=True)
 class Branches:
-    """mu_cold and mu_hot tables: `temperatures_C` (nT,), `log10_v` (nv,), arrays (nT, nv)."""
+    """mu_cold and mu_hot tables: `temperatures_C` (nT,), `log10_v` (nv,), arrays (nT, nv);
+    with `pressures_Pa` (nP,, increasing) the arrays are (nT, nP, nv) and
+    `D_at_p_m` (nP,) gives D at each pressure (None: `D_m` at all)."""
 
     temperatures_C: np.ndarray
     log10_v: np.ndarray
@@ -81,9 +89,12 @@ class Branches:
     """WLF constants for temperatures outside the tables (None: the placeholder's)."""
     wlf_C2: float | None = None
     source: str = ""
+    pressures_Pa: np.ndarray | None = None
+    D_at_p_m: np.ndarray | None = None
 
     def at(self, T_C: float) -> tuple[np.ndarray, np.ndarray]:
-        """(mu_cold, mu_hot) on `log10_v` at background temperature T_C."""
+        """(mu_cold, mu_hot) on `log10_v` at background temperature T_C: (nv,),
+        or (nP, nv) with pressures."""
         T = self.temperatures_C
         if len(T) > 1 and T[0] <= T_C <= T[-1]:
             k = min(int(np.searchsorted(T, T_C, side="right")) - 1, len(T) - 2)
@@ -96,6 +107,9 @@ class Branches:
         shift = wlf_log10_shift(T_C, T[k], C1, C2)
         # mu(v, T) = mu_T[k](v a_T): sample the table at log10 v + shift.
         x = self.log10_v + shift
+        if self.pressures_Pa is not None:
+            return (np.array([np.interp(x, self.log10_v, row) for row in self.mu_cold[k]]),
+                    np.array([np.interp(x, self.log10_v, row) for row in self.mu_hot[k]]))
         return (np.interp(x, self.log10_v, self.mu_cold[k]), np.interp(x, self.log10_v, self.mu_hot[k]))
 
     def to_csv(self, path: str | os.PathLike) -> None:
@@ -104,10 +118,20 @@ class Branches:
         for key in ("D_m", "T_ref_C", "wlf_C1", "wlf_C2"):
             if getattr(self, key) is not None:
                 lines.append(f"# {key} = {float(getattr(self, key))!r}")
-        lines.append("T_C,v_mps,mu_cold,mu_hot")
-        for i, T in enumerate(self.temperatures_C):
-            for x, c, h in zip(self.log10_v, self.mu_cold[i], self.mu_hot[i]):
-                lines.append(f"{T:g},{10 ** x:.6e},{c:.6f},{h:.6f}")
+        if self.pressures_Pa is None:
+            lines.append("T_C,v_mps,mu_cold,mu_hot")
+            for i, T in enumerate(self.temperatures_C):
+                for x, c, h in zip(self.log10_v, self.mu_cold[i], self.mu_hot[i]):
+                    lines.append(f"{T:g},{10 ** x:.6e},{c:.6f},{h:.6f}")
+        else:
+            if self.D_at_p_m is not None:
+                pairs = ", ".join(f"{p!r}:{float(d)!r}" for p, d in zip(map(float, self.pressures_Pa), self.D_at_p_m))
+                lines.append(f"# D_m_at_p_Pa = {pairs}")
+            lines.append("T_C,p_Pa,v_mps,mu_cold,mu_hot")
+            for i, T in enumerate(self.temperatures_C):
+                for ip, p in enumerate(self.pressures_Pa):
+                    for x, c, h in zip(self.log10_v, self.mu_cold[i, ip], self.mu_hot[i, ip]):
+                        lines.append(f"{T:g},{float(p)!r},{10 ** x:.6e},{c:.6f},{h:.6f}")
         write_text_atomic(path, "\n".join(lines) + "\n")
 
 
@@ -117,8 +141,8 @@ def load_branches(path: str | os.PathLike) -> Branches:
     if not path.is_file():
         raise ParameterError("friction.branches_csv", f"no such file: {path}")
     meta: dict[str, str] = {}
-    rows: list[tuple[float, float, float, float]] = []
-    header_seen = False
+    rows: list[tuple[float, ...]] = []
+    header: list[str] | None = None
     for n, raw in enumerate(path.read_text().splitlines(), start=1):
         line = raw.strip()
         if not line:
@@ -129,20 +153,30 @@ def load_branches(path: str | os.PathLike) -> Branches:
                 meta[key.strip()] = value.strip()
             continue
         cells = [c.strip() for c in line.split(",")]
-        if not header_seen:
-            if cells != ["T_C", "v_mps", "mu_cold", "mu_hot"]:
-                raise ParameterError("friction.branches_csv", f"{path}:{n}: header must be T_C,v_mps,mu_cold,mu_hot")
-            header_seen = True
+        if header is None:
+            if cells not in (_HEADER, _HEADER_P):
+                raise ParameterError("friction.branches_csv", f"{path}:{n}: header must be {','.join(_HEADER)} "
+                                     f"or {','.join(_HEADER_P)}")
+            header = cells
             continue
         try:
-            T, v, c, h = (float(x) for x in cells)
+            values = tuple(float(x) for x in cells)
         except ValueError:
-            raise ParameterError("friction.branches_csv", f"{path}:{n}: expected 4 numbers, got {line!r}") from None
-        if not (v > 0 and c >= 0 and h >= 0 and all(map(math.isfinite, (T, v, c, h)))):
+            values = ()
+        if len(values) != len(header):
+            raise ParameterError("friction.branches_csv", f"{path}:{n}: expected {len(header)} numbers, got {line!r}")
+        v, c, h = values[-3:]
+        if not (v > 0 and c >= 0 and h >= 0 and all(map(math.isfinite, values))):
             raise ParameterError("friction.branches_csv", f"{path}:{n}: need v > 0 and mu >= 0, got {line!r}")
-        rows.append((T, v, c, h))
+        if header == _HEADER_P:
+            if not values[1] > 0:
+                raise ParameterError("friction.branches_csv", f"{path}:{n}: p_Pa must be > 0, got {line!r}")
+        rows.append(values)
     if not rows:
         raise ParameterError("friction.branches_csv", f"{path}: no data rows")
+    fl = lambda k: float(meta[k]) if k in meta else None  # noqa: E731
+    if header == _HEADER_P:
+        return _pressure_branches(path, np.array(rows), meta, fl)
     data = np.array(rows)
     temps = np.unique(data[:, 0])
     grid = np.log10(data[data[:, 0] == temps[0], 1])
@@ -156,10 +190,53 @@ def load_branches(path: str | os.PathLike) -> Branches:
             raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within T = {T:g} C")
         cold.append(np.interp(grid, x, block[:, 2]))
         hot.append(np.interp(grid, x, block[:, 3]))
-    fl = lambda k: float(meta[k]) if k in meta else None  # noqa: E731
     try:
         return Branches(temps, grid, np.array(cold), np.array(hot), D_m=fl("D_m"), T_ref_C=fl("T_ref_C"),
                         wlf_C1=fl("wlf_C1"), wlf_C2=fl("wlf_C2"), source=meta.get("source", str(path)))
+    except ValueError as exc:
+        raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
+
+
+_HEADER = ["T_C", "v_mps", "mu_cold", "mu_hot"]
+_HEADER_P = ["T_C", "p_Pa", "v_mps", "mu_cold", "mu_hot"]
+
+
+def _pressure_branches(path: Path, data: np.ndarray, meta: dict, fl) -> Branches:
+    """The pressure form: every temperature at every pressure (a full grid), each
+    block's speeds increasing; resampled onto the first block's speeds."""
+    temps = np.unique(data[:, 0])
+    pressures = np.unique(data[:, 1])
+    first = data[(data[:, 0] == temps[0]) & (data[:, 1] == pressures[0])]
+    grid = np.log10(first[:, 2])
+    cold = np.empty((len(temps), len(pressures), len(grid)))
+    hot = np.empty_like(cold)
+    for i, T in enumerate(temps):
+        for ip, p in enumerate(pressures):
+            block = data[(data[:, 0] == T) & (data[:, 1] == p)]
+            if len(block) < 2:
+                raise ParameterError("friction.branches_csv", f"{path}: not a full grid: T = {T:g} C has "
+                                     f"{'no' if len(block) == 0 else 'one'} row at p = {p:g} Pa")
+            x = np.log10(block[:, 2])
+            if np.any(np.diff(x) <= 0):
+                raise ParameterError("friction.branches_csv",
+                                     f"{path}: v_mps must increase within T = {T:g} C, p = {p:g} Pa")
+            cold[i, ip] = np.interp(grid, x, block[:, 3])
+            hot[i, ip] = np.interp(grid, x, block[:, 4])
+    D_at_p = None
+    if "D_m_at_p_Pa" in meta:
+        try:
+            pairs = dict(tuple(float(x) for x in item.split(":")) for item in meta["D_m_at_p_Pa"].split(","))
+        except ValueError:
+            raise ParameterError("friction.branches_csv", f"{path}: D_m_at_p_Pa must read 'p:D, p:D, ...'") from None
+        missing = [p for p in pressures if p not in pairs]
+        if missing or not all(d > 0 and math.isfinite(d) for d in pairs.values()):
+            raise ParameterError("friction.branches_csv", f"{path}: D_m_at_p_Pa needs a positive D at every "
+                                 f"pressure (missing {', '.join(f'{p:g}' for p in missing) or 'none'})")
+        D_at_p = np.array([pairs[p] for p in pressures])
+    try:
+        return Branches(temps, grid, cold, hot, D_m=fl("D_m"), T_ref_C=fl("T_ref_C"), wlf_C1=fl("wlf_C1"),
+                        wlf_C2=fl("wlf_C2"), source=meta.get("source", str(path)), pressures_Pa=pressures,
+                        D_at_p_m=D_at_p)
     except ValueError as exc:
         raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
 
@@ -202,12 +279,36 @@ GRID_LOG10_V_MAX = 2.0
 GRID_N = 801
 
 
+def table_kink(table: np.ndarray, dlog10v: float) -> np.ndarray:
+    """(n,): per cell of a (2, n) table, the largest change of d mu / d ln v at
+    its two ends, over both branches (for the residual bound in `sliding_speed`)."""
+    slope = np.diff(table, axis=1) / (dlog10v * math.log(10.0))
+    jump = np.max(np.abs(np.diff(slope, axis=1)), axis=0)  # at the inner nodes 1..n-2
+    kink = np.zeros(table.shape[1])
+    kink[:-2] = np.maximum(kink[:-2], jump)  # cell i's right end is node i + 1
+    kink[1:-1] = np.maximum(kink[1:-1], jump)  # cell i's left end is node i
+    return kink
+
+
+# Resampled pressure grid: this many nodes per interval of the file's, uniform in ln p.
+PRESSURE_REFINE = 4
+
+
 @dataclass(frozen=True)
 class FrictionLaw:
     """The cold-hot law at one background temperature, ready for the kernels.
 
     `table` has shape (2, GRID_N): mu_cold and mu_hot on a uniform log10 v
     grid from GRID_LOG10_V_MIN with step `dlog10v`.  r0_m = r0_over_D * D_m.
+
+    With branches over pressure, `p_tables` (n_p, 2, GRID_N) holds the law at
+    n_p pressures uniform in ln p from `ln_p_min` in steps `dln_p`, and
+    `p_r0_m` (n_p,) the slid-distance scale 0.2 D(p) at each; the kernels
+    interpolate linearly in ln p between them (PCHIP-resampled from the
+    file's pressures, so the law is smooth across its nodes) and hold the end
+    tables outside.  `table`, `r0_m` and `D_m` are then the law at
+    `pressure_Pa`, the footprint's nominal pressure.  Without (`p_tables`
+    None) the law is the same at every pressure.
     """
 
     table: np.ndarray
@@ -216,55 +317,115 @@ class FrictionLaw:
     r0_m: float
     D_m: float
     temperature_C: float
+    p_tables: np.ndarray | None = None
+    ln_p_min: float = 0.0
+    dln_p: float = 1.0
+    p_r0_m: np.ndarray | None = None
+    pressure_Pa: float | None = None
 
     kink: np.ndarray = field(init=False, repr=False, compare=False)
     """(GRID_N,): per table cell, the largest change of d mu / d ln v at its two
     ends, over both branches (for the residual bound in `sliding_speed`)."""
+    p_kinks: np.ndarray | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        slope = np.diff(self.table, axis=1) / (self.dlog10v * math.log(10.0))
-        jump = np.max(np.abs(np.diff(slope, axis=1)), axis=0)  # at the inner nodes 1..n-2
-        kink = np.zeros(self.table.shape[1])
-        kink[:-2] = np.maximum(kink[:-2], jump)  # cell i's right end is node i + 1
-        kink[1:-1] = np.maximum(kink[1:-1], jump)  # cell i's left end is node i
-        object.__setattr__(self, "kink", kink)
+        object.__setattr__(self, "kink", table_kink(self.table, self.dlog10v))
+        pk = None if self.p_tables is None else np.stack([table_kink(t, self.dlog10v) for t in self.p_tables])
+        object.__setattr__(self, "p_kinks", pk)
+
+    @property
+    def n_pressures(self) -> int:
+        return 1 if self.p_tables is None else self.p_tables.shape[0]
 
     @classmethod
-    def from_params(cls, p: FrictionParams) -> FrictionLaw:
+    def from_params(cls, p: FrictionParams, pressure_Pa: float | None = None) -> FrictionLaw:
         branches = load_branches(p.branches_csv) if p.branches_csv else load_branches(compound_path(p.compound))
-        return cls.from_branches(branches, p)
+        return cls.from_branches(branches, p, pressure_Pa)
 
     @classmethod
-    def from_branches(cls, branches: Branches, p: FrictionParams) -> FrictionLaw:
+    def from_branches(cls, branches: Branches, p: FrictionParams, pressure_Pa: float | None = None) -> FrictionLaw:
+        """The law at p.temperature_C; `pressure_Pa` (the footprint's nominal
+        pressure; default the middle of the table's) picks `table` of a law
+        over pressure."""
         D = p.D_m if p.D_m is not None else branches.D_m
-        if D is None:
+        pressures = branches.pressures_Pa
+        if D is None and (pressures is None or branches.D_at_p_m is None):
             raise ParameterError("friction.D_m", "not given and the branches file has no '# D_m = ...' line")
         cold, hot = branches.at(p.temperature_C)
         grid = np.linspace(GRID_LOG10_V_MIN, GRID_LOG10_V_MAX, GRID_N)
         # Monotone cubic (PCHIP) between the file's points: no kinks at its
         # nodes, so the implicit friction solve converges in two or three steps.
         x = np.clip(grid, branches.log10_v[0], branches.log10_v[-1])
-        table = np.empty((2, GRID_N))
-        table[0] = PchipInterpolator(branches.log10_v, cold)(x)
-        table[1] = PchipInterpolator(branches.log10_v, hot)(x)
-        # Below the table mu must fall to zero linearly in v; the kernel does
-        # that from the grid's first point, so hold the table's lowest value.
-        return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
+        if pressures is None or len(pressures) == 1:
+            if pressures is not None:  # one pressure: independent of it
+                cold, hot = cold[0], hot[0]
+                D = D if D is not None else float(branches.D_at_p_m[0])
+            table = np.empty((2, GRID_N))
+            table[0] = PchipInterpolator(branches.log10_v, cold)(x)
+            table[1] = PchipInterpolator(branches.log10_v, hot)(x)
+            # Below the table mu must fall to zero linearly in v; the kernel does
+            # that from the grid's first point, so hold the table's lowest value.
+            return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
+        # Over pressure: PCHIP in log10 v, then in ln p onto a uniform ln p grid.
+        lnp = np.log(pressures)
+        n_p = PRESSURE_REFINE * (len(pressures) - 1) + 1
+        lnp_grid = np.linspace(lnp[0], lnp[-1], n_p)
+        by_file = np.empty((len(pressures), 2, GRID_N))
+        for ip in range(len(pressures)):
+            by_file[ip, 0] = PchipInterpolator(branches.log10_v, cold[ip])(x)
+            by_file[ip, 1] = PchipInterpolator(branches.log10_v, hot[ip])(x)
+        p_tables = np.ascontiguousarray(PchipInterpolator(lnp, by_file, axis=0)(lnp_grid))
+        D_file = np.full(len(pressures), D) if (p.D_m is not None or branches.D_at_p_m is None) else branches.D_at_p_m
+        D_grid = PchipInterpolator(lnp, np.asarray(D_file, float))(lnp_grid)
+        p_r0 = p.r0_over_D * D_grid
+        p_ref = float(np.exp(0.5 * (lnp[0] + lnp[-1]))) if pressure_Pa is None else float(pressure_Pa)
+        ia, wp = pressure_node(math.log(p_ref), lnp_grid[0], lnp_grid[1] - lnp_grid[0], n_p)
+        table = np.ascontiguousarray((1.0 - wp) * p_tables[ia] + wp * p_tables[ia + 1])
+        D_ref = float((1.0 - wp) * D_grid[ia] + wp * D_grid[ia + 1])
+        return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D_ref, D_ref, p.temperature_C,
+                   p_tables, float(lnp_grid[0]), float(lnp_grid[1] - lnp_grid[0]), p_r0, p_ref)
+
+    def at_pressure(self, pressure_Pa: float) -> FrictionLaw:
+        """This law (over pressure) as a pressure-independent one at `pressure_Pa`
+        (itself when it does not depend on pressure)."""
+        if self.p_tables is None:
+            return self
+        ia, wp = pressure_node(math.log(pressure_Pa), self.ln_p_min, self.dln_p, self.n_pressures)
+        table = (1.0 - wp) * self.p_tables[ia] + wp * self.p_tables[ia + 1]
+        r0 = float((1.0 - wp) * self.p_r0_m[ia] + wp * self.p_r0_m[ia + 1])
+        return FrictionLaw(np.ascontiguousarray(table), self.log10v_min, self.dlog10v, r0, r0 / (self.r0_m / self.D_m),
+                           self.temperature_C)
 
     def scaled(self, factor: float) -> FrictionLaw:
         """The same law with both branches times `factor` (a road's friction
         scale: a wet patch 0.5, ...); the sliding-distance scale r0 stays."""
         if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
             raise ParameterError("friction_scale", f"must be a positive number, got {factor!r}")
-        return dataclasses.replace(self, table=self.table * float(factor))
+        pt = None if self.p_tables is None else self.p_tables * float(factor)
+        return dataclasses.replace(self, table=self.table * float(factor), p_tables=pt)
 
-    def mu(self, v_mps, r_m=np.inf):
-        """mu(v, r) (vectorized, for tests and figures)."""
+    def mu(self, v_mps, r_m=np.inf, pressure_Pa: float | None = None):
+        """mu(v, r) (vectorized, for tests and figures), at `pressure_Pa` for a
+        law over pressure (default its nominal one)."""
+        law = self if pressure_Pa is None else self.at_pressure(pressure_Pa)
         v = np.atleast_1d(np.asarray(v_mps, dtype=float))
         r = np.broadcast_to(np.asarray(r_m, dtype=float), v.shape)
-        out = np.array([mu_cold_hot(vi, math.exp(-ri / self.r0_m) if math.isfinite(ri) else 0.0,
-                                    self.table, self.log10v_min, self.dlog10v) for vi, ri in zip(v, r)])
+        out = np.array([mu_cold_hot(vi, math.exp(-ri / law.r0_m) if math.isfinite(ri) else 0.0,
+                                    law.table, law.log10v_min, law.dlog10v) for vi, ri in zip(v, r)])
         return out if np.ndim(v_mps) else float(out[0])
+
+
+@njit
+def pressure_node(ln_p, ln_p_min, dln_p, n_p):
+    """(i, w): ln p lies a fraction w in [0, 1] from node i to node i + 1 of a
+    uniform ln p grid of n_p >= 2 nodes (held at its ends)."""
+    x = (ln_p - ln_p_min) / dln_p
+    if not x > 0.0:  # also a zero pressure (ln p = -inf)
+        return 0, 0.0
+    if x >= n_p - 1:
+        return n_p - 2, 1.0
+    i = int(x)
+    return i, x - i
 
 
 @njit
@@ -291,6 +452,15 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
 
 
 @njit
+def _tab(ta, tb, wp, k, i):
+    """Branch k at node i of the table ta, or of the blend (1 - wp) ta + wp tb
+    (two pressures' tables) when wp != 0."""
+    if wp == 0.0:
+        return ta[k, i]
+    return (1.0 - wp) * ta[k, i] + wp * tb[k, i]
+
+
+@njit
 def mu_and_slope(z, cold_weight, table, lv0, dlv):
     """(mu, d mu / d ln v) at v = exp(z) > 0, for the Newton solve in ln v."""
     n = table.shape[1]
@@ -305,6 +475,24 @@ def mu_and_slope(z, cold_weight, table, lv0, dlv):
     w = x - i
     c0 = cold_weight * table[0, i] + (1.0 - cold_weight) * table[1, i]
     c1 = cold_weight * table[0, i + 1] + (1.0 - cold_weight) * table[1, i + 1]
+    return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
+
+
+@njit
+def mu_and_slope_p(z, cold_weight, ta, tb, wp, lv0, dlv):
+    """`mu_and_slope` of the blend (1 - wp) ta + wp tb of two tables."""
+    n = ta.shape[1]
+    x = (z * _INV_LN10 - lv0) / dlv
+    if x <= 0.0:
+        mu0 = cold_weight * _tab(ta, tb, wp, 0, 0) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, 0)
+        m = mu0 * math.exp(z - lv0 * _LN10)
+        return m, m
+    if x >= n - 1:
+        return cold_weight * _tab(ta, tb, wp, 0, n - 1) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, n - 1), 0.0
+    i = int(x)
+    w = x - i
+    c0 = cold_weight * _tab(ta, tb, wp, 0, i) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, i)
+    c1 = cold_weight * _tab(ta, tb, wp, 0, i + 1) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, i + 1)
     return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
 
 
@@ -369,6 +557,56 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
         if newton and dz < cell:
             i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
             if dz * (0.5 * nu * math.exp(dz) * dz + c * kink[i]) < tol:
+                return math.exp(z_new)
+        z = z_new
+    return math.exp(z)
+
+
+@njit
+def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess):
+    """`sliding_speed` against the blend (1 - wp) ta + wp tb of two tables (a
+    column's pressure between two of the law's), with kinks ka, kb (the
+    blend's kink is at most (1 - wp) ka + wp kb).  wp = 0 gives `sliding_speed`
+    on ta, bit for bit; the kernels call that one for a law independent of
+    pressure (a copy without the blend: the blend's branches cost ~20 % of the
+    tire's time).
+    """
+    if not (math.isfinite(w_trial) and math.isfinite(c)):
+        return -1.0
+    if w_trial <= 0.0:
+        return 0.0
+    if c <= 0.0:
+        return w_trial
+    lo = lv0 * _LN10
+    v_min = math.exp(lo)
+    mu_min = cold_weight * _tab(ta, tb, wp, 0, 0) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, 0)
+    if v_min >= w_trial or v_min + c * mu_min >= w_trial:
+        return w_trial / (1.0 + c * mu_min / v_min)
+    hi = math.log(w_trial)
+    z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
+    tol = SLIDING_TOL * w_trial
+    cell = dlv * _LN10
+    n_cells = ta.shape[1] - 1
+    for _ in range(50):
+        nu = math.exp(z)
+        mu, dmu = mu_and_slope_p(z, cold_weight, ta, tb, wp, lv0, dlv)
+        f = nu + c * mu - w_trial
+        if abs(f) <= tol:
+            return nu
+        if f > 0.0:
+            hi = z
+        else:
+            lo = z
+        df = nu + c * dmu
+        newton = df > 0.0 and lo < z - f / df < hi
+        z_new = z - f / df if newton else 0.5 * (lo + hi)
+        dz = abs(z_new - z)
+        if dz < 1e-12 or hi - lo < 1e-12:
+            return math.exp(z_new)
+        if newton and dz < cell:
+            i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
+            kink = ka[i] if wp == 0.0 else (1.0 - wp) * ka[i] + wp * kb[i]
+            if dz * (0.5 * nu * math.exp(dz) * dz + c * kink) < tol:
                 return math.exp(z_new)
         z = z_new
     return math.exp(z)

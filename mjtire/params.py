@@ -248,6 +248,14 @@ class FootprintParams(_Params):
     trapezoid_ratio: float = 2.0
     inlet_gradient: float = 0.0
     pressure_map_csv: str | None = None
+    camber_load_transfer: float = 1.0
+    """How much of a rigid rim's lateral load shift under camber reaches the
+    tread rows: a rim tilted by camber gamma compresses a carcass of uniform
+    radial stiffness k_r (`TireParams.radial_stiffness_N_per_m`) by
+    F_N / k_r + y sin(gamma), so row loads go as 1 + c k_r sin(gamma) y / F_N
+    (c this factor, clipped at zero where that side lifts).  1: a rigid rim
+    on radial springs; less where the belt's bending across the width spreads
+    the load (0: camber shifts no load)."""
 
     SHAPES = ("rectangle", "ellipse", "trapezoid", "map")
 
@@ -259,6 +267,8 @@ class FootprintParams(_Params):
         _positive(prefix + "trapezoid_ratio", self.trapezoid_ratio)
         if not (_is_number(self.inlet_gradient) and -0.9 <= self.inlet_gradient <= 0.9):
             raise ParameterError(prefix + "inlet_gradient", f"must be within -0.9..0.9, got {self.inlet_gradient!r}")
+        if not (_is_number(self.camber_load_transfer) and 0.0 <= self.camber_load_transfer <= 2.0):
+            raise ParameterError(prefix + "camber_load_transfer", f"must be within 0..2, got {self.camber_load_transfer!r}")
         if self.shape == "map" and not self.pressure_map_csv:
             raise ParameterError(prefix + "pressure_map_csv", "is required for shape = 'map'")
 

@@ -46,6 +46,11 @@ class WheelState:
     part of the spin a camber tilts onto the normal): each footprint point
     (x, y) slips by spin (-y, x) on top of the centre's slip (turn slip,
     camber spin, the bore torque of a wheel steered at standstill).
+    camber_rad: the wheel plane's inclination from the road normal, > 0 with
+    its top leaning to the left (+y), the side towards which it then shifts
+    the footprint's load (`FootprintParams.camber_load_transfer`); its
+    spin's share, -omega sin(camber), belongs in spin_radps (MODEL.md
+    section 9: omega_n = yaw rate - Omega sin camber).
     """
 
     vx_mps: float
@@ -53,6 +58,7 @@ class WheelState:
     omega_radps: float = 0.0
     normal_load_N: float = 0.0
     spin_radps: float = 0.0
+    camber_rad: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -136,7 +142,7 @@ class Tire:
         self.params = p = params or TireParams()
         p.validate()
         lat, tr = p.lattice, p.tread
-        self.friction = FrictionLaw.from_params(p.friction)
+        self.friction = FrictionLaw.from_params(p.friction, p.footprint.pressure_Pa)
         self.set_surfaces([self.friction])
         self._surface = np.zeros((p.lattice.ny_tread, self.N_SURFACE_PROBES), np.int64)
         self.footprint = footprint_geometry(p.footprint, lat)
@@ -239,10 +245,25 @@ class Tire:
         for law in laws:
             if law.table.shape != ref.table.shape or (law.log10v_min, law.dlog10v) != (ref.log10v_min, ref.dlog10v):
                 raise ValueError("the surfaces' friction laws must share one log10 v grid (FrictionLaw.from_branches)")
+        # Laws over pressure must share one ln p grid; a law independent of
+        # pressure is repeated at each of its nodes.
+        over_p = [law for law in laws if law.p_tables is not None]
+        n_p = over_p[0].n_pressures if over_p else 1
+        grid = (over_p[0].ln_p_min, over_p[0].dln_p, n_p) if over_p else (0.0, 1.0, 1)
+        if any((law.ln_p_min, law.dln_p, law.n_pressures) != grid for law in over_p):
+            raise ValueError("the surfaces' friction laws over pressure must share one pressure grid")
         self.surfaces = laws
-        self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
-        self._kinks = np.ascontiguousarray(np.stack([law.kink for law in laws]))
-        self._r0s = np.array([law.r0_m for law in laws])
+        self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
+        if n_p == 1:
+            self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
+            self._kinks = np.ascontiguousarray(np.stack([law.kink for law in laws]))
+            self._r0s = np.array([law.r0_m for law in laws])
+        else:
+            rep = lambda law, a, b: a if law.p_tables is not None else np.repeat(b[None], n_p, axis=0)  # noqa: E731
+            self._tables = np.ascontiguousarray(np.concatenate([rep(law, law.p_tables, law.table) for law in laws]))
+            self._kinks = np.ascontiguousarray(np.concatenate([rep(law, law.p_kinks, law.kink) for law in laws]))
+            self._r0s = np.concatenate([law.p_r0_m if law.p_tables is not None else np.full(n_p, law.r0_m)
+                                        for law in laws])
         if hasattr(self, "_surface"):
             self._surface.fill(0)
 
@@ -271,7 +292,7 @@ class Tire:
     def synchronize(self, t: float, wheel: WheelState) -> None:
         """Take the wheel's kinematics and load for the coming advance."""
         if not all(math.isfinite(x) for x in (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N,
-                                              wheel.spin_radps)):
+                                              wheel.spin_radps, wheel.camber_rad)):
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
         self.wheel = wheel
 
@@ -335,6 +356,13 @@ class Tire:
         trail = abs(v_R) * self.tread.decay_time_s * self.params.tread.trail_decay_times
         relax = min(max(2.0 * pitch, trail), 0.25 * self.params.lattice.circumference_m)
         self._pending = (n_body, load)
+        # Camber: the rim tilted by it compresses a carcass of radial stiffness
+        # k_r (uniform across the width) by F_N / k_r + y sin(camber); the
+        # rows' loads follow that, times the transfer factor.
+        load_grad = 0.0
+        if w.camber_rad != 0.0 and load > 0.0:
+            p = self.params
+            load_grad = p.footprint.camber_load_transfer * math.sin(w.camber_rad) * p.radial_stiffness_N_per_m / load
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         return (n_body, self.params.body_substeps, self.params.dt_s,
                 self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
@@ -346,8 +374,9 @@ class Tire:
                 self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                 fp.alpha, fp.centre, fp.cover, fp.profile, L,
                 self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
+                self._n_p, self._ln_p_min, self._dln_p,
                 tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
-                vsx, vsy, ax, ay, v_R, w.spin_radps, load,
+                vsx, vsy, ax, ay, v_R, w.spin_radps, load, load_grad,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
                 R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._out)
 

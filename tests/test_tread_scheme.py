@@ -55,7 +55,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
         err = K.tread_run(0, 0, 1, 0, n + 1, 0.0, 1, dt, 1, bu, bv, f_tread, tu, tv, tu1, tv1,
                           r, nu, nu1, last, contact, load, stress, layout.mass, layout.k, layout.c, layout.beta, layout.sub,
                           layout.fac_c, layout.fac_inv, layout.green, att_i0, att_w, 0, 0.0, 1.0,
-                          tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, -1.0, 0.5,
+                          tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, 1, 0.0, 1.0, -1.0, 0.5,
                           layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
                           s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
         assert err == -1

@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from .._jit import njit
-from ..friction import sliding_speed
+from ..friction import pressure_node, sliding_speed, sliding_speed_p
 
 # Layout of the `out` array returned by `advance` (averages over the call).
 OUT_RIM_X, OUT_RIM_Y, OUT_ROAD_X, OUT_ROAD_Y, OUT_MZ = 0, 1, 2, 3, 4
@@ -190,7 +190,7 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
               bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
               t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
               att_i0, att_w, jb, y_row, scale,
-              tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
+              tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
               s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
     """One tread step for the n consecutive columns ka.. of tread row jt.
@@ -208,9 +208,13 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
     rim's own plus the spin about the road normal, omega_n (-y, x) (turn
     slip, camber spin, a steered wheel at standstill).  The column sweeps
     run across columns in the inner loop (vectorized); the friction solve is
-    per column.  nd = 1 integrates x only (straight running: the lateral
-    state stays exactly zero).  Returns -1, or the column whose friction
-    solve saw non-finite input.
+    per column.  With a law over pressure (n_p > 1 tables per surface,
+    uniform in ln p from lnp0 by dlnp) each column evaluates it at its own
+    pressure, its load over its area, between the two nearest tables
+    (linear in ln p, r0 too); n_p = 1 is the pressure-independent law.
+    nd = 1 integrates x only (straight running: the lateral state stays
+    exactly zero).  Returns -1, or the column whose friction solve saw
+    non-finite input.
     """
     nx = bu.shape[1]
     ns = tu.shape[2]
@@ -298,22 +302,39 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
             nu0 = nu_prev[jt, k]
             # The road under the column: the surface of its nearest probe.
             sid = 0
-            if tables.shape[0] > 1:
+            if tables.shape[0] > n_p:
                 ip = int(round((x_col - probe_x0) * probe_inv_dx))
                 sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
+            # The law at the column's pressure: tables ia and ib = ia + 1 blended by wp.
+            if n_p == 1:
+                ia, ib, wp = sid, sid, 0.0
+                r0 = r0s[sid]
+            else:
+                ip, wp = pressure_node(math.log(nload / area), lnp0, dlnp, n_p)
+                ia = sid * n_p + ip
+                ib = ia + 1
+                r0 = (1.0 - wp) * r0s[ia] + wp * r0s[ib]
             # Cold weight at the step's end, slid distance predicted with the
             # previous step's speed (the error is second order in the step).
-            cw = math.exp(-(r[jt, k] + h * nu0) / r0s[sid])
+            cw = math.exp(-(r[jt, k] + h * nu0) / r0)
             # Guess: nu extrapolated linearly in ln nu from the last two steps.
             nu1 = nu_prev2[jt, k]
             guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
             if not (0.25 * nu0 < guess < 4.0 * nu0):
                 guess = nu0
-            nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], guess)
+            if n_p == 1:
+                nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], guess)
+            else:
+                nu = sliding_speed_p(wt, comp * nload, cw, tables[ia], tables[ib], wp, lv0, dlv, kinks[ia], kinks[ib],
+                                     guess)
             if s_sch[q] == 1 and nu > 0.0:
                 # Entering: no previous speed to predict with; once more with this one.
-                cw = math.exp(-(r[jt, k] + h * nu) / r0s[sid])
-                nu = sliding_speed(wt, comp * nload, cw, tables[sid], lv0, dlv, kinks[sid], nu)
+                cw = math.exp(-(r[jt, k] + h * nu) / r0)
+                if n_p == 1:
+                    nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], nu)
+                else:
+                    nu = sliding_speed_p(wt, comp * nload, cw, tables[ia], tables[ib], wp, lv0, dlv, kinks[ia],
+                                         kinks[ib], nu)
             if nu < 0.0:
                 return k
             if wt > 0.0:
@@ -368,9 +389,9 @@ def advance(n_body, body_substeps, dt,
             t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
-            tables, lv0, dlv, r0s, kinks, surface,
+            tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp,
             pitch, dx, area, relax_m, lead_m,
-            v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, omega_n, normal_load,
+            v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, omega_n, normal_load, load_grad,
             spin_inertia, spin_torque, radius, alpha0,
             roll0, step0, nd, out):
     """Advance the tire by n_body body steps at constant wheel kinematics.
@@ -396,8 +417,12 @@ def advance(n_body, body_substeps, dt,
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
     stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
-    tables (n_surf, 2, n), r0s, kinks: the friction law of each road surface;
-    surface (nt, n_probes): the surface index under each probe of each row.
+    tables (n_surf * n_p, 2, n), r0s, kinks: the friction law of each road
+    surface, at n_p pressures uniform in ln p from lnp0 (Pa) by dlnp (n_p = 1:
+    independent of pressure); surface (nt, n_probes): the surface index under
+    each probe of each row.  load_grad (1/m): camber's lateral load shift, each
+    row's load weighed by max(0, 1 + load_grad y) before the total is
+    rescaled to F_N (0: none).
     roll0: material offset s (m), the distance the sheet has rolled
     through the footprint.  nd = 2 integrates x and y, nd = 1 x only (no
     lateral slip yet: the y state is zero and stays so).  Results go to `out`
@@ -459,10 +484,13 @@ def advance(n_body, body_substeps, dt,
             for jt in range(nt):
                 a = fp_alpha[jt] * length_scale
                 cm = fp_centre[jt] * length_scale
+                shift = max(1.0 + load_grad * row_y[jt], 0.0)
                 for kk in range(kk_lo, kk_hi + 1):
                     k = kk % nc
                     x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
                     wgt = column_loads(x_col, half_pitch, pitch, a, cm, fp_cover[jt], fp_profile[jt])
+                    if load_grad != 0.0:
+                        wgt *= shift
                     load[jt, k] = wgt
                     total += wgt
             scale = normal_load / total if total > 0.0 else 0.0
@@ -486,7 +514,8 @@ def advance(n_body, body_substeps, dt,
                                     bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
                                     t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
                                     att_i0, att_w, tread_rows[jt], row_y[jt], scale,
-                                    tables, lv0, dlv, r0s, kinks, surface, probe_x0, probe_inv_dx, pitch, dx, area,
+                                    tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx,
+                                    pitch, dx, area,
                                     v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
                                     s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
                     if err >= 0:
