@@ -262,6 +262,7 @@ def placeholder_branches() -> Branches:
 # Shipped compounds: name -> branches file in mjtire/data.
 COMPOUNDS = {
     "passenger": "theory/passenger_asphalt.csv",  # derived by mjtire.theory (docs/theory.md)
+    "passenger_p": "theory/passenger_asphalt_p.csv",  # the same over nominal pressure 0.05-1 MPa
     "placeholder": "placeholder.csv",  # the published shape, before the theory (PLACEHOLDER)
 }
 
@@ -356,6 +357,10 @@ class FrictionLaw:
         # Monotone cubic (PCHIP) between the file's points: no kinks at its
         # nodes, so the implicit friction solve converges in two or three steps.
         x = np.clip(grid, branches.log10_v[0], branches.log10_v[-1])
+        if pressures is not None and (p.D_m is not None or branches.D_at_p_m is None
+                                      or np.all(branches.D_at_p_m == branches.D_at_p_m[0])):
+            if np.all(cold == cold[:1]) and np.all(hot == hot[:1]):
+                pressures = pressures[:1]  # the same at every pressure: independent of it
         if pressures is None or len(pressures) == 1:
             if pressures is not None:  # one pressure: independent of it
                 cold, hot = cold[0], hot[0]

@@ -37,14 +37,23 @@ def _fn(x: Schedule) -> Callable[[float], float]:
     return x if callable(x) else (lambda t, v=float(x): v)
 
 
-def wheel_state(speed_mps: float, slip: float, slip_angle_rad: float, load_N: float, radius_m: float) -> WheelState:
+def wheel_state(speed_mps: float, slip: float, slip_angle_rad: float, load_N: float, radius_m: float,
+                camber_rad: float = 0.0, turn_slip_per_m: float = 0.0) -> WheelState:
     """Wheel kinematics for car speed v_c, slip s and slip angle theta.
 
-    v_x = v_c cos theta, v_y = v_c sin theta, v_R = (1 - s) v_x.
+    v_x = v_c cos theta, v_y = v_c sin theta, v_R = (1 - s) v_x.  A camber
+    gamma (> 0 leaning left) and a turn slip phi_t (1/m: the yaw rate over
+    v_c, > 0 turning left, the path's curvature) give the spin about the
+    road normal psi' - Omega sin gamma = phi_t v_c - Omega sin gamma
+    (MODEL.md section 9).
     """
     vx = speed_mps * math.cos(slip_angle_rad)
     vy = speed_mps * math.sin(slip_angle_rad)
-    return WheelState(vx, vy, (1.0 - slip) * vx / radius_m, load_N)
+    omega = (1.0 - slip) * vx / radius_m
+    if camber_rad == 0.0 and turn_slip_per_m == 0.0:
+        return WheelState(vx, vy, omega, load_N)
+    spin = turn_slip_per_m * speed_mps - omega * math.sin(camber_rad)
+    return WheelState(vx, vy, omega, load_N, spin_radps=spin, camber_rad=camber_rad)
 
 
 @dataclass
@@ -73,24 +82,31 @@ class RigResult:
 
 
 class TireTestRig:
-    """Drives a Tire: speed(t) [m/s], slip(t) or omega(t), slip_angle(t) [rad], normal_load(t) [N]."""
+    """Drives a Tire: speed(t) [m/s], slip(t) or omega(t), slip_angle(t) [rad], normal_load(t) [N],
+    camber(t) [rad, > 0 leaning left] and yaw_rate(t) [rad/s, > 0 turning left] (the spin about
+    the road normal is yaw_rate - omega sin camber; a steered wheel at standstill: yaw_rate alone)."""
 
     def __init__(self, tire: Tire, speed: Schedule, normal_load: Schedule, slip: Schedule | None = 0.0,
-                 slip_angle: Schedule = 0.0, omega: Schedule | None = None):
+                 slip_angle: Schedule = 0.0, omega: Schedule | None = None, camber: Schedule = 0.0,
+                 yaw_rate: Schedule = 0.0):
         if (slip is None) == (omega is None):
             raise ValueError("give exactly one of slip and omega")
         self.tire = tire
         self.speed, self.load, self.angle = _fn(speed), _fn(normal_load), _fn(slip_angle)
         self.slip = _fn(slip) if slip is not None else None
         self.omega = _fn(omega) if omega is not None else None
+        self.camber, self.yaw_rate = _fn(camber), _fn(yaw_rate)
 
     def wheel_at(self, t: float) -> WheelState:
         R = self.tire.rolling_radius_m
-        if self.slip is not None:
-            return wheel_state(self.speed(t), self.slip(t), self.angle(t), self.load(t), R)
         th = self.angle(t)
         v = self.speed(t)
-        return WheelState(v * math.cos(th), v * math.sin(th), self.omega(t), self.load(t))
+        omega = (1.0 - self.slip(t)) * (v * math.cos(th)) / R if self.slip is not None else self.omega(t)
+        gamma, yaw = self.camber(t), self.yaw_rate(t)
+        spin = yaw - omega * math.sin(gamma) if (gamma != 0.0 or yaw != 0.0) else 0.0
+        if self.slip is not None and spin == 0.0 and gamma == 0.0:
+            return wheel_state(v, self.slip(t), th, self.load(t), R)
+        return WheelState(v * math.cos(th), v * math.sin(th), omega, self.load(t), spin_radps=spin, camber_rad=gamma)
 
     def run(self, t_end: float, dt_out: float = 1e-3, callback: Callable[[Tire], None] | None = None) -> RigResult:
         """Advance from the tire's time to t_end, recording every dt_out (s).
@@ -155,11 +171,13 @@ class SettleCriterion:
 
 def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad: float = 0.0,
                  load_N: float = 2000.0, criterion: SettleCriterion = SettleCriterion(),
-                 fresh: bool = False, dt_out: float = 1e-3) -> SteadyPoint:
-    """Run the tire at constant kinematics until the forces settle (module doc)."""
+                 fresh: bool = False, dt_out: float = 1e-3, camber_rad: float = 0.0,
+                 turn_slip_per_m: float = 0.0) -> SteadyPoint:
+    """Run the tire at constant kinematics until the forces settle (module doc);
+    camber and turn slip as in `wheel_state`."""
     if fresh:
         tire.reset()
-    wheel = wheel_state(speed_mps, slip, slip_angle_rad, load_N, tire.rolling_radius_m)
+    wheel = wheel_state(speed_mps, slip, slip_angle_rad, load_N, tire.rolling_radius_m, camber_rad, turn_slip_per_m)
     tire.synchronize(tire.t, wheel)
     window = criterion.window_s or 3.0 / tire.rotational_mode.frequency_Hz
     per_window = max(int(round(window / dt_out)), 1)

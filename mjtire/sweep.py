@@ -17,6 +17,8 @@ A sweep scenario (top-level `kind = "sweep"`, optional `name`,
     load_N = 2000.0                  # likewise
     slip = {start = 0, stop = 0.3, num = 31}
     slip_angle_deg = 0.0
+    camber_deg = 0.0                 # likewise, within -30..30; > 0 leaning left (rig.wheel_state)
+    turn_slip_per_m = 0.0            # likewise, within -10..10: yaw rate / speed (1/m), > 0 turning left
     settle = {window_s = 0.083, min_time_s = 0.1, max_time_s = 1.0, tol = 2e-3}
     stiffness = true                 # C_x by rig.slip_stiffness (only if the slip varies)
     scheduler = "processes"          # or "dask" (needs dask.distributed)
@@ -28,8 +30,9 @@ A sweep scenario (top-level `kind = "sweep"`, optional `name`,
 
 `settle` overrides fields of `rig.SettleCriterion` (any subset).
 
-The points are the outer product slip x slip angle, for each speed and
-load.  Each chain (one curve: fixed speed, load and the value on the
+The points are the outer product slip x slip angle, for each speed,
+load, camber and turn slip (curve.csv then gains the columns camber_deg
+and turn_slip_per_m).  Each chain (one curve: fixed speed, load and the value on the
 shorter axis) runs along its longer axis with continuation: a point
 starts from the previous point's state (ties: along the slip).  Point
 indices follow that order, so curve.csv lists the chains one after the
@@ -86,7 +89,11 @@ BLOCK_HISTORY_COLUMNS = ["t_s", "x_m", "stress_x_Pa", "stress_y_Pa", "slid_m", "
 JOURNAL = "points.jsonl"
 
 _TOP_KEYS = {"kind", "name", "description", "tire", "footprint", "friction", "sweep", "output"}
-_SWEEP_KEYS = {"speed_mps", "load_N", "slip", "slip_angle_deg", "settle", "stiffness", "scheduler", "dask_address"}
+_SWEEP_KEYS = {"speed_mps", "load_N", "slip", "slip_angle_deg", "camber_deg", "turn_slip_per_m", "settle", "stiffness",
+               "scheduler", "dask_address"}
+SPIN_COLUMNS = ["camber_deg", "turn_slip_per_m"]
+MAX_CAMBER_DEG = 30.0
+MAX_TURN_SLIP_PER_M = 10.0
 _OUTPUT_KEYS = {"snapshots", "block_history"}
 # Keys that do not change any point (left out of the scenario hash).
 _UNHASHED = {("name",), ("description",), ("sweep", "scheduler"), ("sweep", "dask_address")}
@@ -112,6 +119,14 @@ class SweepSpec:
     description: str = ""
     scenario: dict = field(default_factory=dict)
     """The scenario after overrides, with paths made absolute."""
+    cambers_deg: tuple[float, ...] = (0.0,)
+    turn_slips_per_m: tuple[float, ...] = (0.0,)
+
+    @property
+    def curve_columns(self) -> list[str]:
+        """curve.csv's columns: CURVE_COLUMNS, and SPIN_COLUMNS with camber or turn slip."""
+        spun = self.cambers_deg != (0.0,) or self.turn_slips_per_m != (0.0,)
+        return CURVE_COLUMNS + SPIN_COLUMNS if spun else CURVE_COLUMNS
 
     @property
     def scenario_hash(self) -> str:
@@ -175,6 +190,9 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
             raise ScenarioError("sweep.load_N" + (f"[{i}]" if len(loads) > 1 else ""), f"must be > 0, got {v}")
     slips = number_list(sw.get("slip", {"start": 0.0, "stop": 0.3, "num": 31}), "sweep.slip", -1.0, 1.0)
     angles = number_list(sw.get("slip_angle_deg", 0.0), "sweep.slip_angle_deg", -80.0, 80.0)
+    cambers = number_list(sw.get("camber_deg", 0.0), "sweep.camber_deg", -MAX_CAMBER_DEG, MAX_CAMBER_DEG)
+    turns = number_list(sw.get("turn_slip_per_m", 0.0), "sweep.turn_slip_per_m", -MAX_TURN_SLIP_PER_M,
+                        MAX_TURN_SLIP_PER_M)
     scheduler = sw.get("scheduler", "processes")
     if scheduler not in ("processes", "dask"):
         raise ScenarioError("sweep.scheduler", f"must be 'processes' or 'dask', got {scheduler!r}")
@@ -191,7 +209,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: str | Path = ".") -> SweepSpe
     return SweepSpec(params, tuple(speeds), tuple(loads), tuple(slips), tuple(angles), _criterion(sw.get("settle")),
                      _flag(sw, "stiffness", "sweep", True), _flag(out, "snapshots", "output", False),
                      _flag(out, "block_history", "output", False), scheduler, address,
-                     data.get("name", ""), data.get("description", ""), resolved)
+                     data.get("name", ""), data.get("description", ""), resolved, tuple(cambers), tuple(turns))
 
 
 def load_sweep(path: str | Path, overrides: list[str] = ()) -> SweepSpec:
@@ -210,8 +228,10 @@ class PointSpec:
     slip: float
     slip_angle_deg: float
     group: int
-    """Index of the (speed, load) pair."""
+    """Index of the (speed, load, camber, turn slip) group."""
     chain: int
+    camber_deg: float = 0.0
+    turn_slip_per_m: float = 0.0
 
 
 def plan_points(spec: SweepSpec) -> list[list[PointSpec]]:
@@ -219,17 +239,19 @@ def plan_points(spec: SweepSpec) -> list[list[PointSpec]]:
     along_slip = len(spec.slips) >= len(spec.slip_angles_deg)
     chains: list[list[PointSpec]] = []
     index = group = 0
+    spins = [(c, t) for c in spec.cambers_deg for t in spec.turn_slips_per_m]
     for v in spec.speeds_mps:
         for load in spec.loads_N:
-            outer, inner = (spec.slip_angles_deg, spec.slips) if along_slip else (spec.slips, spec.slip_angles_deg)
-            for o in outer:
-                chain = []
-                for x in inner:
-                    s, a = (x, o) if along_slip else (o, x)
-                    chain.append(PointSpec(index, v, load, s, a, group, len(chains)))
-                    index += 1
-                chains.append(chain)
-            group += 1
+            for camber, turn in spins:
+                outer, inner = (spec.slip_angles_deg, spec.slips) if along_slip else (spec.slips, spec.slip_angles_deg)
+                for o in outer:
+                    chain = []
+                    for x in inner:
+                        s, a = (x, o) if along_slip else (o, x)
+                        chain.append(PointSpec(index, v, load, s, a, group, len(chains), camber, turn))
+                        index += 1
+                    chains.append(chain)
+                group += 1
     return chains
 
 
@@ -355,7 +377,8 @@ def point_record(p: PointSpec, pt: rig.SteadyPoint, wall_s: float) -> dict:
             "slip": p.slip, "slip_angle_deg": p.slip_angle_deg, "mu_x": pt.mu_x + 0.0, "mu_y": pt.mu_y + 0.0,
             "Fx_N": pt.fx_N + 0.0, "Fy_N": pt.fy_N + 0.0, "Mz_Nm": pt.mz_Nm + 0.0, "Fz_N": pt.fz_N,
             "speed_mps": p.speed_mps, "load_N": p.load_N, "settled": int(pt.settled),
-            "time_s": pt.time_s, "max_body_displacement_m": pt.max_body_displacement_m, "wall_s": wall_s}
+            "time_s": pt.time_s, "max_body_displacement_m": pt.max_body_displacement_m, "wall_s": wall_s,
+            "camber_deg": p.camber_deg, "turn_slip_per_m": p.turn_slip_per_m}
 
 
 def run_chunk(task: ChunkTask, on_point: Callable[[dict], None] | None = None,
@@ -368,7 +391,8 @@ def run_chunk(task: ChunkTask, on_point: Callable[[dict], None] | None = None,
     records = []
     for p in task.points:
         t0 = time.perf_counter()
-        pt = rig.steady_state(tire, p.speed_mps, p.slip, math.radians(p.slip_angle_deg), p.load_N, task.criterion)
+        pt = rig.steady_state(tire, p.speed_mps, p.slip, math.radians(p.slip_angle_deg), p.load_N, task.criterion,
+                              camber_rad=math.radians(p.camber_deg), turn_slip_per_m=p.turn_slip_per_m)
         if task.snapshots:
             save_snapshot(Path(task.out_dir) / f"snapshot_{p.index}.npz", tire, p)
             if on_snapshot is not None:
@@ -459,8 +483,8 @@ def default_jobs() -> int:
     return max(1, min(os.cpu_count() or 1, 2))
 
 
-def curve_rows(records: dict[int, dict]) -> list[dict]:
-    return [{k: records[i][k] for k in CURVE_COLUMNS} for i in sorted(records)]
+def curve_rows(records: dict[int, dict], columns: list[str] = CURVE_COLUMNS) -> list[dict]:
+    return [{k: records[i].get(k, 0.0) for k in columns} for i in sorted(records)]
 
 
 def _steady(rec: dict) -> rig.SteadyPoint:
@@ -491,6 +515,8 @@ def summarize(spec: SweepSpec, chains: list[list[PointSpec]], records: dict[int,
         g = chain[0].group
         along_slip = len(spec.slips) >= len(spec.slip_angles_deg)
         entry = {"speed_mps": chain[0].speed_mps, "load_N": chain[0].load_N,
+                 **({"camber_deg": chain[0].camber_deg, "turn_slip_per_m": chain[0].turn_slip_per_m}
+                    if spec.curve_columns != CURVE_COLUMNS else {}),
                  ("slip_angle_deg" if along_slip else "slip"): (chain[0].slip_angle_deg if along_slip else chain[0].slip),
                  "first_index": chain[0].index, "n_points": len(chain)}
         entry.update(_figures(recs, cx.get(g) if along_slip else None, chain[0].load_N))
@@ -566,7 +592,9 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     all_points = [p for c in chains for p in c]
     valid = {p.index: p for p in all_points}
     for i in [i for i in records if i not in valid or records[i]["slip"] != valid[i].slip
-              or records[i]["slip_angle_deg"] != valid[i].slip_angle_deg]:
+              or records[i]["slip_angle_deg"] != valid[i].slip_angle_deg
+              or records[i].get("camber_deg", 0.0) != valid[i].camber_deg
+              or records[i].get("turn_slip_per_m", 0.0) != valid[i].turn_slip_per_m]:
         del records[i]
     reused = set(records)
     last_index = all_points[-1].index if spec.block_history else -1
@@ -585,7 +613,8 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
     bar = _progress(n_todo, spec.name or "sweep") if progress and n_todo else None
 
     def write_curve():
-        write_csv_atomic(out / "curve.csv", CURVE_COLUMNS, [[r[k] for k in CURVE_COLUMNS] for r in curve_rows(records)])
+        cols = spec.curve_columns
+        write_csv_atomic(out / "curve.csv", cols, [[r[k] for k in cols] for r in curve_rows(records, cols)])
 
     def tick(n=1):
         if bar is not None:
@@ -630,7 +659,7 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
         for i in sorted(set(records) - reused):  # saved by the workers
             if (out / f"snapshot_{i}.npz").exists():
                 recorder.log_snapshot_file(out / f"snapshot_{i}.npz", point=i)
-    rows = curve_rows(records)
+    rows = curve_rows(records, spec.curve_columns)
     write_curve()
     summary = summarize(spec, chains, records, cx, time.perf_counter() - t_start, len(records) - len(reused))
     summary["jobs"] = jobs

@@ -9,7 +9,8 @@ Sections (SI units; temperatures in C)::
                   | "dma" (path: omega [rad/s], E' [Pa], E'' [Pa] at T_ref)
     [compound.shift]    kind = "wlf" (T_ref_C, C1, C2_K) | "arrhenius" (T_ref_C, Ea_J_per_mol)
     [compound.thermal]  rho_kg_m3, cv_J_kgK, Dth_m2_s (optional)
-    [conditions]  temperatures_C (list), pressure_Pa, v_min_mps, v_max_mps, n_v, [nu]
+    [conditions]  temperatures_C (list), pressure_Pa, [pressures_Pa (list: branches over
+                  the nominal pressure, written with a p_Pa column)], v_min_mps, v_max_mps, n_v, [nu]
     [numerics]    n_q, n_phi (optional)
 
 Relative paths are taken from the spec file's folder. Every problem is raised
@@ -51,9 +52,12 @@ class BranchSpec:
     nu: float = 0.5
     n_q: int = 120
     n_phi: int = 16
+    pressures_Pa: tuple | None = None
+    """Nominal pressures (Pa, increasing) of branches over pressure; None: `pressure_Pa` only."""
 
-    def theory(self) -> FrictionTheory:
-        return FrictionTheory(self.roughness, self.modulus, self.pressure_Pa, self.nu, self.thermal,
+    def theory(self, pressure_Pa: float | None = None) -> FrictionTheory:
+        p = self.pressure_Pa if pressure_Pa is None else float(pressure_Pa)
+        return FrictionTheory(self.roughness, self.modulus, p, self.nu, self.thermal,
                               n_q=self.n_q, n_phi=self.n_phi)
 
 
@@ -188,6 +192,14 @@ def parse_spec(data: dict, base_dir: str = ".") -> BranchSpec:
     if any(t <= shift.T_ref_C - 40 for t in Ts) or any(t > 300 for t in Ts):
         raise SpecError("conditions.temperatures_C", "outside the range the shift supports")
     p0 = _num(cond, "pressure_Pa", "conditions", positive=True)
+    ps = cond.get("pressures_Pa")
+    if ps is not None:
+        if (not isinstance(ps, list) or len(ps) < 2
+                or any(isinstance(p, bool) or not isinstance(p, (int, float)) or not p > 0 for p in ps)):
+            raise SpecError("conditions.pressures_Pa", "must be a list of at least two positive numbers")
+        if any(b <= a for a, b in zip(ps, ps[1:])):
+            raise SpecError("conditions.pressures_Pa", "must increase")
+        ps = tuple(float(p) for p in ps)
     vmin = _num(cond, "v_min_mps", "conditions", 1e-8, positive=True)
     vmax = _num(cond, "v_max_mps", "conditions", 50.0, positive=True)
     if not vmax > vmin:
@@ -202,7 +214,7 @@ def parse_spec(data: dict, base_dir: str = ".") -> BranchSpec:
     n_q = _num(num, "n_q", "numerics", 120, positive=True, integer=True)
     n_phi = _num(num, "n_phi", "numerics", 16, positive=True, integer=True)
     return BranchSpec(rough, mod, thermal, tuple(float(t) for t in Ts), p0, np.logspace(np.log10(vmin), np.log10(vmax), nv),
-                      nu, n_q, n_phi)
+                      nu, n_q, n_phi, ps)
 
 
 def load_spec(path: str) -> BranchSpec:
