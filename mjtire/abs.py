@@ -147,17 +147,28 @@ class AbsController:
 
 
 class KnownSlipAbs(AbsController):
-    """(a) Raise M_B by dM when s < s*, lower it otherwise."""
+    """(a) Raise M_B by dM when s < s*, lower it otherwise.
+
+    target_slip None: s* is found later (`set_target`, e.g. from the tire's own
+    mu-slip peak, `mjtire.slip_target.optimum_slip`); deciding before is an error.
+    """
 
     name = "known_slip"
 
-    def __init__(self, target_slip: float = 0.05, **kw):
+    def __init__(self, target_slip: float | None = 0.05, **kw):
+        self.target_slip = None
+        if target_slip is not None:
+            self.set_target(target_slip)
+        super().__init__(**kw)
+
+    def set_target(self, target_slip: float) -> None:
         if not (0 < target_slip < 1):
             raise AbsError(f"target_slip must be between 0 and 1, got {target_slip!r}")
         self.target_slip = float(target_slip)
-        super().__init__(**kw)
 
     def _decide(self, t, m):
+        if self.target_slip is None:
+            raise AbsError("target_slip is 'auto' and was never set (KnownSlipAbs.set_target)")
         dM = self.torque_step_Nm
         return self.torque_Nm + dM if m.slip < self.target_slip else self.torque_Nm - dM
 

@@ -86,7 +86,16 @@ from .drivers import (
 )
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
-from .vehicle import _ABS_KEYS, G, VehicleResult, load_model, make_controller, run_loop, scenario_surfaces
+from .vehicle import (
+    _ABS_KEYS,
+    G,
+    VehicleResult,
+    load_model,
+    make_controller,
+    run_loop,
+    scenario_surfaces,
+    set_auto_target,
+)
 
 WHEELS = ("fl", "fr", "rl", "rr")
 SEDAN_WHEELS = {"fl": "front_left_wheel", "fr": "front_right_wheel", "rl": "rear_left_wheel", "rr": "rear_right_wheel"}
@@ -471,6 +480,12 @@ class Car:
             while d.time < 0.3 - 1e-9:
                 mujoco.mj_step(m, d)
         self.static_loads_N = {w: float(self.tires[w].last.force.fz_N) for w in WHEELS}
+        # target_slip = "auto": each wheel's s* at its static load (memoized: one sweep per load).
+        self.auto_target_slip = {}
+        for w, c in self.abs.items():
+            s = set_auto_target(c, self.tires[w].tire.params, self.static_loads_N[w], self.setup.initial_speed_mps)
+            if s is not None:
+                self.auto_target_slip[w] = s
         com = d.subtree_com[self.body]
         road_z = float(np.mean([self.tires[w].last.kinematics.contact_m[2] for w in WHEELS]))
         self.cg_height_m = float(com[2] - road_z)
@@ -632,6 +647,7 @@ class Car:
                       "cg_height_m": self.cg_height_m, "yaw_inertia_kgm2": self.yaw_inertia,
                       "cg_to_front_axle_m": self.wheelbase_m - self.rear_offset_m,
                       "static_wheel_loads_N": self.static_loads_N,
+                      **({"abs_target_slip": self.auto_target_slip} if self.auto_target_slip else {}),
                       "front_axle_share": (self.static_loads_N["fl"] + self.static_loads_N["fr"])
                       / sum(self.static_loads_N.values())}
         out["scenario"] = {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(self.setup.mjcf)}}

@@ -18,7 +18,9 @@ Scenario contract (tables; unknown keys are errors):
   model's brake actuator on the hinge, `mjtire.brakes`) or "frictionloss"
   (the earlier runner's dry friction on the hinge, for comparison).
 - `[abs]` algorithm = "known_slip" | "gradient" | "wheel_decel",
-  torque_step_Nm (200), period_s (0.03), target_slip (0.05, known_slip),
+  torque_step_Nm (200), period_s (0.03), target_slip (0.05, known_slip; "auto":
+  the tire's own s* at the wheel's static load and the initial speed, from a
+  quick rig sweep, `mjtire.slip_target`; the summary gives it as abs_target_slip),
   initial_torque_Nm (0), sampling ("instant" or "mean": what a decision sees,
   see mjtire.abs), min_speed_mps (0: below this car speed the ABS
   stops deciding and the brake holds `hold_torque_Nm`, default its last
@@ -175,7 +177,7 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
         if ab.get("sampling", "instant") not in ("mean", "instant"):
             raise ScenarioError("abs.sampling", f"must be 'mean' or 'instant', got {ab['sampling']!r}")
         for k in _ABS_KEYS - {"algorithm", "release_steps", "sampling"}:
-            if k in ab:
+            if k in ab and not (k == "target_slip" and ab[k] == "auto"):
                 number(ab[k], f"abs.{k}", 0.0)
         if "release_steps" in ab and not (isinstance(ab["release_steps"], int) and ab["release_steps"] >= 1):
             raise ScenarioError("abs.release_steps", f"must be an integer >= 1, got {ab['release_steps']!r}")
@@ -211,13 +213,29 @@ def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface
     return out
 
 
+def set_auto_target(controller, params, load_N: float, speed_mps: float) -> float | None:
+    """Give a known-slip controller with target_slip = "auto" the tire's own s*
+    (`mjtire.slip_target.optimum_slip` at the wheel's static load and the
+    initial speed); returns it, or None when the controller needs none."""
+    if getattr(controller, "target_slip", 0.0) is not None:
+        return None
+    from .slip_target import optimum_slip
+
+    s = optimum_slip(params, load_N, max(speed_mps, 1.0))
+    controller.set_target(s)
+    return s
+
+
 def make_controller(ab: dict, physics_dt_s: float, wheel_radius_m: float):
-    """The ABS object of an [abs] table."""
+    """The ABS object of an [abs] table (target_slip "auto": see `set_auto_target`)."""
     alg = ab.get("algorithm", "known_slip")
     kw = {k: float(ab[k]) for k in ("torque_step_Nm", "period_s", "initial_torque_Nm", "max_torque_Nm") if k in ab}
     kw["sampling"] = ab.get("sampling", "instant")
     if alg == "known_slip":
-        kw["target_slip"] = float(ab.get("target_slip", 0.05))
+        target = ab.get("target_slip", 0.05)
+        if isinstance(target, str) and target != "auto":
+            raise ScenarioError("abs.target_slip", f"must be a number or 'auto', got {target!r}")
+        kw["target_slip"] = None if target == "auto" else float(target)  # auto: set_auto_target
     if alg == "wheel_decel":
         kw["wheel_radius_m"] = wheel_radius_m
         for k in ("release_decel_mps2", "hold_decel_mps2", "reapply_fraction"):
@@ -410,6 +428,9 @@ class QuarterCar(Plant):
         d.qvel[self.hinge_dof] = s.initial_speed_mps / self.R
         d.time = -s.pre_roll_s
         m.dof_frictionloss[self.hinge_dof] = 0.0
+        # Rigid suspension, no load transfer: the tire carries the whole quarter car.
+        self.auto_target_slip = set_auto_target(self.controller, self.tire.params, self.car_mass * G,
+                                                s.initial_speed_mps)
 
     def installed(self):
         stack = contextlib.ExitStack()
@@ -552,6 +573,8 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     est_total = min(est_total, t_limit if t_limit is not None else math.inf)
     arr, info = run_loop(model, data, plant, v_stop, t_limit, setup.output_dt_s, est_total, recorder, progress)
     summary = plant.summary(arr, info, time.perf_counter() - wall0, scenario)
+    if plant.auto_target_slip is not None:
+        summary["abs_target_slip"] = plant.auto_target_slip
     return VehicleResult(COLUMNS, arr, summary, element)
 
 

@@ -180,7 +180,10 @@ QUARTER_CAR_BEFORE = {"abs_known_slip": (2.134, 39.504, 0.8127), "locked_wheel":
 
 @pytest.mark.parametrize("name", sorted(QUARTER_CAR_BEFORE))
 def test_quarter_car_results_unchanged_by_the_common_runner(name):
-    s = run_vehicle(load_toml(SCEN / f"{name}.toml"), SCEN).summary
+    data = load_toml(SCEN / f"{name}.toml")
+    if name == "abs_known_slip":
+        data["abs"]["target_slip"] = 0.05  # the figures were taken with the paper's s*, before "auto"
+    s = run_vehicle(data, SCEN).summary
     t, x, mu = QUARTER_CAR_BEFORE[name]
     assert s["stop_time_s"] == pytest.approx(t, rel=0.005)
     assert s["stop_distance_m"] == pytest.approx(x, rel=0.005)
