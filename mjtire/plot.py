@@ -7,6 +7,13 @@ What is drawn depends on what each result directory holds:
   slip and/or slip angle), each overlaying every sweep given (legend: the
   scenario's name from summary.json, else the directory's name; one line per
   value of the other slip variable when it takes several).
+- ``curve.csv`` with ``camber_deg`` or ``turn_slip_per_m`` varying:
+  ``camber.png`` / ``turn_slip.png``, F_y / F_z and M_z against camber or
+  turn slip, one line per slip angle (these sweeps stay off the plots above);
+- ``curve.csv`` with several loads and the slip varying: ``mu_max_load.png``,
+  each curve's mu_max against its load (the footprint-size study);
+- ``parking.csv`` (`mjtire.parking`): ``parking_<label>.png``, the bore
+  torque against the steer angle with the rigid sliding footprint's value;
 - ``timeseries.csv`` of a car run: ``car_<label>.png``, its path, yaw rate
   and lateral acceleration, steer against lateral acceleration, each
   wheel's slip and load, and the g-g diagram;
@@ -65,10 +72,12 @@ class ResultDir:
     timeseries: dict[str, np.ndarray] | None = None
     snapshots: list[Path] = field(default_factory=list)
     block_history: dict[str, np.ndarray] | None = None
+    parking: dict[str, np.ndarray] | None = None
 
     @property
     def empty(self) -> bool:
-        return self.curve is None and self.timeseries is None and not self.snapshots and self.block_history is None
+        return (self.curve is None and self.timeseries is None and not self.snapshots and self.block_history is None
+                and self.parking is None)
 
 
 def read_csv_columns(path: Path) -> dict[str, np.ndarray] | None:
@@ -111,6 +120,8 @@ def load_dir(path: Path) -> ResultDir:
     d.snapshots = sorted(path.glob("snapshot_*.npz"), key=_natural)
     if (path / "block_history.csv").is_file():
         d.block_history = read_csv_columns(path / "block_history.csv")
+    if (path / "parking.csv").is_file():
+        d.parking = read_csv_columns(path / "parking.csv")
     return d
 
 
@@ -217,6 +228,66 @@ def plot_mz(w: _Writer, by_slip, by_angle) -> None:
         ax.legend(fontsize="small")
     fig.suptitle("self-aligning moment")
     w.save(fig, "mz.png")
+
+
+def _spun(c: dict) -> bool:
+    """A camber or turn-slip sweep."""
+    return _varies(c, "camber_deg") or _varies(c, "turn_slip_per_m")
+
+
+def plot_spin_sweep(w: _Writer, sweeps, x: str, name: str, xlabel: str, title: str) -> None:
+    """F_y / F_z and M_z against camber or turn slip, one line per slip angle."""
+    fig, axes = w.figure(name, 1, 2)
+    for d in sweeps:
+        c = d.curve
+        for suffix, m in _groups(c, x, "slip_angle_deg"):
+            order = np.argsort(c[x][m], kind="stable")
+            fz = np.maximum(c["Fz_N"][m][order], 1e-9)
+            axes[0, 0].plot(c[x][m][order], c["Fy_N"][m][order] / fz, marker="o", ms=3, label=d.label + suffix)
+            axes[0, 1].plot(c[x][m][order], c["Mz_Nm"][m][order], marker="o", ms=3, label=d.label + suffix)
+    axes[0, 0].set(xlabel=xlabel, ylabel=r"$F_y / F_z$ (on the rim, > 0 to the left)")
+    axes[0, 1].set(xlabel=xlabel, ylabel=r"$M_z$ (N m)")
+    for ax in axes[0]:
+        ax.axhline(0, color="k", lw=0.5)
+        ax.axvline(0, color="k", lw=0.5)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize="x-small")
+    fig.suptitle(title)
+    w.save(fig, name)
+
+
+def plot_mu_max_load(w: _Writer, sweeps) -> None:
+    """Each (load) curve's mu_max against its load, one line per sweep."""
+    fig, ((ax,),) = w.figure("mu_max_load.png")
+    for d in sweeps:
+        c = d.curve
+        loads = sorted(set(np.round(c["load_N"], 9).tolist()))
+        mu = [float(np.max(c["mu_x"][np.isclose(c["load_N"], L)])) for L in loads]
+        ax.plot(np.array(loads) / 1e3, mu, marker="o", ms=4, label=d.label)
+    ax.set(xlabel="load $F_N$ (kN)", ylabel=r"$\mu_{max}$ (braking)", title=r"$\mu_{max}$ against load")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    w.save(fig, "mu_max_load.png")
+
+
+def plot_parking(w: _Writer, d: ResultDir) -> None:
+    p = d.parking
+    name = f"parking_{_slug(d.label)}.png"
+    fig, ((ax,),) = w.figure(name)
+    ax.plot(p["steer_deg"], p["bore_Nm"], label="lattice")
+    try:
+        rigid = json.loads((d.path / "summary.json").read_text()).get("rigid_bore_torque_Nm")
+    except (OSError, ValueError):
+        rigid = None
+    if isinstance(rigid, (int, float)):
+        ax.axhline(rigid, color="k", ls="--", lw=1, label=f"rigid footprint sliding (hot): {rigid:.0f} N m")
+    ax.set(xlabel="steer angle at standstill (deg)", ylabel="bore torque $-M_z$ (N m)",
+           title=f"parking moment: {d.label}")
+    ax.set_xlim(left=0)
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize="small")
+    w.save(fig, name)
 
 
 def plot_abs(w: _Writer, d: ResultDir) -> None:
@@ -392,9 +463,21 @@ def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
     out.mkdir(parents=True, exist_ok=True)
     w = _Writer(out)
     _unique_labels(dirs)
-    sweeps = [d for d in dirs if d.curve is not None]
+    spun = [d for d in dirs if d.curve is not None and _spun(d.curve)]
+    sweeps = [d for d in dirs if d.curve is not None and not _spun(d.curve)]
     by_slip = [d for d in sweeps if _varies(d.curve, "slip") and "mu_x" in d.curve]
     by_angle = [d for d in sweeps if _varies(d.curve, "slip_angle_deg") and "mu_y" in d.curve]
+    cambers = [d for d in spun if _varies(d.curve, "camber_deg")]
+    turns = [d for d in spun if _varies(d.curve, "turn_slip_per_m")]
+    if cambers:
+        plot_spin_sweep(w, cambers, "camber_deg", "camber.png", "camber (deg, > 0 leaning left)",
+                        "camber thrust and camber moment")
+    if turns:
+        plot_spin_sweep(w, turns, "turn_slip_per_m", "turn_slip.png", r"turn slip $\dot\psi / v_c$ (1/m)",
+                        "turn slip")
+    by_load = [d for d in by_slip if _varies(d.curve, "load_N")]
+    if by_load:
+        plot_mu_max_load(w, by_load)
     if by_slip:
         plot_mu_slip(w, by_slip)
     if by_angle:
@@ -413,6 +496,8 @@ def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
             plot_snapshot(w, d, p)
         if d.block_history is not None:
             plot_block_history(w, d)
+        if d.parking is not None:
+            plot_parking(w, d)
     return w.written
 
 
@@ -444,8 +529,8 @@ def plot_main(args) -> int:
             print(f"error: {s}: cannot read ({exc})", file=sys.stderr)
             return 2
         if d.empty:
-            print(f"error: {s}: nothing to plot (no curve.csv, timeseries.csv, snapshot_*.npz or "
-                  f"block_history.csv with data)", file=sys.stderr)
+            print(f"error: {s}: nothing to plot (no curve.csv, timeseries.csv, snapshot_*.npz, "
+                  f"block_history.csv or parking.csv with data)", file=sys.stderr)
             return 2
         dirs.append(d)
     out = Path(args.out) if getattr(args, "out", None) else Path(args.dirs[0])

@@ -591,6 +591,10 @@ def run_main(args) -> int:
 
     path = Path(args.scenario)
     data = apply_overrides(load_toml(path), list(getattr(args, "overrides", []) or []))
+    if data.get("kind") == "parking":
+        from .parking import parking_main
+
+        return parking_main(args)
     is_car = data.get("kind") == "car"
     if is_car:
         from .maneuvers import resolve_car
