@@ -1,6 +1,7 @@
 """Tire benchmark: real-time factor, a 31-point mu-slip curve, and cost against mesh size.
 
     python bench/bench_tire.py [--out bench/results/tire.json] [--jobs 2] [--quick] [--no-curve]
+    python bench/bench_tire.py --pressure-only       # item 4 alone
 
 1. Real-time factor of the default tire at 27 m/s, s = 0.05, 2000 N on one
    core: simulated seconds per wall second, after a warm-up (compile or cache
@@ -14,6 +15,12 @@
 3. Cost against the mesh: microseconds of wall time per simulated millisecond
    for nx (body blocks around), ny_tread (tread rows) and n_slices (tread
    slices), each varied alone from the default tire, same kinematics.
+4. Cost of the pressure lookup: the default tire with the default compound
+   (independent of pressure), with the same law written over two pressures
+   (equal tables to 1e-9: the kernels' per-column pressure blend, the
+   lookup's cost alone) and with `passenger_p` (branches over pressure: the
+   lookup and a different friction), same kinematics, alternated five
+   times, best of each.
 
 Prints the figures and writes them as JSON (with the machine and versions).
 Timings are for information: the tests never assert them.
@@ -35,7 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 from mjtire import rig  # noqa: E402
 from mjtire.io import write_json_atomic  # noqa: E402
-from mjtire.params import TireParams, fast_tire  # noqa: E402
+from mjtire.params import FrictionParams, TireParams, fast_tire  # noqa: E402
 from mjtire.tire import Tire, advance_tires  # noqa: E402
 
 SPEED, SLIP, LOAD = 27.0, 0.05, 2000.0
@@ -118,12 +125,47 @@ def curve(jobs: int) -> dict:
             "slip_at_mu_max": s["slip_at_mu_max"], "Cx_per_FN": s["Cx_per_FN"]}
 
 
+def _blended_default(path: Path) -> TireParams:
+    """The default compound written over two pressures with (almost) equal tables: the same
+    friction to 1e-9, through the kernels' pressure blend (the lookup's cost alone)."""
+    import numpy as np
+
+    from mjtire.friction import compound_path, load_branches
+
+    b = load_branches(compound_path("passenger"))
+    two = dataclasses.replace(b, mu_cold=np.stack([b.mu_cold, b.mu_cold * (1 + 1e-9)], axis=1),
+                              mu_hot=np.stack([b.mu_hot, b.mu_hot * (1 + 1e-9)], axis=1),
+                              pressures_Pa=np.array([0.05e6, 1.0e6]), D_at_p_m=np.array([b.D_m, b.D_m]))
+    two.to_csv(path)
+    return TireParams(friction=FrictionParams(branches_csv=str(path)))
+
+
+def pressure_lookup(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
+    """Best wall time per simulated second: the default compound, the same law through the
+    pressure blend, and passenger_p (item 4)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        tires = {"passenger": Tire(TireParams()), "passenger_blended": Tire(_blended_default(Path(tmp) / "b.csv")),
+                 "passenger_p": Tire(TireParams(friction=FrictionParams(compound="passenger_p")))}
+    best = dict.fromkeys(tires, float("inf"))
+    for t in tires.values():
+        _drive(t, 0.001)
+        _drive(t, warmup_s)
+    for _ in range(repeats):
+        for name, t in tires.items():
+            best[name] = min(best[name], _drive(t, sim_s) / sim_s)
+    return {"wall_per_sim_s": best, "real_time_factor": {k: 1.0 / v for k, v in best.items()},
+            "lookup_overhead": best["passenger_blended"] / best["passenger"] - 1.0,
+            "passenger_p_overhead": best["passenger_p"] / best["passenger"] - 1.0,
+            "mu_x": {k: t.force.mu_x for k, t in tires.items()}}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "tire.json"))
     ap.add_argument("--jobs", type=int, default=2, help="workers for the 31-point curve")
     ap.add_argument("--quick", action="store_true", help="shorter timing runs (noisier)")
     ap.add_argument("--no-curve", action="store_true", help="skip the 31-point curve")
+    ap.add_argument("--pressure-only", action="store_true", help="only the pressure lookup's cost (item 4)")
     args = ap.parse_args(argv)
     sim, warm = (0.2, 0.05) if args.quick else (1.0, 0.2)
     import numba
@@ -133,6 +175,17 @@ def main(argv=None) -> int:
                           "cpu_count": os.cpu_count(), "python": platform.python_version(),
                           "numpy": numpy.__version__, "numba": numba.__version__},
               "date": time.strftime("%Y-%m-%d %H:%M:%S")}
+    pl = pressure_lookup(sim / 2, warm)
+    result["pressure_lookup"] = pl
+    rt = pl["real_time_factor"]
+    print(f"pressure lookup: real-time factor {rt['passenger']:.2f} (passenger, independent of pressure), "
+          f"{rt['passenger_blended']:.2f} (the same law through the per-column pressure blend: "
+          f"{100 * pl['lookup_overhead']:+.1f} %), {rt['passenger_p']:.2f} (passenger_p: "
+          f"{100 * pl['passenger_p_overhead']:+.1f} %)")
+    if args.pressure_only:
+        write_json_atomic(args.out, result)
+        print(f"wrote {args.out}")
+        return 0
     rtf = real_time_factor(sim, warm)
     result["real_time"] = rtf
     print(f"real-time factor (27 m/s, s = 0.05, 2000 N, one core): {rtf['real_time_factor']:.2f} "

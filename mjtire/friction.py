@@ -457,15 +457,6 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
 
 
 @njit
-def _tab(ta, tb, wp, k, i):
-    """Branch k at node i of the table ta, or of the blend (1 - wp) ta + wp tb
-    (two pressures' tables) when wp != 0."""
-    if wp == 0.0:
-        return ta[k, i]
-    return (1.0 - wp) * ta[k, i] + wp * tb[k, i]
-
-
-@njit
 def mu_and_slope(z, cold_weight, table, lv0, dlv):
     """(mu, d mu / d ln v) at v = exp(z) > 0, for the Newton solve in ln v."""
     n = table.shape[1]
@@ -484,20 +475,22 @@ def mu_and_slope(z, cold_weight, table, lv0, dlv):
 
 
 @njit
-def mu_and_slope_p(z, cold_weight, ta, tb, wp, lv0, dlv):
-    """`mu_and_slope` of the blend (1 - wp) ta + wp tb of two tables."""
+def mu_and_slope_p(z, wac, wah, wbc, wbh, ta, tb, lv0, dlv):
+    """`mu_and_slope` of the blend of two tables' branches, mu = wac cold_a + wah hot_a + wbc cold_b +
+    wbh hot_b (the cold weight and the pressure blend folded into four weights)."""
     n = ta.shape[1]
     x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
-        mu0 = cold_weight * _tab(ta, tb, wp, 0, 0) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, 0)
+        mu0 = wac * ta[0, 0] + wah * ta[1, 0] + wbc * tb[0, 0] + wbh * tb[1, 0]
         m = mu0 * math.exp(z - lv0 * _LN10)
         return m, m
     if x >= n - 1:
-        return cold_weight * _tab(ta, tb, wp, 0, n - 1) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, n - 1), 0.0
+        k = n - 1
+        return wac * ta[0, k] + wah * ta[1, k] + wbc * tb[0, k] + wbh * tb[1, k], 0.0
     i = int(x)
     w = x - i
-    c0 = cold_weight * _tab(ta, tb, wp, 0, i) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, i)
-    c1 = cold_weight * _tab(ta, tb, wp, 0, i + 1) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, i + 1)
+    c0 = wac * ta[0, i] + wah * ta[1, i] + wbc * tb[0, i] + wbh * tb[1, i]
+    c1 = wac * ta[0, i + 1] + wah * ta[1, i + 1] + wbc * tb[0, i + 1] + wbh * tb[1, i + 1]
     return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
 
 
@@ -571,10 +564,9 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
 def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess):
     """`sliding_speed` against the blend (1 - wp) ta + wp tb of two tables (a
     column's pressure between two of the law's), with kinks ka, kb (the
-    blend's kink is at most (1 - wp) ka + wp kb).  wp = 0 gives `sliding_speed`
-    on ta, bit for bit; the kernels call that one for a law independent of
-    pressure (a copy without the blend: the blend's branches cost ~20 % of the
-    tire's time).
+    blend's kink is at most (1 - wp) ka + wp kb).  The kernels call
+    `sliding_speed` itself for a law independent of pressure (the blend
+    costs a second table's reads).
     """
     if not (math.isfinite(w_trial) and math.isfinite(c)):
         return -1.0
@@ -584,7 +576,9 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
         return w_trial
     lo = lv0 * _LN10
     v_min = math.exp(lo)
-    mu_min = cold_weight * _tab(ta, tb, wp, 0, 0) + (1.0 - cold_weight) * _tab(ta, tb, wp, 1, 0)
+    wac, wah = cold_weight * (1.0 - wp), (1.0 - cold_weight) * (1.0 - wp)
+    wbc, wbh = cold_weight * wp, (1.0 - cold_weight) * wp
+    mu_min = wac * ta[0, 0] + wah * ta[1, 0] + wbc * tb[0, 0] + wbh * tb[1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
     hi = math.log(w_trial)
@@ -594,7 +588,7 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
     n_cells = ta.shape[1] - 1
     for _ in range(50):
         nu = math.exp(z)
-        mu, dmu = mu_and_slope_p(z, cold_weight, ta, tb, wp, lv0, dlv)
+        mu, dmu = mu_and_slope_p(z, wac, wah, wbc, wbh, ta, tb, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu
@@ -610,7 +604,7 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
             return math.exp(z_new)
         if newton and dz < cell:
             i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
-            kink = ka[i] if wp == 0.0 else (1.0 - wp) * ka[i] + wp * kb[i]
+            kink = (1.0 - wp) * ka[i] + wp * kb[i]
             if dz * (0.5 * nu * math.exp(dz) * dz + c * kink) < tol:
                 return math.exp(z_new)
         z = z_new
