@@ -173,3 +173,33 @@ def test_car_run_figure(tmp_path):
     assert run_plot([run], out) == 0
     assert {p.name for p in out.iterdir()} == {"car_car_demo.png"}
     assert png_size(out / "car_car_demo.png") == figure_pixels("car_car_demo.png")
+
+
+def test_camber_turn_slip_load_and_parking_figures(tmp_path):
+    """A camber sweep (three slip angles), a turn-slip sweep, a sweep over load and a parking run
+    each give their figure; the camber and turn-slip sweeps stay off the mu-theta figure."""
+    cols = CURVE + ["settled", "camber_deg", "turn_slip_per_m"]
+    cam, turn, loads, park = (tmp_path / n for n in ("camber", "turn", "loads", "park"))
+    for d in (cam, turn, loads, park):
+        d.mkdir()
+    rows = [[0.0, a, 0.0, -0.03 * g - 0.1 * a, 0.0, 90 * g + 300 * a, 20 * g, 3000.0, 27.0, 3000.0, 1, g, 0.0]
+            for a in (-2.0, 0.0, 2.0) for g in np.linspace(-6, 6, 7)]
+    write_csv_atomic(cam / "curve.csv", cols, rows)
+    rows = [[0.0, 0.0, 0.0, -0.4 * k, 0.0, 1200 * k, 30 * k, 3000.0, 10.0, 3000.0, 1, 0.0, k]
+            for k in np.linspace(-0.4, 0.4, 9)]
+    write_csv_atomic(turn / "curve.csv", cols, rows)
+    rows = [[s, 0.0, (1.3 - 0.02 * L / 1e3) * np.sin(1.9 * np.arctan(12 * s)), 0.0, 0.0, 0.0, 0.0, L, 27.0, L, 1, 0, 0]
+            for L in (1e3, 3e3, 5e3, 7e3) for s in np.linspace(0, 0.15, 16)]
+    write_csv_atomic(loads / "curve.csv", cols, rows)
+    steer = np.linspace(0.02, 15, 200)
+    write_csv_atomic(park / "parking.csv", ["t_s", "steer_deg", "Mz_Nm", "bore_Nm", "sliding_fraction"],
+                     np.c_[steer / 20, steer, -300 * np.tanh(steer), 300 * np.tanh(steer), np.tanh(steer)].tolist())
+    write_json_atomic(park / "summary.json", {"name": "parking", "rigid_bore_torque_Nm": 300.0})
+    out = tmp_path / "figs"
+    args = argparse.Namespace(dirs=[str(cam), str(turn), str(loads), str(park)], out=str(out))
+    assert plot_main(args) == 0
+    names = {p.name for p in out.glob("*.png")}
+    assert {"camber.png", "turn_slip.png", "mu_max_load.png", "parking_parking.png"} <= names
+    assert "mu_theta.png" not in names and "mz.png" in names  # mz from the load sweep's slip curves
+    for n in ("camber.png", "parking_parking.png"):
+        assert png_size(out / n) == figure_pixels(n)
