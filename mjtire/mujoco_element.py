@@ -15,7 +15,9 @@ tire to a wheel body of any MjModel.  Each new simulated time it
 3. derives the wheel frame in that local road frame: spin axis a = the hinge
    axis in the world; heading h = a x n normalised (the wheel's forward
    direction in the road's tangent plane; a hinge axis pointing left gives h
-   forward); left l = n x h; camber = asin(a . n),
+   forward); left l = n x h; camber = asin(a . n) (> 0 with the wheel's top
+   leaning away from the axis; the tire's `WheelState.camber_rad` is its
+   negative, > 0 leaning towards l, and shifts the footprint's load there),
 4. computes the velocities relative to the road (a moving road body's
    velocity at the contact point is subtracted): v_x = v . h, v_y = v . l,
    Omega = w . a (the spin over the road), and the normal force of a radial
@@ -472,7 +474,9 @@ class TireElement(Installable):
         kin = self.kinematics(d)
         tire = self.tire
         self.surfaces.update(d, self.contact, kin)
-        tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N, kin.spin_radps))
+        # The tire's camber leans towards its left (l, along the axis): -asin(a . n).
+        tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N, kin.spin_radps,
+                                       -kin.camber_rad))
         spin = None
         if kin.normal_load_N > 0.0:
             inertia = float(d.M[self._m_diag])

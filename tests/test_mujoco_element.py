@@ -323,3 +323,45 @@ def test_two_tires_in_one_model(tire):
     assert er.last.force.fx_N * tire.rolling_radius_m == pytest.approx(-600.0, rel=0.1)
     assert el.last.kinematics.centre_m[1] == pytest.approx(0.8) and er.last.kinematics.centre_m[1] == pytest.approx(-0.8)
     assert mujoco.get_mjcb_passive() is None
+
+
+TILTED = """
+<mujoco>
+  <option timestep="0.001"/>
+  <worldbody>
+    <geom name="floor" type="plane" size="0 0 1"/>
+    <body name="car" pos="0 0 {z}">
+      <joint type="slide" axis="1 0 0"/>
+      <inertial pos="0 0 0" mass="300" diaginertia="1 1 1"/>
+      <body name="wheel" euler="{roll} 0 0">
+        <joint name="spin" type="hinge" axis="0 1 0"/>
+        <inertial pos="0 0 0" mass="10" diaginertia="0.2 0.4 0.2"/>
+      </body>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+@pytest.mark.parametrize("roll_deg", [5.0, -5.0])
+def test_the_element_passes_the_camber_it_measures(tire, roll_deg):
+    """A wheel rolled by +5 deg about its heading leans its top to the right: the tire gets camber
+    -5 deg (> 0 leaning left), the camber spin -Omega sin(camber) in its spin, and the load shifts
+    to the side it leans to."""
+    t = tire.copy()
+    t.reset()
+    R = t.rolling_radius_m
+    m = mujoco.MjModel.from_xml_string(TILTED.format(z=R - 0.005, roll=roll_deg))
+    d = mujoco.MjData(m)
+    el = TireElement(m, d, t, body="wheel")
+    d.qvel[0], d.qvel[1] = 10.0, 10.0 / R
+    with el.installed():
+        for _ in range(40):
+            mujoco.mj_step(m, d)
+    w = el.tire.wheel
+    assert w.camber_rad == pytest.approx(-math.radians(roll_deg), rel=1e-6)
+    assert w.spin_radps == pytest.approx(-w.omega_radps * math.sin(w.camber_rad), rel=1e-3)
+    snap = el.tire.tread_snapshot()
+    left = snap["pressure_Pa"][snap["y_m"] > 0].sum()
+    right = snap["pressure_Pa"][snap["y_m"] < 0].sum()
+    assert (left > 1.2 * right) if w.camber_rad > 0 else (right > 1.2 * left)
