@@ -17,7 +17,7 @@
    slices), each varied alone from the default tire, same kinematics.
 4. Cost of the pressure lookup: the default tire with the default compound
    (independent of pressure), with the same law written over two pressures
-   (equal tables to 1e-9: the kernels' per-column pressure blend, the
+   (tables 1e-4 apart: the kernels' per-column pressure blend, the
    lookup's cost alone) and with `passenger_p` (branches over pressure: the
    lookup and a different friction), same kinematics, alternated five
    times, best of each.
@@ -126,15 +126,16 @@ def curve(jobs: int) -> dict:
 
 
 def _blended_default(path: Path) -> TireParams:
-    """The default compound written over two pressures with (almost) equal tables: the same
-    friction to 1e-9, through the kernels' pressure blend (the lookup's cost alone)."""
+    """The default compound written over two pressures with tables 1e-4 apart (the file's
+    6 decimals keep them apart; equal tables would mean "independent of pressure"): the same
+    friction to 1e-4, through the kernels' pressure blend (the lookup's cost alone)."""
     import numpy as np
 
     from mjtire.friction import compound_path, load_branches
 
     b = load_branches(compound_path("passenger"))
-    two = dataclasses.replace(b, mu_cold=np.stack([b.mu_cold, b.mu_cold * (1 + 1e-9)], axis=1),
-                              mu_hot=np.stack([b.mu_hot, b.mu_hot * (1 + 1e-9)], axis=1),
+    two = dataclasses.replace(b, mu_cold=np.stack([b.mu_cold, b.mu_cold * (1 + 1e-4)], axis=1),
+                              mu_hot=np.stack([b.mu_hot, b.mu_hot * (1 + 1e-4)], axis=1),
                               pressures_Pa=np.array([0.05e6, 1.0e6]), D_at_p_m=np.array([b.D_m, b.D_m]))
     two.to_csv(path)
     return TireParams(friction=FrictionParams(branches_csv=str(path)))
@@ -146,6 +147,8 @@ def pressure_lookup(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
     with tempfile.TemporaryDirectory() as tmp:
         tires = {"passenger": Tire(TireParams()), "passenger_blended": Tire(_blended_default(Path(tmp) / "b.csv")),
                  "passenger_p": Tire(TireParams(friction=FrictionParams(compound="passenger_p")))}
+    if tires["passenger_blended"]._n_p < 2:
+        raise RuntimeError("the blended law collapsed to one independent of pressure")
     best = dict.fromkeys(tires, float("inf"))
     for t in tires.values():
         _drive(t, 0.001)

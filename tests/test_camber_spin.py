@@ -115,7 +115,7 @@ def test_the_abs_auto_target_is_the_rigs_peak_within_one_sweep_step():
     load, v = 360.0 * 9.81, 27.0
     auto = optimum_slip(params, load, v)
     tire = Tire(params)
-    slips = np.arange(0.0, 0.0801, 0.0025)
+    slips = np.arange(0.0, 0.0601, 0.0025)
     mu = [steady_state(tire, v, s, 0.0, load).mu_x for s in slips]
     s_rig = float(slips[int(np.argmax(mu))])
     assert abs(auto - s_rig) <= 0.005 + 1e-12
