@@ -53,7 +53,8 @@ def _run(params, wheel, n=60, dt=1e-3):
 def test_a_pressure_independent_law_gives_the_forces_of_before(name):
     params, wheel = CASES[name]
     sums = _run(params, wheel).sum(axis=0)
-    assert sums == pytest.approx([float.fromhex(x) for x in BEFORE[name]], rel=1e-6, abs=1e-3)  # abs: round-off of forces that vanish by symmetry
+    # abs: the round-off of forces that vanish by symmetry (the parking fx, fy).
+    assert sums == pytest.approx([float.fromhex(x) for x in BEFORE[name]], rel=1e-6, abs=1e-3)
 
 
 def test_camber_and_spin_zero_are_the_wheel_without_them_bit_for_bit():
