@@ -38,14 +38,23 @@ def _fn(x: Schedule) -> Callable[[float], float]:
     return x if callable(x) else (lambda t, v=float(x): v)
 
 
-def wheel_state(speed_mps: float, slip: float, slip_angle_rad: float, load_N: float, radius_m: float) -> WheelState:
+def wheel_state(speed_mps: float, slip: float, slip_angle_rad: float, load_N: float, radius_m: float,
+                camber_rad: float = 0.0, turn_slip_per_m: float = 0.0) -> WheelState:
     """Wheel kinematics for car speed v_c, slip s and slip angle theta.
 
-    v_x = v_c cos theta, v_y = v_c sin theta, v_R = (1 - s) v_x.
+    v_x = v_c cos theta, v_y = v_c sin theta, v_R = (1 - s) v_x.  A camber
+    gamma (> 0 leaning left) and a turn slip phi_t (1/m: the yaw rate over
+    v_c, > 0 turning left, the path's curvature) give the spin about the
+    road normal psi' - Omega sin gamma = phi_t v_c - Omega sin gamma
+    (MODEL.md section 9).
     """
     vx = speed_mps * math.cos(slip_angle_rad)
     vy = speed_mps * math.sin(slip_angle_rad)
-    return WheelState(vx, vy, (1.0 - slip) * vx / radius_m, load_N)
+    omega = (1.0 - slip) * vx / radius_m
+    if camber_rad == 0.0 and turn_slip_per_m == 0.0:
+        return WheelState(vx, vy, omega, load_N)
+    spin = turn_slip_per_m * speed_mps - omega * math.sin(camber_rad)
+    return WheelState(vx, vy, omega, load_N, spin_radps=spin, camber_rad=camber_rad)
 
 
 @dataclass
@@ -74,24 +83,31 @@ class RigResult:
 
 
 class TireTestRig:
-    """Drives a Tire: speed(t) [m/s], slip(t) or omega(t), slip_angle(t) [rad], normal_load(t) [N]."""
+    """Drives a Tire: speed(t) [m/s], slip(t) or omega(t), slip_angle(t) [rad], normal_load(t) [N],
+    camber(t) [rad, > 0 leaning left] and yaw_rate(t) [rad/s, > 0 turning left] (the spin about
+    the road normal is yaw_rate - omega sin camber; a steered wheel at standstill: yaw_rate alone)."""
 
     def __init__(self, tire: Tire, speed: Schedule, normal_load: Schedule, slip: Schedule | None = 0.0,
-                 slip_angle: Schedule = 0.0, omega: Schedule | None = None):
+                 slip_angle: Schedule = 0.0, omega: Schedule | None = None, camber: Schedule = 0.0,
+                 yaw_rate: Schedule = 0.0):
         if (slip is None) == (omega is None):
             raise ValueError("give exactly one of slip and omega")
         self.tire = tire
         self.speed, self.load, self.angle = _fn(speed), _fn(normal_load), _fn(slip_angle)
         self.slip = _fn(slip) if slip is not None else None
         self.omega = _fn(omega) if omega is not None else None
+        self.camber, self.yaw_rate = _fn(camber), _fn(yaw_rate)
 
     def wheel_at(self, t: float) -> WheelState:
         R = self.tire.rolling_radius_m
-        if self.slip is not None:
-            return wheel_state(self.speed(t), self.slip(t), self.angle(t), self.load(t), R)
         th = self.angle(t)
         v = self.speed(t)
-        return WheelState(v * math.cos(th), v * math.sin(th), self.omega(t), self.load(t))
+        omega = (1.0 - self.slip(t)) * (v * math.cos(th)) / R if self.slip is not None else self.omega(t)
+        gamma, yaw = self.camber(t), self.yaw_rate(t)
+        spin = yaw - omega * math.sin(gamma) if (gamma != 0.0 or yaw != 0.0) else 0.0
+        if self.slip is not None and spin == 0.0 and gamma == 0.0:
+            return wheel_state(v, self.slip(t), th, self.load(t), R)
+        return WheelState(v * math.cos(th), v * math.sin(th), omega, self.load(t), spin_radps=spin, camber_rad=gamma)
 
     def run(self, t_end: float, dt_out: float = 1e-3, callback: Callable[[Tire], None] | None = None) -> RigResult:
         """Advance from the tire's time to t_end, recording every dt_out (s).
@@ -156,11 +172,13 @@ class SettleCriterion:
 
 def steady_state(tire: Tire, speed_mps: float, slip: float = 0.0, slip_angle_rad: float = 0.0,
                  load_N: float = 2000.0, criterion: SettleCriterion = SettleCriterion(),
-                 fresh: bool = False, dt_out: float = 1e-3) -> SteadyPoint:
-    """Run the tire at constant kinematics until the forces settle (module doc)."""
+                 fresh: bool = False, dt_out: float = 1e-3, camber_rad: float = 0.0,
+                 turn_slip_per_m: float = 0.0) -> SteadyPoint:
+    """Run the tire at constant kinematics until the forces settle (module doc);
+    camber and turn slip as in `wheel_state`."""
     if fresh:
         tire.reset()
-    wheel = wheel_state(speed_mps, slip, slip_angle_rad, load_N, tire.rolling_radius_m)
+    wheel = wheel_state(speed_mps, slip, slip_angle_rad, load_N, tire.rolling_radius_m, camber_rad, turn_slip_per_m)
     tire.synchronize(tire.t, wheel)
     window = criterion.window_s or 3.0 / tire.rotational_mode.frequency_Hz
     per_window = max(int(round(window / dt_out)), 1)
@@ -199,15 +217,18 @@ class Ramp:
 
 
 def ramp_to(tire: Tire, speed_mps: float, slip: float, slip_angle_rad: float, load_N: float,
-            ramp: Ramp = Ramp(), dt_out: float = 1e-3) -> float:
-    """Ramp the tire from its current kinematics' origin (s = 0, theta = 0) to (slip, theta)
-    at constant speed and load, linearly at `ramp`'s rates; returns the ramp time (s)."""
-    t_ramp = max(abs(slip) / ramp.slip_per_s, abs(math.degrees(slip_angle_rad)) / ramp.slip_angle_deg_per_s)
+            ramp: Ramp = Ramp(), dt_out: float = 1e-3, camber_rad: float = 0.0, turn_slip_per_m: float = 0.0) -> float:
+    """Ramp the tire from its current kinematics' origin (s = 0, theta = 0, no camber or turn slip)
+    to (slip, theta, camber, turn slip) at constant speed and load, linearly at `ramp`'s rates (the
+    camber at the slip angle's); returns the ramp time (s)."""
+    t_ramp = max(abs(slip) / ramp.slip_per_s, abs(math.degrees(slip_angle_rad)) / ramp.slip_angle_deg_per_s,
+                 abs(math.degrees(camber_rad)) / ramp.slip_angle_deg_per_s)
     n = int(math.ceil(t_ramp / dt_out - 1e-9))
     R = tire.rolling_radius_m
     for k in range(n):
         f = (k + 0.5) / n  # kinematics at the middle of each output step, as in TireTestRig.run
-        tire.synchronize(tire.t, wheel_state(speed_mps, f * slip, f * slip_angle_rad, load_N, R))
+        tire.synchronize(tire.t, wheel_state(speed_mps, f * slip, f * slip_angle_rad, load_N, R, f * camber_rad,
+                                             f * turn_slip_per_m))
         tire.advance(dt_out)
     return n * dt_out
 
@@ -220,12 +241,15 @@ def free_rolling(tire: Tire, speed_mps: float, load_N: float, criterion: SettleC
 
 
 def ramped_point(start: Tire, speed_mps: float, slip: float, slip_angle_rad: float, load_N: float,
-                 criterion: SettleCriterion = SettleCriterion(), ramp: Ramp = Ramp()) -> tuple[SteadyPoint, Tire]:
+                 criterion: SettleCriterion = SettleCriterion(), ramp: Ramp = Ramp(), camber_rad: float = 0.0,
+                 turn_slip_per_m: float = 0.0) -> tuple[SteadyPoint, Tire]:
     """A steady point reached from `start` (left untouched; see `free_rolling`) by `ramp_to`, then
     held until it settles.  Returns the point (time_s includes the ramp) and the tire after it."""
     tire = start.copy()
-    t_ramp = ramp_to(tire, speed_mps, slip, slip_angle_rad, load_N, ramp)
-    pt = steady_state(tire, speed_mps, slip, slip_angle_rad, load_N, criterion)
+    t_ramp = ramp_to(tire, speed_mps, slip, slip_angle_rad, load_N, ramp, camber_rad=camber_rad,
+                     turn_slip_per_m=turn_slip_per_m)
+    pt = steady_state(tire, speed_mps, slip, slip_angle_rad, load_N, criterion, camber_rad=camber_rad,
+                      turn_slip_per_m=turn_slip_per_m)
     return replace(pt, time_s=pt.time_s + t_ramp), tire
 
 
