@@ -43,8 +43,8 @@
       <general gainprm="0" biastype="user" ctrllimited="true" ctrlrange="0 20000"/>
     </default>
     <default class="steering">
-      <!-- Through the steering ratio 15 (gear): ctrl is the steering-wheel angle (rad, +-1.5 turns);
-           kp 20000 / 15^2 keeps 20 kN m/rad at the road wheel. -->
+      <!-- Through the steering ratio 15 (gear): ctrl is the steering-wheel angle (rad, +-1.4 turns); -->
+      <!-- kp 20000 / 15^2 keeps 20 kN m/rad at the road wheel. -->
       <position gear="15" kp="88.9" dampratio="1" ctrllimited="true" ctrlrange="-9 9"/>
     </default>
   </default>
