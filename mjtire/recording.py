@@ -5,7 +5,8 @@ protocol (`Recorder`) has `log_step(t, row, data=None, element=None)` for
 each output step of a time run, `log_snapshot(t, tire)` for the lattice,
 `log_curve(rows)` for a sweep's steady points, `flush()` and `close()`; a
 recorder is a context manager that closes on exit.  `NullRecorder` does
-nothing; `RerunRecorder` writes a Rerun .rrd file.
+nothing; `RerunRecorder` writes a Rerun .rrd file (`mjtire.recording_car`
+has the car's).
 
 `RerunRecorder` logs through its own `rerun.RecordingStream` (own
 recording id, one file per recorder, so parallel workers never share one)
@@ -13,6 +14,13 @@ and never touches the user's global recording; rerun is imported only when
 a `RerunRecorder` is made, so `mjtire` imports without it.  Setting
 ``RERUN=off`` in the environment makes rerun skip the file; the recorder
 then says so once on stderr.
+
+The blueprint (the viewer's layout) is built at `close()` from what the
+recording holds: a view only for data the run produced, no view for a
+quantity that is zero to round-off (`recording_images.is_roundoff`: Mz
+under pure braking), one quantity family per plot.  `views()` returns it
+as (name, kind, entities) for checks; a file cut off before `close()` has
+no blueprint and opens in the viewer's automatic layout.
 
 Entities of a vehicle recording (time line ``sim_time``, a duration):
 
@@ -22,32 +30,39 @@ Entities of a vehicle recording (time line ``sim_time``, a duration):
   with ``send_columns`` at checkpoints.
 - ``world/wheel``: the wheel body's pose from MuJoCo (``data.xpos``,
   ``data.xquat`` of ``element.body_id``) as a Transform3D, with a static
-  cylinder, rim circle and spokes under ``world/wheel/shape`` in the wheel
-  body's frame (spin axis: the element's hinge axis ``model.jnt_axis[element.joint_id]``
-  when it has one, else ``wheel_axis``, default the body's y axis).
-- ``lattice/undeformed`` and ``lattice/deformed``: the body blocks as 2D
-  points in footprint coordinates (m; x along the heading, 0 at the
-  footprint centre, y across), deformed = undeformed + magnification *
-  displacement (`magnification`, default 10, in ``lattice/about``), every
-  `snapshot_dt` of sim time (default 20 ms); ``lattice/max_body_displacement_m``.
-  In a sweep recording, snapshots are also on ``point`` (the sweep point's
-  index); `log_snapshot_file` logs a saved DIR/snapshot_<i>.npz.
-- ``footprint/stress``: the tread columns in contact as points coloured by
-  the friction stress magnitude |sigma| (viridis from 0 to the largest
-  |sigma| seen so far in the run; ``footprint/stress_scale_Pa`` logs that
-  scale), ``footprint/pressure_Pa`` and ``footprint/stress_Pa`` as scalars
-  (largest pressure, largest |sigma|).
+  tire (``world/wheel/shape``), rim (``world/wheel/rim``) and spokes with
+  one orange marker spoke (``world/wheel/spokes``) in the wheel body's
+  frame (spin axis: the element's hinge axis when it has one, else
+  ``wheel_axis``); ``world/force``: the tire's force on the wheel as an
+  arrow at the contact point (``force_scale_m_per_N``, default 1e-4 m/N);
+  ``world/road`` with lane marks along the run.
+- ``lattice/u_x``, ``lattice/u_y``: the body displacement (mm) unrolled
+  around the circumference as images (blue-white-red, symmetric scale in
+  ``lattice/<name>_scale`` with its end values as labels), x along the
+  heading with the footprint at 0 (outlined in ``lattice/footprint``), the
+  tire's left at the top; every `snapshot_dt` of sim time (default 20 ms);
+  ``lattice/max_body_displacement_m``.  In a sweep recording, snapshots are
+  also on ``point`` (the sweep point's index) and the slip time lines;
+  `log_snapshot_file` logs a saved DIR/snapshot_<i>.npz.
+- ``footprint/pressure``, ``footprint/shear``: the normal pressure and the
+  friction stress magnitude |sigma| (kPa) of the tread columns in contact,
+  as images at the footprint's real aspect (viridis, scales as for the
+  lattice); ``footprint/shear/sliding``: white dots on the sliding columns;
+  ``footprint/pressure_Pa``, ``footprint/stress_Pa``: their largest values.
 - ``tread_block/<key>``: one tread column's ``Tire.column_state`` at every
   step (x_m, stress_x_Pa, stress_y_Pa, slid_m, in_contact), the column
   chosen at the first step (`Tire.column_ahead`: middle tread row, the next
   column to enter the footprint; ``tread_block/about`` says which).
 
-A sweep recording has the curve: static ``LineStrips2D`` of (slip, mu_x),
-(slip angle in degrees, mu_y), (slip, Mz) and (slip angle, Mz) under
-``curves/<name>/line`` (one strip per value of the other variable; the
-parent ``curves/<name>`` only flips y so that mu grows upwards in a 2D
-view), and every numeric column of curve.csv as ``curve/<column>`` on the
-sequence time line ``point`` (the point's index).
+A sweep recording has the curves as scalar series against the slip: each
+point is logged on ``point`` (its index) and on the sequence time lines of
+its slip and slip angle (`slip_timeline`: e.g. ``slip_percent`` = 100 s
+when the grid is in steps of 0.01, ``slip_angle_deg``), so that a time
+series view draws mu against slip with the slip increasing to the right
+and friction up.  ``curves/<quantity>[/<group>]`` (quantity mu_x, mu_y,
+Fx_N, Fy_N, Fz_N, Mz_Nm; one group per value of the other inputs); the
+time panel opens on the swept variable.  `set_points` tells the recorder
+the sweep's grid first (so that snapshots get the slip time lines too).
 
 Checkpoints: buffered rows are sent and the file sink flushed every
 `checkpoint_s` of sim time (default 0.1 s) or `chunk_rows` rows (default
@@ -79,41 +94,59 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["Recorder", "NullRecorder", "RerunRecorder", "record_loop", "make_recorder", "stress_colors", "TIMESERIES_COLUMNS"]
+from .recording_images import colorbar, colormap, footprint_pictures, is_roundoff, lattice_pictures
+
+__all__ = ["Recorder", "NullRecorder", "RerunRecorder", "record_loop", "make_recorder", "stress_colors",
+           "TIMESERIES_COLUMNS", "slip_timeline"]
 
 #: Columns of a vehicle timeseries.csv (the keys `log_step` expects; others are logged too).
 TIMESERIES_COLUMNS = ("t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm",
                       "mu_eff")
 
-# Views of the default blueprint: (name, entities) of the time series.
+# Plots of a vehicle run, in rows of two: (name, entities under timeseries/, legend corner or None).
 _SERIES_VIEWS = (
-    ("speeds (m/s)", ("v_c_mps", "v_R_mps")),
-    ("slip", ("slip",)),
-    ("brake torque (N m)", ("brake_torque_Nm",)),
-    ("forces (N)", ("Fx_N", "Fy_N", "Fz_N")),
-    ("Mz (N m)", ("Mz_Nm",)),
-    ("mu_eff", ("mu_eff",)),
+    (("speeds (m/s)", ("v_c_mps", "v_R_mps"), "RightTop"), ("slip", ("slip",), None)),
+    (("brake torque (N m)", ("brake_torque_Nm", "brake_command_Nm"), "RightBottom"), ("mu_eff = -Fx/Fz", ("mu_eff",), None)),
+    (("forces (N)", ("Fx_N", "Fy_N", "Fz_N"), "RightBottom"), ("aligning moment Mz (N m)", ("Mz_Nm",), None)),
 )
 
-# Curves of a sweep: name -> (x column, y column, grouping column).
-_CURVES = {
-    "mu_x_vs_slip": ("slip", "mu_x", "slip_angle_deg"),
-    "mu_y_vs_slip_angle": ("slip_angle_deg", "mu_y", "slip"),
-    "Mz_vs_slip": ("slip", "Mz_Nm", "slip_angle_deg"),
-    "Mz_vs_slip_angle": ("slip_angle_deg", "Mz_Nm", "slip"),
-}
-
-# Viridis at 9 evenly spaced stops (matplotlib's table), for colouring without matplotlib.
-_VIRIDIS = np.array([
-    [68, 1, 84], [71, 44, 122], [59, 81, 139], [44, 113, 142], [33, 144, 141],
-    [39, 173, 129], [92, 200, 99], [170, 220, 50], [253, 231, 37]], dtype=float)
+# Quantities of a sweep: (view name, quantities).
+_CURVE_VIEWS = (("friction coefficient", ("mu_x", "mu_y")), ("forces (N)", ("Fx_N", "Fy_N", "Fz_N")),
+                ("aligning moment Mz (N m)", ("Mz_Nm",)))
+_INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
+_WHITE = [255, 255, 255]
 
 
 def stress_colors(values: np.ndarray, scale: float) -> np.ndarray:
     """RGB uint8 (N, 3): viridis of values / scale clipped to [0, 1]."""
-    f = np.clip(np.asarray(values, float) / scale if scale > 0 else np.zeros(np.shape(values)), 0.0, 1.0)
-    stops = np.linspace(0.0, 1.0, len(_VIRIDIS))
-    return np.stack([np.interp(f, stops, _VIRIDIS[:, c]) for c in range(3)], axis=-1).round().astype(np.uint8)
+    v = np.asarray(values, float) if scale > 0 else np.zeros(np.shape(values))
+    return colormap(v, 0.0, scale if scale > 0 else 1.0)[..., :3]
+
+
+def roundoff_scale(name: str, force_scale_N: float) -> float:
+    """The magnitude a quantity named `name` would have if it were real (for `is_roundoff`):
+    the largest load for forces (_N), that times 1 m for moments (_Nm), 1 otherwise."""
+    if name.endswith("_Nm"):
+        return force_scale_N
+    if name.endswith("_N"):
+        return force_scale_N
+    return 1.0
+
+
+def slip_timeline(name: str, values) -> tuple[str, float]:
+    """(time line name, factor) for a sequence time line of slip or slip angle values:
+    the coarsest of percent / permille / 1e-4 (slip) or deg / 0.1 deg / 0.01 deg (slip
+    angle) in which every value is an integer."""
+    v = np.asarray(list(values), float)
+    if name == "slip":
+        options = (("slip_percent", 100.0), ("slip_permille", 1e3), ("slip_1e-4", 1e4), ("slip_1e-6", 1e6))
+    else:
+        options = (("slip_angle_deg", 1.0), ("slip_angle_0.1deg", 10.0), ("slip_angle_0.01deg", 100.0),
+                   ("slip_angle_1e-4deg", 1e4))
+    for tl, f in options:
+        if np.all(np.abs(v * f - np.round(v * f)) < 1e-6):
+            return tl, f
+    return options[-1]
 
 
 @runtime_checkable
@@ -137,7 +170,10 @@ class NullRecorder:
     def log_snapshot_file(self, path, point=None, t=None):
         pass
 
-    def log_snapshot_arrays(self, t, x0, y0, ux, uy, tread=None, point=None, dx_m=None, pitch_m=None):
+    def log_snapshot_arrays(self, t, x0, y0, ux, uy, tread=None, point=None, dx_m=None, pitch_m=None, **kw):
+        pass
+
+    def set_points(self, points):
         pass
 
     def log_step(self, t, row, data=None, element=None):
@@ -170,18 +206,23 @@ class RerunRecorder:
     """Write a run or sweep to a Rerun .rrd file through its own recording stream.
 
     path: the .rrd file (its folder is made); kind: "vehicle" or "sweep"
-    (chooses the default blueprint); snapshot_dt: sim time between lattice
-    snapshots logged by `log_step` (s; None: none); magnification: factor on
-    the body displacement in ``lattice/deformed``; checkpoint_s, chunk_rows:
-    see the module docstring; wheel_axis: the wheel's spin axis in its body
-    frame; recording_name: shown by the viewer (default: the file's stem).
+    (chooses the blueprint); snapshot_dt: sim time between lattice snapshots
+    logged by `log_step` (s; None: none); checkpoint_s, chunk_rows: see the
+    module docstring; wheel_axis: the wheel's spin axis in its body frame;
+    force_scale_m_per_N: arrow length per newton in the 3D view;
+    recording_name: shown by the viewer (default: the file's stem).
+    `magnification` is accepted for older callers and ignored (the lattice
+    is drawn as images of the displacement now).
     """
+
+    kinds = ("vehicle", "sweep")
 
     def __init__(self, path: str | os.PathLike, application_id: str = "mjtire", kind: str = "vehicle", *,
                  snapshot_dt: float | None = 0.02, magnification: float = 10.0, checkpoint_s: float = 0.1,
-                 chunk_rows: int = 500, wheel_axis=(0.0, 1.0, 0.0), recording_name: str | None = None):
-        if kind not in ("vehicle", "sweep"):
-            raise ValueError(f"kind must be 'vehicle' or 'sweep', got {kind!r}")
+                 chunk_rows: int = 500, wheel_axis=(0.0, 1.0, 0.0), recording_name: str | None = None,
+                 force_scale_m_per_N: float = 1e-4):
+        if kind not in self.kinds:
+            raise ValueError(f"kind must be one of {', '.join(map(repr, self.kinds))}, got {kind!r}")
         import rerun as rr
 
         self._rr = rr
@@ -191,6 +232,7 @@ class RerunRecorder:
         self.magnification = float(magnification)
         self.checkpoint_s = float(checkpoint_s)
         self.chunk_rows = int(chunk_rows)
+        self.force_scale = float(force_scale_m_per_N)
         self.wheel_axis = np.asarray(wheel_axis, float) / np.linalg.norm(wheel_axis)
         self.recording_id = str(uuid.uuid4())
         self.closed = False
@@ -200,99 +242,86 @@ class RerunRecorder:
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.rec = rr.RecordingStream(application_id, recording_id=self.recording_id)
         self.rec.set_log_time_enabled(False)
-        self.rec.save(str(self.path), default_blueprint=self._blueprint())
+        self.rec.save(str(self.path))  # the blueprint follows at close(), built from the contents
         self.rec.send_recording_name(recording_name or self.path.stem)
         self._series: dict[str, tuple[list[float], list[float]]] = {}
+        self._max_abs: dict[str, float] = {}  # entity -> largest |value| logged (for the blueprint)
+        self._has: set[str] = set()  # entities (or groups) that hold data
         self._poses: tuple[list[float], list, list] = ([], [], [])
+        self._arrows: tuple[list[float], list, list] = ([], [], [])
         self._block: dict[str, tuple[list[float], list[float]]] = {}
         self._buffered = 0
         self._last_checkpoint_t: float | None = None
         self._next_snapshot_t: float | None = None
         self._column: tuple[int, int] | None = None
-        self._stress_scale = 0.0
-        self._points_sent = 0
+        self._window: dict[str, float] = {}
+        self._points: dict[int, tuple[float, float]] = {}
+        self._timelines: dict[str, tuple[str, float]] = {}
+        self._primary: str | None = None
+        self._curve_groups: dict[str, list[str]] = {}
+        self._curves_sent = 0
         self._snapshots = 0
         self._wheel_logged = False
+        self._first_pose: np.ndarray | None = None
+        self._radius = 0.3
+        self._x_range = [math.inf, -math.inf]
         self._log_static()
 
     # -- setup -------------------------------------------------------------
-    def _blueprint(self):
-        import rerun.blueprint as rrb
-
-        if self.kind == "sweep":
-            curves = [rrb.Spatial2DView(origin=f"/curves/{name}", name=name) for name in _CURVES]
-            return rrb.Blueprint(
-                rrb.Vertical(
-                    rrb.Horizontal(*curves[:2]),
-                    rrb.Horizontal(curves[2], curves[3],
-                                   rrb.TimeSeriesView(origin="/curve", name="curve by point")),
-                    rrb.Horizontal(rrb.Spatial2DView(origin="/lattice", name="lattice snapshot"),
-                                   rrb.Spatial2DView(origin="/footprint", name="footprint stress")),
-                ),
-                rrb.TimePanel(timeline="point"),
-                collapse_panels=False,
-            )
-        series = [rrb.TimeSeriesView(origin="/timeseries", name=name, contents=[f"/timeseries/{c}" for c in cols])
-                  for name, cols in _SERIES_VIEWS]
-        return rrb.Blueprint(
-            rrb.Horizontal(
-                rrb.Vertical(rrb.Grid(*series), rrb.TimeSeriesView(origin="/tread_block", name="one tread block",
-                                                                   contents=["/tread_block/stress_x_Pa",
-                                                                             "/tread_block/stress_y_Pa"]),
-                             row_shares=[3, 1]),
-                rrb.Vertical(rrb.Spatial3DView(origin="/world", name="wheel"),
-                             rrb.Spatial2DView(origin="/lattice", name="lattice snapshot"),
-                             rrb.Spatial2DView(origin="/footprint", name="footprint stress (|sigma|)")),
-                column_shares=[3, 2],
-            ),
-            rrb.TimePanel(timeline="sim_time"),
-        )
-
     def _log_static(self):
         rr, rec = self._rr, self.rec
-        rec.log("lattice/about", rr.TextDocument(
-            f"Body blocks in footprint coordinates (m): x along the heading, 0 at the footprint centre; "
-            f"y across.  Grey: undeformed; blue: undeformed + {self.magnification:g} x displacement."),
-            static=True)
-        rec.log("lattice/undeformed", rr.Points2D.from_fields(colors=[[160, 160, 160]]), static=True)
-        rec.log("lattice/deformed", rr.Points2D.from_fields(colors=[[31, 119, 180]]), static=True)
         if self.kind == "vehicle":
-            for _, cols in _SERIES_VIEWS:
-                for c in cols:
-                    rec.log(f"timeseries/{c}", rr.SeriesLines(names=[c]), static=True)
+            for row in _SERIES_VIEWS:
+                for _, cols, _ in row:
+                    for c in cols:
+                        rec.log(f"timeseries/{c}", rr.SeriesLines(names=[c]), static=True)
             for c in ("stress_x_Pa", "stress_y_Pa"):
                 rec.log(f"tread_block/{c}", rr.SeriesLines(names=[c]), static=True)
             rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-            rec.log("world/ground", rr.Boxes3D(centers=[[25.0, 0.0, -0.005]], half_sizes=[[30.0, 2.0, 0.005]],
-                                               colors=[[120, 120, 120]], fill_mode="solid"), static=True)
 
-    def _log_wheel_shape(self, radius: float, width: float):
+    def _log_wheel_shape(self, entity: str, radius: float, width: float):
+        """A tire (dark cylinder), a rim (grey, 0.6 R) and five spokes, one orange (the marker
+        that shows rotation), in the wheel body's frame (spin axis `self.wheel_axis`)."""
         rr = self._rr
         a = self.wheel_axis
-        # Two unit vectors spanning the wheel's plane.
         e1 = np.cross(a, [0.0, 0.0, 1.0] if abs(a[2]) < 0.9 else [1.0, 0.0, 0.0])
         e1 /= np.linalg.norm(e1)
         e2 = np.cross(a, e1)
-        phi = np.linspace(0.0, 2 * math.pi, 73)
-        circle = radius * (np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2)
-        strips = [circle + 0.5 * width * a, circle - 0.5 * width * a]
-        for k in range(4):
-            d = math.cos(k * math.pi / 4) * e1 + math.sin(k * math.pi / 4) * e2
-            strips.append(np.stack([-radius * d, radius * d]))
         z = np.array([0.0, 0.0, 1.0])
         axis = np.cross(z, a)
         angle = math.degrees(math.acos(np.clip(a @ z, -1, 1)))
         rot = rr.RotationAxisAngle(axis=axis / np.linalg.norm(axis) if np.linalg.norm(axis) > 1e-9 else [1, 0, 0],
                                    degrees=angle)
-        self.rec.log("world/wheel/shape", rr.Cylinders3D(lengths=[width], radii=[radius], rotation_axis_angles=[rot],
-                                                         colors=[[40, 40, 40]], fill_mode="solid"), static=True)
-        self.rec.log("world/wheel/spokes", rr.LineStrips3D(strips, colors=[[230, 120, 30]], radii=0.005), static=True)
+        self.rec.log(f"{entity}/shape", rr.Cylinders3D(lengths=[width], radii=[radius], rotation_axis_angles=[rot],
+                                                       colors=[[35, 35, 35]], fill_mode="solid"), static=True)
+        self.rec.log(f"{entity}/rim", rr.Cylinders3D(lengths=[1.04 * width], radii=[0.6 * radius],
+                                                     rotation_axis_angles=[rot], colors=[[170, 170, 175]],
+                                                     fill_mode="solid"), static=True)
+        side = 0.53 * width * a
+        spokes, colors = [], []
+        for k in range(5):
+            d = math.cos(2 * math.pi * k / 5) * e1 + math.sin(2 * math.pi * k / 5) * e2
+            for s in (1.0, -1.0):
+                spokes.append(np.stack([s * side, s * side + 0.95 * radius * d]))
+                colors.append([240, 120, 20] if k == 0 else [90, 90, 95])
+        self.rec.log(f"{entity}/spokes", rr.LineStrips3D(spokes, colors=colors, radii=0.02 * radius), static=True)
+
+    def _log_road(self, y_half_m: float = 2.0):
+        """The road under the run (static, at close): a grey strip with dashed lane marks."""
+        rr = self._rr
+        x0, x1 = self._x_range
+        if not math.isfinite(x0):
+            return
+        x0, x1 = x0 - 5.0, x1 + 5.0
+        self.rec.log("world/road", rr.Boxes3D(centers=[[0.5 * (x0 + x1), 0.0, -0.01]],
+                                              half_sizes=[[0.5 * (x1 - x0), y_half_m, 0.01]],
+                                              colors=[[105, 105, 110]], fill_mode="solid"), static=True)
+        dashes = [[[x, y, 0.002], [x + 1.0, y, 0.002]] for x in np.arange(math.floor(x0), x1, 3.0)
+                  for y in (-0.8 * y_half_m, 0.8 * y_half_m)]
+        self.rec.log("world/road/marks", rr.LineStrips3D(dashes, colors=[[235, 235, 235]], radii=0.03), static=True)
 
     # -- time runs ---------------------------------------------------------
-    def log_step(self, t: float, row: dict, data: Any = None, element: Any = None) -> None:
-        """One output step: the row's columns as scalars; wheel pose, tread block and
-        snapshots when `data` and `element` (with `.tire`, `.body_id`) are given."""
-        t = float(t)
+    def _add_series(self, t: float, row: dict, prefix: str = "") -> None:
         for k, v in row.items():
             if k == "t_s":
                 continue
@@ -300,9 +329,15 @@ class RerunRecorder:
                 v = float(v)
             except (TypeError, ValueError):
                 continue
-            ts, vs = self._series.setdefault(k, ([], []))
+            ts, vs = self._series.setdefault(prefix + k, ([], []))
             ts.append(t)
             vs.append(v)
+
+    def log_step(self, t: float, row: dict, data: Any = None, element: Any = None) -> None:
+        """One output step: the row's columns as scalars; wheel pose, force arrow, tread
+        block and snapshots when `data` and `element` (with `.tire`, `.body_id`) are given."""
+        t = float(t)
+        self._add_series(t, row)
         tire = getattr(element, "tire", None)
         body_id = getattr(element, "body_id", None)
         if data is not None and body_id is not None:
@@ -312,15 +347,25 @@ class RerunRecorder:
                     ax = np.asarray(model.jnt_axis[jid], float)
                     if np.linalg.norm(ax) > 0:
                         self.wheel_axis = ax / np.linalg.norm(ax)
-                radius = tire.rolling_radius_m if tire is not None else 0.3
+                self._radius = tire.rolling_radius_m if tire is not None else 0.3
                 width = tire.params.lattice.tread_width_m if tire is not None else 0.2
-                self._log_wheel_shape(radius, width)
+                self._log_wheel_shape("world/wheel", self._radius, width)
                 self._wheel_logged = True
             pt, pp, pq = self._poses
+            pos = np.array(data.xpos[body_id], float)
+            if self._first_pose is None:
+                self._first_pose = pos.copy()
+            self._x_range = [min(self._x_range[0], pos[0]), max(self._x_range[1], pos[0])]
             pt.append(t)
-            pp.append(np.array(data.xpos[body_id], float))
+            pp.append(pos)
             w, x, y, z = np.asarray(data.xquat[body_id], float)
             pq.append((x, y, z, w))
+            last = getattr(element, "last", None)
+            if last is not None and hasattr(last, "force_world_N"):
+                at, ao, av = self._arrows
+                at.append(t)
+                ao.append(np.asarray(last.kinematics.contact_m, float))
+                av.append(self.force_scale * np.asarray(last.force_world_N, float))
         if tire is not None:
             self._log_block(t, tire)
             if self.snapshot_dt is not None:
@@ -330,6 +375,9 @@ class RerunRecorder:
                     self.log_snapshot(t, tire)
                     self._next_snapshot_t += self.snapshot_dt * max(1, math.floor((t - self._next_snapshot_t)
                                                                                   / self.snapshot_dt) + 1)
+        self._step_done(t)
+
+    def _step_done(self, t: float) -> None:
         self._buffered += 1
         if self._last_checkpoint_t is None:
             self._last_checkpoint_t = t
@@ -364,21 +412,36 @@ class RerunRecorder:
             ts.append(t)
             vs.append(float(v))
 
+    # -- snapshots ---------------------------------------------------------
+    def _set_snapshot_time(self, t: float, point: int | None) -> None:
+        rec = self.rec
+        rec.set_time("sim_time", duration=float(t))
+        if self.kind == "sweep":
+            i = int(point if point is not None else self._snapshots)
+            rec.set_time("point", sequence=i)
+            if i in self._points:
+                for name, v in zip(("slip", "slip_angle_deg"), self._points[i]):
+                    tl, f = self._timelines[name]
+                    rec.set_time(tl, sequence=int(round(v * f)))
+
     def log_snapshot(self, t: float, tire: Any, point: int | None = None) -> None:
-        """The lattice (undeformed, deformed) and the footprint stresses at time t
-        (and, in a sweep, at sweep point `point`; default: the count of snapshots so far)."""
+        """The lattice and the footprint stresses at time t (and, in a sweep, at sweep
+        point `point`; default: the count of snapshots so far)."""
         pos, u = tire.block_positions(), tire.body_displacement()
-        dx = float(getattr(getattr(tire, "body", None), "dx_m", 0.0)) or None
         pitch = float(getattr(getattr(tire, "tread", None), "pitch_m", 0.0)) or None
-        self.log_snapshot_arrays(t, pos[0], pos[1], u[0], u[1], tire.tread_snapshot(), point=point, dx_m=dx,
-                                 pitch_m=pitch)
+        dy = getattr(getattr(tire, "body", None), "dy_row_m", None)
+        row_y = getattr(getattr(tire, "footprint", None), "row_y_m", None)
+        self.log_snapshot_arrays(t, pos[0], pos[1], u[0], u[1], tire.tread_snapshot(), point=point, pitch_m=pitch,
+                                 dy_row_m=dy, row_y_m=row_y)
 
     def log_snapshot_file(self, path: str | os.PathLike, point: int | None = None, t: float | None = None) -> None:
-        """A snapshot saved as an npz (x0, y0, ux, uy; optionally the tread columns x_m, y_m,
-        stress_x_Pa, stress_y_Pa, pressure_Pa and t_s), e.g. a sweep's DIR/snapshot_<i>.npz."""
+        """A snapshot saved as an npz (x0, y0, ux, uy; optionally the tread columns x_m, y_m, row,
+        stress_x_Pa, stress_y_Pa, pressure_Pa, sliding_speed_mps and t_s), e.g. a sweep's
+        DIR/snapshot_<i>.npz."""
         with np.load(path) as z:
             a = {k: z[k] for k in z.files}
-        tread = {k: a[k] for k in ("x_m", "y_m", "stress_x_Pa", "stress_y_Pa", "pressure_Pa") if k in a}
+        keys = ("x_m", "y_m", "row", "stress_x_Pa", "stress_y_Pa", "pressure_Pa", "sliding_speed_mps")
+        tread = {k: a[k] for k in keys if k in a}
         if point is None:
             digits = "".join(c for c in Path(path).stem if c.isdigit())
             point = int(digits) if digits else None
@@ -386,74 +449,222 @@ class RerunRecorder:
         self.log_snapshot_arrays(t, a["x0"], a["y0"], a["ux"], a["uy"], tread if "x_m" in tread else None, point)
 
     def log_snapshot_arrays(self, t: float, x0, y0, ux, uy, tread: dict | None = None, point: int | None = None,
-                            dx_m: float | None = None, pitch_m: float | None = None) -> None:
+                            dx_m: float | None = None, pitch_m: float | None = None, dy_row_m=None,
+                            row_y_m=None) -> None:
         """`log_snapshot` from arrays: block positions x0, y0 and displacement ux, uy (m,
-        any equal shapes) and the `Tire.tread_snapshot()` dict (or None)."""
+        (nx, ny) arrays) and the `Tire.tread_snapshot()` dict (or None)."""
         rr, rec = self._rr, self.rec
-        rec.set_time("sim_time", duration=float(t))
-        if self.kind == "sweep":
-            rec.set_time("point", sequence=int(point if point is not None else self._snapshots))
+        self._set_snapshot_time(t, point)
         self._snapshots += 1
-        x0 = np.c_[np.ravel(x0), np.ravel(y0)]
-        u = np.c_[np.ravel(ux), np.ravel(uy)]
-        if dx_m is None:
-            xs = np.unique(np.round(x0[:, 0], 9))
-            dx_m = float(np.median(np.diff(xs))) if len(xs) > 1 else 0.02
-        rec.log("lattice/undeformed", rr.Points2D(x0, radii=0.25 * dx_m))
-        rec.log("lattice/deformed", rr.Points2D(x0 + self.magnification * u, radii=0.25 * dx_m))
-        rec.log("lattice/max_body_displacement_m", rr.Scalars(float(np.max(np.hypot(u[:, 0], u[:, 1])))))
-        if tread is not None:
-            mag = np.hypot(tread["stress_x_Pa"], tread["stress_y_Pa"])
-            if len(mag):
-                self._stress_scale = max(self._stress_scale, float(mag.max()))
-            pts = np.c_[tread["x_m"], tread["y_m"]]
-            if pitch_m is None:
-                xs = np.unique(np.round(pts[:, 0], 9))
-                pitch_m = float(np.median(np.diff(xs))) if len(xs) > 1 else 0.005
-            rec.log("footprint/stress", rr.Points2D(pts, colors=stress_colors(mag, self._stress_scale),
-                                                    radii=0.45 * pitch_m))
-            rec.log("footprint/stress_scale_Pa", rr.Scalars(self._stress_scale))
-            rec.log("footprint/stress_Pa", rr.Scalars(float(mag.max()) if len(mag) else 0.0))
-            if "pressure_Pa" in tread:
-                p = tread["pressure_Pa"]
-                rec.log("footprint/pressure_Pa", rr.Scalars(float(np.max(p)) if len(p) else 0.0))
+        x0, y0, ux, uy = (np.asarray(a, float) for a in (x0, y0, ux, uy))
+        if x0.ndim == 1:  # flattened arrays: one row of blocks
+            x0, y0, ux, uy = (a[:, None] for a in (x0, y0, ux, uy))
+        pics = lattice_pictures(x0, y0, ux, uy, dy_row_m)
+        for pic in pics:
+            self._log_picture("lattice", pic)
+        rec.log("lattice/max_body_displacement_m", rr.Scalars(float(np.max(np.hypot(ux, uy)))))
+        self._has.add("lattice")
+        if tread is not None and len(tread.get("x_m", ())):
+            self._log_footprint("footprint", tread, pitch_m, row_y_m, lattice=pics)
         rec.reset_time()
 
+    def _log_picture(self, prefix: str, pic) -> None:
+        rr, rec = self._rr, self.rec
+        e = f"{prefix}/{pic.name}"
+        rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
+        rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+        bar, pos, texts = colorbar(pic)
+        rec.log(f"{e}_scale", rr.Transform3D(translation=[*bar.origin_m, 0.0], scale=[*bar.pixel_m, 1.0]))
+        rec.log(f"{e}_scale/image", rr.Image(bar.rgba, color_model="RGBA"))
+        title = {"u_x": "u_x (mm): body displacement along the heading, unrolled (footprint boxed)",
+                 "u_y": "u_y (mm): lateral body displacement",
+                 "pressure": "normal pressure (kPa)",
+                 "shear": "friction stress |sigma| (kPa); white dots: sliding"}.get(pic.name, pic.name)
+        w, _ = pic.size_m
+        rec.log(f"{e}_labels", rr.Points2D([*pos, (pic.origin_m[0], pic.origin_m[1] - 0.02 * w)],
+                                            labels=[*texts, title], radii=1e-4, colors=[_WHITE] * 3,
+                                            show_labels=True))
+
+    def _log_footprint(self, prefix: str, tread: dict, pitch_m, row_y_m, lattice=None) -> None:
+        rr, rec = self._rr, self.rec
+        xs = np.asarray(tread["x_m"], float)
+        if pitch_m is None:
+            u = np.unique(np.round(xs, 9))
+            pitch_m = float(np.median(np.diff(u))) if len(u) > 1 else 0.005
+        if "row" not in tread:  # older npz files: rows from the lateral positions
+            ys = np.asarray(tread["y_m"], float)
+            uy = np.unique(np.round(ys, 9))
+            tread = {**tread, "row": np.searchsorted(uy, np.round(ys, 9))}
+            row_y_m = uy if row_y_m is None else row_y_m
+        if row_y_m is None:
+            row_y_m = np.unique(np.round(np.asarray(tread["y_m"], float), 9))
+        half = float(np.max(np.abs(xs)))
+        if prefix not in self._window:  # fixed over the run, so that frames line up
+            self._window[prefix] = max(1.3 * half, 4 * pitch_m)
+        pics, sliding = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix])
+        for pic in pics:
+            self._log_picture(prefix, pic)
+        rec.log(f"{prefix}/shear/sliding", rr.Points2D(sliding, radii=0.2 * pitch_m, colors=[_WHITE]))
+        p = np.asarray(tread.get("pressure_Pa", []), float)
+        mag = np.hypot(np.asarray(tread["stress_x_Pa"], float), np.asarray(tread["stress_y_Pa"], float))
+        rec.log(f"{prefix}/pressure_Pa", rr.Scalars(float(p.max()) if len(p) else 0.0))
+        rec.log(f"{prefix}/stress_Pa", rr.Scalars(float(mag.max()) if len(mag) else 0.0))
+        self._has.add(prefix)
+        if lattice:  # the footprint's extent boxed on the lattice images
+            ry = np.asarray(row_y_m, float)
+            wrow = float(np.median(np.diff(ry))) if len(ry) > 1 else 0.03
+            y0, y1 = -(ry.max() + 0.5 * wrow), -(ry.min() - 0.5 * wrow)
+            lo, hi = float(xs.min()) - 0.5 * pitch_m, float(xs.max()) + 0.5 * pitch_m
+            boxes = []
+            for pic in lattice:
+                dy = pic.origin_m[1] - lattice[0].origin_m[1]
+                boxes.append([[lo, y0 + dy], [hi, y0 + dy], [hi, y1 + dy], [lo, y1 + dy], [lo, y0 + dy]])
+            rec.log("lattice/footprint", rr.LineStrips2D(boxes, colors=[[0, 0, 0]], radii=0.003))
+
     # -- sweeps ------------------------------------------------------------
+    def set_points(self, points) -> None:
+        """The sweep's grid: {point index: (slip, slip angle in deg)} (before any snapshot)."""
+        self._points = {int(i): (float(s), float(a)) for i, (s, a) in dict(points).items()}
+        self._choose_timelines([p[0] for p in self._points.values()], [p[1] for p in self._points.values()])
+
+    def _choose_timelines(self, slips, angles) -> None:
+        self._timelines = {"slip": slip_timeline("slip", slips), "slip_angle_deg": slip_timeline("alpha", angles)}
+        varies = {k: len(set(np.round(v, 12))) > 1 for k, v in (("slip", slips), ("slip_angle_deg", angles))}
+        self._primary = "slip" if varies["slip"] or not varies["slip_angle_deg"] else "slip_angle_deg"
+
     def log_curve(self, rows: list[dict]) -> None:
         """A sweep's points so far (curve.csv rows, in order); call it again with the
-        grown list: new points are appended on ``point``, the strips replaced."""
+        grown list: the curves are re-sent whole (a sweep has at most a few hundred points)."""
         rr, rec = self._rr, self.rec
-        rows = list(rows)
-        new = rows[self._points_sent:]
-        if new:
-            keys = [k for k in new[0] if _is_number(new[0][k])]
-            idx = np.arange(self._points_sent, len(rows))
-            for k in keys:
-                vals = np.array([float(r.get(k, math.nan)) for r in new])
-                rec.send_columns(f"curve/{k}", indexes=[rr.TimeColumn("point", sequence=idx)],
-                                 columns=rr.Scalars.columns(scalars=vals))
-            self._points_sent = len(rows)
-        for name, (xk, yk, gk) in _CURVES.items():
-            if not rows or xk not in rows[0] or yk not in rows[0]:
+        rows = [r for r in rows if _is_number(r.get("slip")) and _is_number(r.get("slip_angle_deg"))]
+        if not rows:
+            return
+        slips = [float(r["slip"]) for r in rows]
+        angles = [float(r["slip_angle_deg"]) for r in rows]
+        if not self._timelines or any(not _on_timeline(v, self._timelines[k][1])
+                                      for k, vs in (("slip", slips), ("slip_angle_deg", angles)) for v in vs):
+            self._choose_timelines(slips, angles)
+        others = [k for k in _INPUTS if k != self._primary and k in rows[0]]
+        varying = [k for k in others if len({float(r[k]) for r in rows}) > 1]
+        groups: dict[tuple, list[int]] = {}
+        for i, r in enumerate(rows):
+            groups.setdefault(tuple(float(r[k]) for k in varying), []).append(i)
+        f_scale = max([abs(float(r.get("Fz_N", 0.0))) for r in rows] + [1.0])
+        idx = np.array([int(r.get("index", i)) for i, r in enumerate(rows)])
+        tl_s, f_s = self._timelines["slip"]
+        tl_a, f_a = self._timelines["slip_angle_deg"]
+        self._curve_groups = {}
+        for q in [q for _, qs in _CURVE_VIEWS for q in qs]:
+            if q not in rows[0]:
                 continue
-            x = np.array([float(r[xk]) for r in rows])
-            if len(x) < 2 or np.ptp(x) == 0:
+            vals = np.array([float(r[q]) if _is_number(r.get(q)) else math.nan for r in rows])
+            self._max_abs[f"curves/{q}"] = float(np.nanmax(np.abs(vals))) if np.any(np.isfinite(vals)) else 0.0
+            if is_roundoff(vals, roundoff_scale(q, f_scale)):
                 continue
-            y = np.array([float(r[yk]) for r in rows])
-            g = np.array([float(r.get(gk, 0.0)) for r in rows])
-            strips, labels = [], []
-            for gv in dict.fromkeys(g.tolist()):
-                m = g == gv
-                if m.sum() >= 2:
-                    strips.append(np.c_[x[m], y[m]])
-                    labels.append(f"{gk} = {gv:g}")
-            if not strips:
-                continue
-            rec.log(f"curves/{name}", rr.Transform3D(scale=[1.0, -1.0, 1.0]), static=True)
-            rec.log(f"curves/{name}/line", rr.LineStrips2D(strips, labels=labels), static=True)
-            rec.log(f"curves/{name}/points", rr.Points2D(np.c_[x, y], radii=0.004), static=True)
+            for key, members in groups.items():
+                m = np.array(members)
+                label = ", ".join(_group_label(k, v) for k, v in zip(varying, key))
+                e = f"curves/{q}" + (f"/{_entity_safe(label)}" if label else "")
+                if e not in self._has:
+                    rec.log(e, rr.SeriesLines(names=[f"{q} ({label})" if label else q]), static=True)
+                    rec.log(e, rr.SeriesPoints(names=[f"{q} ({label})" if label else q], marker_sizes=2.5),
+                            static=True)
+                rec.send_columns(e, indexes=[rr.TimeColumn("point", sequence=idx[m]),
+                                             rr.TimeColumn(tl_s, sequence=np.round(np.array(slips)[m] * f_s)
+                                                           .astype(np.int64)),
+                                             rr.TimeColumn(tl_a, sequence=np.round(np.array(angles)[m] * f_a)
+                                                           .astype(np.int64))],
+                                 columns=rr.Scalars.columns(scalars=vals[m]))
+                self._has.add(e)
+                self._curve_groups.setdefault(q, []).append(e)
         self.flush()
+
+    # -- blueprint -----------------------------------------------------------
+    def views(self) -> list[tuple[str, str, list[str]]]:
+        """The blueprint's views as (name, kind, entities): kind "series", "3d" or "2d";
+        entities are those the view shows (each holds data)."""
+        out: list[tuple[str, str, list[str]]] = []
+        if self.kind == "sweep":
+            x = {"slip": "slip", "slip_angle_deg": "slip angle"}.get(self._primary or "slip")
+            tl = self._timelines.get(self._primary or "slip", ("", 1.0))[0]
+            for name, qs in _CURVE_VIEWS:
+                ents = [e for q in qs for e in self._curve_groups.get(q, [])]
+                if ents:
+                    out.append((f"{name} vs {x} (x: {tl})", "series", ents))
+        else:
+            fz = max([self._max_abs.get(f"timeseries/{c}", 0.0) for c in ("Fz_N",)] + [1.0])
+            for row in _SERIES_VIEWS:
+                for name, cols, _ in row:
+                    ents = [f"timeseries/{c}" for c in cols if f"timeseries/{c}" in self._max_abs
+                            and not is_roundoff([self._max_abs[f"timeseries/{c}"]], roundoff_scale(c, fz))]
+                    if ents:
+                        out.append((name, "series", ents))
+            if "tread_block/stress_x_Pa" in self._max_abs:
+                out.append(("one tread block: shear stress (Pa)", "series",
+                            ["tread_block/stress_x_Pa", "tread_block/stress_y_Pa"]))
+            if self._wheel_logged:
+                out.append(("wheel", "3d", ["world/wheel", "world/wheel/shape"]
+                            + (["world/force"] if "world/force" in self._has else [])))
+        if "lattice" in self._has:
+            out.append(("lattice: body displacement (mm)", "2d", ["lattice/u_x/image", "lattice/u_y/image"]))
+        if "footprint" in self._has:
+            out.append(("footprint: pressure and friction stress (kPa)", "2d",
+                        ["footprint/pressure/image", "footprint/shear/image"]))
+        return out
+
+    def _series_view(self, name: str, ents: list[str], corner: str | None = None):
+        import rerun.blueprint as rrb
+
+        legend = rrb.PlotLegend(corner=corner, visible=True) if len(ents) > 1 and corner else \
+            rrb.PlotLegend(visible=len(ents) > 1)
+        return rrb.TimeSeriesView(origin="/", contents=[f"/{e}" for e in ents], name=name, plot_legend=legend)
+
+    def _blueprint(self):
+        import rerun.blueprint as rrb
+
+        views = {name: (kind, ents) for name, kind, ents in self.views()}
+
+        def spatial(name):
+            kind, ents = views[name]
+            root = "/" + ents[0].split("/")[0]
+            return rrb.Spatial2DView(origin=root, name=name)
+
+        pics = [spatial(n) for n, (k, _) in views.items() if k == "2d"]
+        if self.kind == "sweep":
+            plots = [self._series_view(n, e, "RightBottom") for n, (k, e) in views.items() if k == "series"]
+            rows = [rrb.Horizontal(*plots)] if plots else []
+            if pics:
+                rows.append(rrb.Horizontal(*pics))
+            tl = self._timelines.get(self._primary or "slip", ("point",))[0] if plots else "point"
+            return rrb.Blueprint(rrb.Vertical(*rows) if rows else rrb.TextDocumentView(origin="/"),
+                                 rrb.TimePanel(timeline=tl), collapse_panels=False)
+        rows = []
+        for row in _SERIES_VIEWS:
+            cells = [self._series_view(name, views[name][1], corner) for name, _, corner in row if name in views]
+            if cells:
+                rows.append(rrb.Horizontal(*cells))
+        tb = "one tread block: shear stress (Pa)"
+        if tb in views:
+            rows.append(self._series_view(tb, views[tb][1], "RightBottom"))
+        right = []
+        if "wheel" in views:
+            right.append(self._wheel_view())
+        right += pics
+        left = rrb.Vertical(*rows) if rows else None
+        parts = [p for p in (left, rrb.Vertical(*right) if right else None) if p is not None]
+        return rrb.Blueprint(rrb.Horizontal(*parts, column_shares=[3, 2][:len(parts)]) if parts else
+                             rrb.TextDocumentView(origin="/"), rrb.TimePanel(timeline="sim_time"))
+
+    def _wheel_view(self):
+        import rerun.blueprint as rrb
+
+        p0 = self._first_pose if self._first_pose is not None else np.zeros(3)
+        r = self._radius
+        eye = rrb.EyeControls3D(kind="Orbital", position=(p0 + np.array([-2.2 * r, -5.0 * r, 1.5 * r])).tolist(),
+                                look_target=(p0 - np.array([0.0, 0.0, 0.4 * r])).tolist(), eye_up=[0.0, 0.0, 1.0],
+                                tracking_entity="/world/wheel")
+        return rrb.Spatial3DView(origin="/world", name="wheel (force arrow at the contact point)", eye_controls=eye,
+                                 line_grid=rrb.LineGrid3D(visible=False))
 
     # -- checkpoints -------------------------------------------------------
     def flush(self) -> None:
@@ -461,11 +672,15 @@ class RerunRecorder:
         if self.closed:
             return
         rr, rec = self._rr, self.rec
-        for prefix, buf in (("timeseries", self._series), ("tread_block", self._block)):
+        for prefix, buf in (("timeseries/", self._series), ("tread_block/", self._block)):
             for k, (ts, vs) in buf.items():
                 if ts:
-                    rec.send_columns(f"{prefix}/{k}", indexes=[rr.TimeColumn("sim_time", duration=np.array(ts))],
-                                     columns=rr.Scalars.columns(scalars=np.array(vs)))
+                    e = prefix + k
+                    v = np.array(vs)
+                    rec.send_columns(e, indexes=[rr.TimeColumn("sim_time", duration=np.array(ts))],
+                                     columns=rr.Scalars.columns(scalars=v))
+                    m = float(np.nanmax(np.abs(v))) if np.any(np.isfinite(v)) else 0.0
+                    self._max_abs[e] = max(self._max_abs.get(e, 0.0), m)
                     ts.clear()
                     vs.clear()
         pt, pp, pq = self._poses
@@ -474,16 +689,35 @@ class RerunRecorder:
                              columns=rr.Transform3D.columns(translation=np.array(pp), quaternion=np.array(pq)))
             for a in self._poses:
                 a.clear()
+        at, ao, av = self._arrows
+        if at:
+            rec.send_columns("world/force", indexes=[rr.TimeColumn("sim_time", duration=np.array(at))],
+                             columns=rr.Arrows3D.columns(origins=np.array(ao), vectors=np.array(av)))
+            if "world/force" not in self._has:
+                rec.log("world/force", rr.Arrows3D.from_fields(colors=[[220, 40, 40]], radii=0.012), static=True)
+            self._has.add("world/force")
+            for a in self._arrows:
+                a.clear()
+        self._flush_more()
         self._buffered = 0
         rec.flush()
 
+    def _flush_more(self) -> None:
+        """Subclasses send their own buffers here."""
+
     def close(self) -> None:
-        """Final checkpoint, then write the footer and close the file."""
+        """Final checkpoint, the blueprint built from the contents, then the footer."""
         if self.closed:
             return
         self.flush()
+        self._finish()
+        self.rec.send_blueprint(self._blueprint(), make_active=True, make_default=True)
         self.rec.disconnect()
         self.closed = True
+
+    def _finish(self) -> None:
+        if self.kind == "vehicle" and self._wheel_logged:
+            self._log_road()
 
     def __enter__(self):
         return self
@@ -522,8 +756,27 @@ def _is_number(v) -> bool:
         return False
 
 
+def _on_timeline(v: float, factor: float) -> bool:
+    return abs(v * factor - round(v * factor)) < 1e-6
+
+
+def _group_label(key: str, v: float) -> str:
+    unit = {"slip": "", "slip_angle_deg": " deg", "speed_mps": " m/s", "load_N": " N"}[key]
+    name = {"slip": "slip", "slip_angle_deg": "alpha", "speed_mps": "v", "load_N": "Fz"}[key]
+    return f"{name} {v:g}{unit}"
+
+
+def _entity_safe(label: str) -> str:
+    return "".join(c if c.isalnum() else "_" for c in label.replace(".", "p").replace("-", "m")).strip("_")
+
+
 def make_recorder(path: str | os.PathLike | None, kind: str = "vehicle", **options) -> Recorder:
-    """`RerunRecorder(path)` when a path is given (e.g. from ``--rrd``), else a `NullRecorder`."""
+    """A recorder for ``--rrd``: `RerunRecorder(path)` (kind "car": `recording_car.CarRecorder`)
+    when a path is given, else a `NullRecorder`."""
     if path is None:
         return NullRecorder()
+    if kind == "car":
+        from .recording_car import CarRecorder
+
+        return CarRecorder(path, **options)
     return RerunRecorder(path, kind=kind, **options)

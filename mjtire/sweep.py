@@ -675,6 +675,8 @@ def sweep_main(args) -> int:
         from .recording import RerunRecorder
 
         recorder = RerunRecorder(args.rrd, kind="sweep")
+        if hasattr(recorder, "set_points"):  # the grid first, so that snapshots get the slip time lines
+            recorder.set_points({p.index: (p.slip, p.slip_angle_deg) for c in plan_points(spec) for p in c})
     try:
         result = run_sweep(spec, args.out, jobs=args.jobs, restart=bool(getattr(args, "restart", False)),
                            recorder=recorder, dask_address=getattr(args, "dask", None))
