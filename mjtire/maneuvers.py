@@ -770,9 +770,9 @@ def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=No
     car = Car(model, data, setup, scenario, base_dir)
     car.initial_state()
     est = setup.stop_time_s if setup.stop_time_s is not None else setup.initial_speed_mps / (0.8 * G) + 1.0
-    if recorder is not None:
-        raise ScenarioError("--rrd", "recording a car run is not supported yet")
-    arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, None,
+    if recorder is not None and hasattr(recorder, "bind"):
+        recorder.bind(car)  # a CarRecorder logs the car's bodies and four tires
+    arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, recorder,
                          progress)
     summary = car.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(car.columns, arr, summary, None)

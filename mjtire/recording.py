@@ -94,7 +94,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from .recording_images import colorbar, colormap, footprint_pictures, is_roundoff, lattice_pictures
+from .recording_images import colorbar, colormap, footprint_pictures, is_roundoff, lattice_pictures, nice_ceil
 
 __all__ = ["Recorder", "NullRecorder", "RerunRecorder", "record_loop", "make_recorder", "stress_colors",
            "TIMESERIES_COLUMNS", "slip_timeline"]
@@ -106,13 +106,15 @@ TIMESERIES_COLUMNS = ("t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "F
 # Plots of a vehicle run, in rows of two: (name, entities under timeseries/, legend corner or None).
 _SERIES_VIEWS = (
     (("speeds (m/s)", ("v_c_mps", "v_R_mps"), "RightTop"), ("slip", ("slip",), None)),
-    (("brake torque (N m)", ("brake_torque_Nm", "brake_command_Nm"), "RightBottom"), ("mu_eff = -Fx/Fz", ("mu_eff",), None)),
-    (("forces (N)", ("Fx_N", "Fy_N", "Fz_N"), "RightBottom"), ("aligning moment Mz (N m)", ("Mz_Nm",), None)),
+    (("brake torque (N m)", ("brake_torque_Nm",), None), ("mu_eff = -Fx/Fz", ("mu_eff",), None)),
+    (("forces (N)", ("Fx_N", "Fy_N", "Fz_N"), "RightTop"), ("aligning moment Mz (N m)", ("Mz_Nm",), None)),
 )
 
 # Quantities of a sweep: (view name, quantities).
 _CURVE_VIEWS = (("friction coefficient", ("mu_x", "mu_y")), ("forces (N)", ("Fx_N", "Fy_N", "Fz_N")),
                 ("aligning moment Mz (N m)", ("Mz_Nm",)))
+LATTICE_VIEW = "lattice, unrolled: u_x (top), u_y (mm); footprint boxed"
+FOOTPRINT_VIEW = "footprint: pressure p (top), friction stress |sigma| (kPa); white dots slide"
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
 _WHITE = [255, 255, 255]
 
@@ -240,7 +242,10 @@ class RerunRecorder:
             print(f"warning: RERUN={os.environ['RERUN']} in the environment: rerun will not write {self.path}",
                   file=sys.stderr)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.rec = rr.RecordingStream(application_id, recording_id=self.recording_id)
+        # Chunks are cut only at checkpoints (flush): a slow run would otherwise write one chunk per
+        # entity and log call (rerun's 200 ms tick), which made a car recording ten times larger.
+        batching = rr.ChunkBatcherConfig(flush_tick=3600.0, flush_num_bytes=32 * 2**20, flush_num_rows=2**20)
+        self.rec = rr.RecordingStream(application_id, recording_id=self.recording_id, batcher_config=batching)
         self.rec.set_log_time_enabled(False)
         self.rec.save(str(self.path))  # the blueprint follows at close(), built from the contents
         self.rec.send_recording_name(recording_name or self.path.stem)
@@ -255,6 +260,10 @@ class RerunRecorder:
         self._next_snapshot_t: float | None = None
         self._column: tuple[int, int] | None = None
         self._window: dict[str, float] = {}
+        self._bounds: dict[str, list[float]] = {}
+        self._frames: dict[str, tuple] = {}
+        self._fp_scale: dict[str, float] = {}
+        self._scalars: dict[str, tuple[list[float], list[float]]] = {}  # entity -> (t, value), sent at checkpoints
         self._points: dict[int, tuple[float, float]] = {}
         self._timelines: dict[str, tuple[str, float]] = {}
         self._primary: str | None = None
@@ -349,7 +358,8 @@ class RerunRecorder:
                         self.wheel_axis = ax / np.linalg.norm(ax)
                 self._radius = tire.rolling_radius_m if tire is not None else 0.3
                 width = tire.params.lattice.tread_width_m if tire is not None else 0.2
-                self._log_wheel_shape("world/wheel", self._radius, width)
+                self._log_wheel_shape("world/wheel/spin", self._radius, width)
+                self.rec.log("world/wheel", self._rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
                 self._wheel_logged = True
             pt, pp, pq = self._poses
             pos = np.array(data.xpos[body_id], float)
@@ -413,16 +423,31 @@ class RerunRecorder:
             vs.append(float(v))
 
     # -- snapshots ---------------------------------------------------------
+    def _scalar(self, entity: str, value: float) -> None:
+        """A scalar at the current snapshot's times (sent at the next checkpoint)."""
+        ts, vs = self._scalars.setdefault(entity, ([], []))
+        ts.append(self._snap_times)
+        vs.append(value)
+
     def _set_snapshot_time(self, t: float, point: int | None) -> None:
-        rec = self.rec
-        rec.set_time("sim_time", duration=float(t))
+        times = {"sim_time": float(t)}
         if self.kind == "sweep":
             i = int(point if point is not None else self._snapshots)
-            rec.set_time("point", sequence=i)
+            times["point"] = i
             if i in self._points:
                 for name, v in zip(("slip", "slip_angle_deg"), self._points[i]):
                     tl, f = self._timelines[name]
-                    rec.set_time(tl, sequence=int(round(v * f)))
+                    times[tl] = int(round(v * f))
+        self._set_times(times)
+
+    def _set_times(self, times: dict) -> None:
+        """Set the stream's times ({"sim_time": seconds, other time line: sequence number})."""
+        self._snap_times = dict(times)
+        for k, v in times.items():
+            if k == "sim_time":
+                self.rec.set_time(k, duration=v)
+            else:
+                self.rec.set_time(k, sequence=v)
 
     def log_snapshot(self, t: float, tire: Any, point: int | None = None) -> None:
         """The lattice and the footprint stresses at time t (and, in a sweep, at sweep
@@ -462,28 +487,35 @@ class RerunRecorder:
         pics = lattice_pictures(x0, y0, ux, uy, dy_row_m)
         for pic in pics:
             self._log_picture("lattice", pic)
-        rec.log("lattice/max_body_displacement_m", rr.Scalars(float(np.max(np.hypot(ux, uy)))))
+        self._scalar("lattice/max_body_displacement_m", float(np.max(np.hypot(ux, uy))))
         self._has.add("lattice")
         if tread is not None and len(tread.get("x_m", ())):
             self._log_footprint("footprint", tread, pitch_m, row_y_m, lattice=pics)
         rec.reset_time()
 
-    def _log_picture(self, prefix: str, pic) -> None:
+    def _log_picture(self, prefix: str, pic, fixed_scale: bool = False) -> None:
         rr, rec = self._rr, self.rec
         e = f"{prefix}/{pic.name}"
-        rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
-        rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+        frame = (tuple(np.round(pic.origin_m, 6)), tuple(np.round(pic.pixel_m, 9)))
         bar, pos, texts = colorbar(pic)
-        rec.log(f"{e}_scale", rr.Transform3D(translation=[*bar.origin_m, 0.0], scale=[*bar.pixel_m, 1.0]))
-        rec.log(f"{e}_scale/image", rr.Image(bar.rgba, color_model="RGBA"))
-        title = {"u_x": "u_x (mm): body displacement along the heading, unrolled (footprint boxed)",
-                 "u_y": "u_y (mm): lateral body displacement",
-                 "pressure": "normal pressure (kPa)",
-                 "shear": "friction stress |sigma| (kPa); white dots: sliding"}.get(pic.name, pic.name)
-        w, _ = pic.size_m
-        rec.log(f"{e}_labels", rr.Points2D([*pos, (pic.origin_m[0], pic.origin_m[1] - 0.02 * w)],
-                                            labels=[*texts, title], radii=1e-4, colors=[_WHITE] * 3,
-                                            show_labels=True))
+        if self._frames.get(e) != frame:  # placement and colour bar only when they change (chunks are costly)
+            rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
+            rec.log(f"{e}_scale", rr.Transform3D(translation=[*bar.origin_m, 0.0], scale=[*bar.pixel_m, 1.0]))
+            if e not in self._frames:
+                rec.log(f"{e}_scale/image", rr.Image(bar.rgba, color_model="RGBA"), static=True)
+            self._frames[e] = frame
+        rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+        names = {"u_x": "u_x", "u_y": "u_y", "pressure": "p", "shear": "|sigma|"}
+        texts = [f"{names.get(pic.name, pic.name)} {texts[0]}", texts[1]]
+        if not (fixed_scale and f"{e}_labels" in self._has):  # a fixed scale's labels once
+            rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2, show_labels=True),
+                    static=fixed_scale)
+            self._has.add(f"{e}_labels")
+        w, h = pic.size_m
+        x0, y0 = pic.origin_m
+        b = self._bounds.setdefault(prefix, [math.inf, -math.inf, math.inf, -math.inf])
+        self._bounds[prefix] = [min(b[0], x0), max(b[1], bar.origin_m[0] + 0.32 * w), min(b[2], y0 - 0.05 * h),
+                                max(b[3], y0 + 1.05 * h)]
 
     def _log_footprint(self, prefix: str, tread: dict, pitch_m, row_y_m, lattice=None) -> None:
         rr, rec = self._rr, self.rec
@@ -499,16 +531,19 @@ class RerunRecorder:
         if row_y_m is None:
             row_y_m = np.unique(np.round(np.asarray(tread["y_m"], float), 9))
         half = float(np.max(np.abs(xs)))
-        if prefix not in self._window:  # fixed over the run, so that frames line up
+        if prefix not in self._window:  # window and colour scale fixed over the run, so that frames compare
             self._window[prefix] = max(1.3 * half, 4 * pitch_m)
-        pics, sliding = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix])
+            p0 = np.asarray(tread.get("pressure_Pa", [1e5]), float)
+            self._fp_scale[prefix] = nice_ceil(1.25e-3 * float(p0.max()) if len(p0) else 100.0)
+        pics, sliding = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix],
+                                           hi_kPa=self._fp_scale[prefix])
         for pic in pics:
-            self._log_picture(prefix, pic)
+            self._log_picture(prefix, pic, fixed_scale=True)
         rec.log(f"{prefix}/shear/sliding", rr.Points2D(sliding, radii=0.2 * pitch_m, colors=[_WHITE]))
         p = np.asarray(tread.get("pressure_Pa", []), float)
         mag = np.hypot(np.asarray(tread["stress_x_Pa"], float), np.asarray(tread["stress_y_Pa"], float))
-        rec.log(f"{prefix}/pressure_Pa", rr.Scalars(float(p.max()) if len(p) else 0.0))
-        rec.log(f"{prefix}/stress_Pa", rr.Scalars(float(mag.max()) if len(mag) else 0.0))
+        self._scalar(f"{prefix}/pressure_Pa", float(p.max()) if len(p) else 0.0)
+        self._scalar(f"{prefix}/stress_Pa", float(mag.max()) if len(mag) else 0.0)
         self._has.add(prefix)
         if lattice:  # the footprint's extent boxed on the lattice images
             ry = np.asarray(row_y_m, float)
@@ -599,24 +634,24 @@ class RerunRecorder:
                             and not is_roundoff([self._max_abs[f"timeseries/{c}"]], roundoff_scale(c, fz))]
                     if ents:
                         out.append((name, "series", ents))
-            if "tread_block/stress_x_Pa" in self._max_abs:
-                out.append(("one tread block: shear stress (Pa)", "series",
-                            ["tread_block/stress_x_Pa", "tread_block/stress_y_Pa"]))
+            sx, sy = (self._max_abs.get(f"tread_block/stress_{d}_Pa", 0.0) for d in "xy")
+            ents = [f"tread_block/stress_{d}_Pa" for d, m in (("x", sx), ("y", sy)) if not is_roundoff([m], max(sx, sy))]
+            if ents:
+                out.append(("one tread block: shear stress (Pa)", "series", ents))
             if self._wheel_logged:
-                out.append(("wheel", "3d", ["world/wheel", "world/wheel/shape"]
+                out.append(("wheel", "3d", ["world/wheel", "world/wheel/spin/shape"]
                             + (["world/force"] if "world/force" in self._has else [])))
         if "lattice" in self._has:
-            out.append(("lattice: body displacement (mm)", "2d", ["lattice/u_x/image", "lattice/u_y/image"]))
+            out.append((LATTICE_VIEW, "2d", ["lattice/u_x/image", "lattice/u_y/image"]))
         if "footprint" in self._has:
-            out.append(("footprint: pressure and friction stress (kPa)", "2d",
-                        ["footprint/pressure/image", "footprint/shear/image"]))
+            out.append((FOOTPRINT_VIEW, "2d", ["footprint/pressure/image", "footprint/shear/image"]))
         return out
 
-    def _series_view(self, name: str, ents: list[str], corner: str | None = None):
+    def _series_view(self, name: str, ents: list[str], corner: str | None = None, legend: bool = True):
         import rerun.blueprint as rrb
 
-        legend = rrb.PlotLegend(corner=corner, visible=True) if len(ents) > 1 and corner else \
-            rrb.PlotLegend(visible=len(ents) > 1)
+        show = legend and len(ents) > 1
+        legend = rrb.PlotLegend(corner=corner, visible=True) if show and corner else rrb.PlotLegend(visible=show)
         return rrb.TimeSeriesView(origin="/", contents=[f"/{e}" for e in ents], name=name, plot_legend=legend)
 
     def _blueprint(self):
@@ -626,8 +661,10 @@ class RerunRecorder:
 
         def spatial(name):
             kind, ents = views[name]
-            root = "/" + ents[0].split("/")[0]
-            return rrb.Spatial2DView(origin=root, name=name)
+            root = ents[0].rsplit("/", 2)[0]
+            b = self._bounds.get(root)
+            vb = rrb.VisualBounds2D(x_range=b[:2], y_range=b[2:]) if b is not None else None
+            return rrb.Spatial2DView(origin="/" + root, name=name, visual_bounds=vb)
 
         pics = [spatial(n) for n, (k, _) in views.items() if k == "2d"]
         if self.kind == "sweep":
@@ -658,13 +695,12 @@ class RerunRecorder:
     def _wheel_view(self):
         import rerun.blueprint as rrb
 
-        p0 = self._first_pose if self._first_pose is not None else np.zeros(3)
+        # The view's frame moves with the wheel centre (not its spin), so the camera stays on the wheel.
         r = self._radius
-        eye = rrb.EyeControls3D(kind="Orbital", position=(p0 + np.array([-2.2 * r, -5.0 * r, 1.5 * r])).tolist(),
-                                look_target=(p0 - np.array([0.0, 0.0, 0.4 * r])).tolist(), eye_up=[0.0, 0.0, 1.0],
-                                tracking_entity="/world/wheel")
-        return rrb.Spatial3DView(origin="/world", name="wheel (force arrow at the contact point)", eye_controls=eye,
-                                 line_grid=rrb.LineGrid3D(visible=False))
+        eye = rrb.EyeControls3D(kind="Orbital", position=[-3.0 * r, -6.0 * r, 1.2 * r], look_target=[0.0, 0.0, -0.3 * r],
+                                eye_up=[0.0, 0.0, 1.0])
+        return rrb.Spatial3DView(origin="/world/wheel", contents="/world/**", name="wheel (red: tire force at the contact point)",
+                                 eye_controls=eye, line_grid=rrb.LineGrid3D(visible=False))
 
     # -- checkpoints -------------------------------------------------------
     def flush(self) -> None:
@@ -685,8 +721,9 @@ class RerunRecorder:
                     vs.clear()
         pt, pp, pq = self._poses
         if pt:
-            rec.send_columns("world/wheel", indexes=[rr.TimeColumn("sim_time", duration=np.array(pt))],
-                             columns=rr.Transform3D.columns(translation=np.array(pp), quaternion=np.array(pq)))
+            idx = [rr.TimeColumn("sim_time", duration=np.array(pt))]
+            rec.send_columns("world/wheel", indexes=idx, columns=rr.Transform3D.columns(translation=np.array(pp)))
+            rec.send_columns("world/wheel/spin", indexes=idx, columns=rr.Transform3D.columns(quaternion=np.array(pq)))
             for a in self._poses:
                 a.clear()
         at, ao, av = self._arrows
@@ -698,6 +735,13 @@ class RerunRecorder:
             self._has.add("world/force")
             for a in self._arrows:
                 a.clear()
+        for e, (ts, vs) in self._scalars.items():
+            if ts:
+                idx = [rr.TimeColumn(k, duration=[x[k] for x in ts]) if k == "sim_time" else
+                       rr.TimeColumn(k, sequence=[x[k] for x in ts]) for k in ts[0]]
+                rec.send_columns(e, indexes=idx, columns=rr.Scalars.columns(scalars=np.array(vs)))
+                ts.clear()
+                vs.clear()
         self._flush_more()
         self._buffered = 0
         rec.flush()

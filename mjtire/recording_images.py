@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Picture", "colormap", "colorbar", "lattice_pictures", "footprint_pictures", "is_roundoff"]
+__all__ = ["Picture", "colormap", "colorbar", "lattice_pictures", "footprint_pictures", "is_roundoff", "nice_ceil"]
 
 # Viridis at 9 evenly spaced stops (matplotlib's table), for sequential quantities.
 _VIRIDIS = np.array([
@@ -82,7 +82,7 @@ def colorbar(pic: Picture, steps: int = 32, gap_m: float | None = None) -> tuple
     px = (0.03 * w, h / steps)
     x0 = pic.origin_m[0] + w + gap
     bp = Picture(pic.name + "_scale", bar, (x0, pic.origin_m[1]), px, pic.lo, pic.hi, pic.unit, pic.kind)
-    xl = x0 + px[0] * 1.5
+    xl = x0 + px[0] + 0.1 * w  # rerun centres a label on its point
     pos = [(xl, pic.origin_m[1]), (xl, pic.origin_m[1] + h)]
     return bp, pos, [f"{pic.hi:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.hi:.3g} {pic.unit}",
                      f"{pic.lo:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.lo:.3g} {pic.unit}"]
@@ -126,8 +126,17 @@ def lattice_pictures(x_m: np.ndarray, y_m: np.ndarray, ux_m: np.ndarray, uy_m: n
     return out
 
 
+def nice_ceil(x: float) -> float:
+    """The smallest of 1, 2, 2.5, 5 times a power of ten that is >= x (x > 0)."""
+    if not x > 0:
+        return 1.0
+    e = 10.0 ** math.floor(math.log10(x))
+    return next(m * e for m in (1.0, 2.0, 2.5, 5.0, 10.0) if m * e >= x * (1 - 1e-12))
+
+
 def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float, row_width_m: float | None = None,
-                       sliding_mps: float = 1e-3, gap_m: float | None = None) -> tuple[list[Picture], np.ndarray]:
+                       sliding_mps: float = 1e-3, gap_m: float | None = None,
+                       hi_kPa: float | None = None) -> tuple[list[Picture], np.ndarray]:
     """The footprint's normal pressure and friction stress magnitude |sigma| (kPa) as
     images at the footprint's real aspect (pressure above stress), and the screen
     positions of the sliding tread columns (sliding speed > sliding_mps).
@@ -135,7 +144,9 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
     snap: `Tire.tread_snapshot()`; pitch_m: the tread columns' pitch;
     row_y_m: the tread rows' lateral positions (m); half_window_m: the image
     spans footprint x in [-half_window_m, half_window_m] (fixed over a run, so
-    that frames line up).  Columns out of contact are transparent.
+    that frames line up); hi_kPa: the top of both colour scales (one scale,
+    so that |sigma| reads against p; default each image's own largest value).
+    Columns out of contact are transparent.
     """
     ry = np.asarray(row_y_m, float)
     ny = len(ry)
@@ -157,7 +168,7 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
         img = np.full((ny, ncol), np.nan)
         img[r_img, c_img] = 1e-3 * v[inside]
         hi = float(np.nanmax(img)) if np.any(np.isfinite(img)) else 0.0
-        hi = hi if hi > 0 else 1.0
+        hi = hi_kPa if hi_kPa is not None else (hi if hi > 0 else 1.0)
         out.append(Picture(name, colormap(img, 0.0, hi), (x0, top + i * (height + gap)), (pitch_m, wrow), 0.0, hi,
                            "kPa", "viridis"))
     slide = inside & (np.asarray(snap.get("sliding_speed_mps", np.zeros(len(xs))), float) > sliding_mps)

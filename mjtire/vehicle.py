@@ -573,8 +573,6 @@ def run_main(args) -> int:
         from .maneuvers import resolve_car
 
         resolve_car(data, path.parent)  # a bad key exits before anything runs
-        if getattr(args, "rrd", None):
-            raise ScenarioError("--rrd", "recording a car run is not supported yet")
     recorder = None
     if getattr(args, "rrd", None):
         recorder = _make_recorder(args.rrd, data)
@@ -604,4 +602,4 @@ def _make_recorder(rrd: str, scenario: dict):
     """A Rerun recorder (mjtire.recording.make_recorder) for --rrd."""
     from .recording import make_recorder
 
-    return make_recorder(rrd, kind="vehicle")
+    return make_recorder(rrd, kind="car" if scenario.get("kind") == "car" else "vehicle")
