@@ -19,6 +19,7 @@ from rerun.chunk import RrdReader  # noqa: E402
 
 from mjtire.io import write_csv_atomic  # noqa: E402
 from mjtire.recording import TIMESERIES_COLUMNS, NullRecorder, Recorder, RerunRecorder, make_recorder, stress_colors  # noqa: E402
+from mjtire.recording_images import lattice_pictures  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
@@ -52,6 +53,22 @@ def read_static(path, entity, component):
     for ch in RrdReader(str(path)).stream().filter(content=entity, components=component, is_static=True):
         out += ch.to_record_batch().column(component).to_pylist()
     return out
+
+
+def read_images(path, entity, timeline):
+    """(times, [(rows, cols, 4) uint8 arrays]) of an image entity on a time line, sorted by time."""
+    t, imgs = [], []
+    for ch in RrdReader(str(path)).stream().filter(content=entity, has_timeline=timeline):
+        rb = ch.to_record_batch()
+        if "Image:buffer" not in rb.schema.names:
+            continue
+        col = rb.column(timeline)
+        tt = [x / 1e9 for x in col.cast(pa.int64()).to_pylist()] if pa.types.is_duration(col.type) else col.to_pylist()
+        for ti, b, f in zip(tt, rb.column("Image:buffer").to_pylist(), rb.column("Image:format").to_pylist()):
+            t.append(ti)
+            imgs.append(np.array(b[0], dtype=np.uint8).reshape(f[0]["height"], f[0]["width"], 4))
+    order = sorted(range(len(t)), key=lambda i: t[i])
+    return [t[i] for i in order], [imgs[i] for i in order]
 
 
 def entities(path):
@@ -120,7 +137,8 @@ def test_vehicle_timeseries_equal_the_csv(vehicle_run):
 
 def test_vehicle_entities_and_timelines(vehicle_run):
     names = entities(vehicle_run.path)
-    for e in ("/world/wheel", "/world/wheel/shape", "/lattice/undeformed", "/lattice/deformed", "/footprint/stress",
+    for e in ("/world/wheel", "/world/wheel/spin", "/world/wheel/spin/shape", "/world/wheel/spin/rim",
+              "/lattice/u_x/image", "/lattice/u_y/image", "/footprint/pressure/image", "/footprint/shear/image",
               "/tread_block/stress_x_Pa", "/tread_block/stress_y_Pa", "/tread_block/x_m"):
         assert e in names, e
     for line in RrdReader(str(vehicle_run.path)).store().summary().splitlines():
@@ -132,8 +150,9 @@ def test_vehicle_entities_and_timelines(vehicle_run):
 
 
 def test_wheel_pose_from_mujoco_data(vehicle_run):
+    # The centre on world/wheel (the 3D view follows it), the rotation on world/wheel/spin.
     t, tr = read_column(vehicle_run.path, "/world/wheel", "Transform3D:translation", "sim_time")
-    _, q = read_column(vehicle_run.path, "/world/wheel", "Transform3D:quaternion", "sim_time")
+    _, q = read_column(vehicle_run.path, "/world/wheel/spin", "Transform3D:quaternion", "sim_time")
     assert len(tr) == len(vehicle_run.poses)
     np.testing.assert_allclose(np.array(tr).reshape(-1, 3), [p for p, _ in vehicle_run.poses], rtol=1e-6)
     # MuJoCo's wxyz becomes rerun's xyzw.
@@ -142,29 +161,44 @@ def test_wheel_pose_from_mujoco_data(vehicle_run):
 
 
 def test_lattice_snapshots(vehicle_run):
-    t, pos = read_column(vehicle_run.path, "/lattice/deformed", "Points2D:positions", "sim_time")
+    t, imgs = read_images(vehicle_run.path, "/lattice/u_x/image", "sim_time")
     # Every 20 ms from the first step (1, 21, 41 ms) plus the explicit one.
     assert [round(x, 4) for x in t] == [0.001, 0.021, 0.041, round(vehicle_run.t_snap, 4)]
-    x0 = vehicle_run.x0.reshape(2, -1).T
-    u = vehicle_run.u.reshape(2, -1).T
-    np.testing.assert_allclose(np.array(pos[-1]), x0 + 10.0 * u, rtol=1e-5, atol=1e-6)
-    assert np.max(np.abs(u)) > 1e-4  # the tire is deformed, so deformed != undeformed
-    _, pos0 = read_column(vehicle_run.path, "/lattice/undeformed", "Points2D:positions", "sim_time")
-    np.testing.assert_allclose(np.array(pos0[-1]), x0, rtol=1e-5, atol=1e-6)
-    _, fp = read_column(vehicle_run.path, "/footprint/stress", "Points2D:positions", "sim_time")
-    _, col = read_column(vehicle_run.path, "/footprint/stress", "Points2D:colors", "sim_time")
+    x0, u = vehicle_run.x0, vehicle_run.u
+    pics = lattice_pictures(x0[0], x0[1], u[0], u[1])
+    np.testing.assert_array_equal(imgs[-1], pics[0].rgba)
+    # Unrolled around the circumference (one pixel column per body block).  Braked, the belt
+    # (tread rows, the middle of the image) is pulled back further than the sidewalls tied to
+    # the rim (top and bottom rows), so it is coloured more strongly.
+    assert imgs[-1].shape[1] == u.shape[1]  # (2, nx, ny): nx columns
+    colour = 255 - imgs[-1][..., :3].min(axis=-1).astype(float)  # 0 for white (no displacement)
+    h = colour.shape[0]
+    assert colour[h // 2 - 1:h // 2 + 1].mean() > 1.5 * max(colour[0].mean(), colour[-1].mean())
+    _, labels = read_column(vehicle_run.path, "/lattice/u_x_labels", "Points2D:positions", "sim_time")
+    assert len(labels[-1]) == 2  # the colour bar's two end labels
+
+
+def test_footprint_images(vehicle_run):
     s = vehicle_run.snap
     assert len(s["x_m"]) > 10
-    np.testing.assert_allclose(np.array(fp[-1]), np.c_[s["x_m"], s["y_m"]], rtol=1e-5, atol=1e-6)
+    _, shear = read_images(vehicle_run.path, "/footprint/shear/image", "sim_time")
+    _, press = read_images(vehicle_run.path, "/footprint/pressure/image", "sim_time")
+    img, p = shear[-1], press[-1]
+    assert img.shape[0] == len(np.unique(s["row"]))  # one pixel row per tread row
+    # Opaque exactly where a tread column is in contact, transparent elsewhere.
+    assert int((img[..., 3] == 255).sum()) == len(s["x_m"]) == int((p[..., 3] == 255).sum())
+    # One colour scale for p and |sigma| (kPa), fixed over the run; |sigma| < p while it grips.
+    _, pmax = read_column(vehicle_run.path, "/footprint/pressure_Pa", "Scalars:scalars", "sim_time")
+    _, smax = read_column(vehicle_run.path, "/footprint/stress_Pa", "Scalars:scalars", "sim_time")
+    assert pmax[-1][0] == pytest.approx(float(np.max(s["pressure_Pa"])))
     mag = np.hypot(s["stress_x_Pa"], s["stress_y_Pa"])
-    assert len(col[-1]) == len(mag)
-    # Colour: viridis of |sigma| over the run's largest |sigma| so far (logged as the scale).
-    _, scale = read_column(vehicle_run.path, "/footprint/stress_scale_Pa", "Scalars:scalars", "sim_time")
-    assert scale[-1][0] >= mag.max() > 0
-    rgb = stress_colors(mag, scale[-1][0]).astype(np.uint32)
-    packed = (rgb[:, 0] << 24) | (rgb[:, 1] << 16) | (rgb[:, 2] << 8) | 255
-    assert [int(c) for c in col[-1]] == packed.tolist()
-    assert len(set(packed.tolist())) > 3
+    assert smax[-1][0] == pytest.approx(float(mag.max()))
+    assert len({tuple(c) for c in img[img[..., 3] == 255][:, :3].tolist()}) > 3  # a stress field, not one colour
+
+
+def test_stress_colors_are_viridis():
+    rgb = stress_colors(np.array([0.0, 1.0, 2.0]), 2.0)
+    assert rgb[0].tolist() == [68, 1, 84] and rgb[-1].tolist() == [253, 231, 37]
 
 
 def test_tread_block_against_time(vehicle_run):
@@ -194,17 +228,27 @@ def test_sweep_curve(tmp_path):
     path = tmp_path / "sweep.rrd"
     with RerunRecorder(path, kind="sweep") as rec:
         rec.log_curve(rows[:3])
-        rec.log_curve(rows)  # grown list: appends points 3..6, replaces the strips
-    t, v = read_column(path, "/curve/mu_x", "Scalars:scalars", "point")
-    assert t == list(range(7))
-    np.testing.assert_allclose([x[0] for x in v], [r["mu_x"] for r in rows])
-    strips = read_static(path, "/curves/mu_x_vs_slip/line", "LineStrips2D:strips")
-    last = strips[-1]
-    np.testing.assert_allclose(np.array(last[0]), [[r["slip"], r["mu_x"]] for r in rows], rtol=1e-6)
+        rec.log_curve(rows)  # grown list: the curves are re-sent whole
+    t, v = read_column(path, "/curves/mu_x", "Scalars:scalars", "point")
+    assert sorted(set(t)) == list(range(7))
+    last = {ti: vi[0] for ti, vi in zip(t, v)}
+    np.testing.assert_allclose([last[i] for i in range(7)], [r["mu_x"] for r in rows])
+    # On the slip time line: slip 0, 0.05, ..., 0.3 in permille (steps of 0.05 are not whole percent... they are).
+    ts, _ = read_column(path, "/curves/mu_x", "Scalars:scalars", "slip_percent")
+    assert sorted(set(ts)) == [0, 5, 10, 15, 20, 25, 30]
     names = entities(path)
-    assert "/curves/Mz_vs_slip/line" in names
-    assert "/curves/mu_y_vs_slip_angle/line" not in names  # slip angle does not vary
+    assert "/curves/Mz_Nm" in names and "/curves/Fx_N" in names
+    assert "/curves/mu_y" not in names and "/curves/Fy_N" not in names  # zero under pure braking
     (bp,) = RrdReader(str(path)).blueprints()
+
+
+def test_slip_timeline_units():
+    from mjtire.recording import slip_timeline
+
+    assert slip_timeline("slip", [0.0, 0.01, 0.3]) == ("slip_percent", 100.0)
+    assert slip_timeline("slip", [0.0, 0.005]) == ("slip_permille", 1e3)
+    assert slip_timeline("alpha", [0.0, 2.0, -4.0]) == ("slip_angle_deg", 1.0)
+    assert slip_timeline("alpha", [0.5, 1.0]) == ("slip_angle_0.1deg", 10.0)
 
 
 def test_sweep_snapshot_from_npz(tmp_path, vehicle_run):
@@ -212,14 +256,16 @@ def test_sweep_snapshot_from_npz(tmp_path, vehicle_run):
     npz = tmp_path / "snapshot_7.npz"
     np.savez(npz, x0=x0[0], y0=x0[1], ux=u[0], uy=u[1], **snap, t_s=np.float64(0.25))
     path = tmp_path / "sweep.rrd"
-    with RerunRecorder(path, kind="sweep", magnification=5.0) as rec:
+    with RerunRecorder(path, kind="sweep") as rec:
+        rec.set_points({7: (0.08, 0.0)})
         rec.log_snapshot_file(npz)
-    t, pos = read_column(path, "/lattice/deformed", "Points2D:positions", "point")
+    t, imgs = read_images(path, "/lattice/u_x/image", "point")
     assert t == [7]
-    np.testing.assert_allclose(np.array(pos[0]), np.c_[(x0 + 5.0 * u)[0].ravel(), (x0 + 5.0 * u)[1].ravel()],
-                               rtol=1e-5, atol=1e-6)
-    ts, _ = read_column(path, "/footprint/stress", "Points2D:positions", "sim_time")
+    np.testing.assert_array_equal(imgs[0], lattice_pictures(x0[0], x0[1], u[0], u[1])[0].rgba)
+    ts, _ = read_images(path, "/footprint/shear/image", "sim_time")
     assert ts == [0.25]
+    tp, _ = read_images(path, "/footprint/shear/image", "slip_percent")
+    assert tp == [8]
 
 
 # -- processes -----------------------------------------------------------------------
