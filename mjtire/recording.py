@@ -113,8 +113,9 @@ _SERIES_VIEWS = (
 # Quantities of a sweep: (view name, quantities).
 _CURVE_VIEWS = (("friction coefficient", ("mu_x", "mu_y")), ("forces (N)", ("Fx_N", "Fy_N", "Fz_N")),
                 ("aligning moment Mz (N m)", ("Mz_Nm",)))
-LATTICE_VIEW = "lattice, unrolled: u_x (top), u_y (mm); footprint boxed"
-FOOTPRINT_VIEW = "footprint: pressure p (top), friction stress |sigma| (kPa); white dots slide"
+LATTICE_VIEW = "lattice unrolled around the tire: body displacement u_x (top), u_y (mm); footprint boxed"
+FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), sliding (orange) or gripping"
+WHEEL_VIEW = "wheel (red: tire force at the contact point)"
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
 _WHITE = [255, 255, 255]
 
@@ -487,6 +488,7 @@ class RerunRecorder:
         pics = lattice_pictures(x0, y0, ux, uy, dy_row_m)
         for pic in pics:
             self._log_picture("lattice", pic)
+            self._has.add(f"lattice/{pic.name}")
         self._scalar("lattice/max_body_displacement_m", float(np.max(np.hypot(ux, uy))))
         self._has.add("lattice")
         if tread is not None and len(tread.get("x_m", ())):
@@ -497,6 +499,12 @@ class RerunRecorder:
         rr, rec = self._rr, self.rec
         e = f"{prefix}/{pic.name}"
         frame = (tuple(np.round(pic.origin_m, 6)), tuple(np.round(pic.pixel_m, 9)))
+        if pic.kind == "state":  # no colour scale: two colours, named in the view
+            if self._frames.get(e) != frame:
+                rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
+                self._frames[e] = frame
+            rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+            return
         bar, pos, texts = colorbar(pic)
         if self._frames.get(e) != frame:  # placement and colour bar only when they change (chunks are costly)
             rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
@@ -539,7 +547,6 @@ class RerunRecorder:
                                            hi_kPa=self._fp_scale[prefix])
         for pic in pics:
             self._log_picture(prefix, pic, fixed_scale=True)
-        rec.log(f"{prefix}/shear/sliding", rr.Points2D(sliding, radii=0.2 * pitch_m, colors=[_WHITE]))
         p = np.asarray(tread.get("pressure_Pa", []), float)
         mag = np.hypot(np.asarray(tread["stress_x_Pa"], float), np.asarray(tread["stress_y_Pa"], float))
         self._scalar(f"{prefix}/pressure_Pa", float(p.max()) if len(p) else 0.0)
@@ -639,12 +646,13 @@ class RerunRecorder:
             if ents:
                 out.append(("one tread block: shear stress (Pa)", "series", ents))
             if self._wheel_logged:
-                out.append(("wheel", "3d", ["world/wheel", "world/wheel/spin/shape"]
+                out.append((WHEEL_VIEW, "3d", ["world/wheel", "world/wheel/spin/shape"]
                             + (["world/force"] if "world/force" in self._has else [])))
         if "lattice" in self._has:
-            out.append((LATTICE_VIEW, "2d", ["lattice/u_x/image", "lattice/u_y/image"]))
+            out.append((LATTICE_VIEW, "2d", [f"lattice/{n}/image" for n in ("u_x", "u_y") if f"lattice/{n}" in self._has]))
         if "footprint" in self._has:
-            out.append((FOOTPRINT_VIEW, "2d", ["footprint/pressure/image", "footprint/shear/image"]))
+            out.append((FOOTPRINT_VIEW, "2d", ["footprint/pressure/image", "footprint/shear/image",
+                                               "footprint/sliding/image"]))
         return out
 
     def _series_view(self, name: str, ents: list[str], corner: str | None = None, legend: bool = True):
@@ -684,7 +692,7 @@ class RerunRecorder:
         if tb in views:
             rows.append(self._series_view(tb, views[tb][1], "RightBottom"))
         right = []
-        if "wheel" in views:
+        if WHEEL_VIEW in views:
             right.append(self._wheel_view())
         right += pics
         left = rrb.Vertical(*rows) if rows else None
@@ -697,9 +705,9 @@ class RerunRecorder:
 
         # The view's frame moves with the wheel centre (not its spin), so the camera stays on the wheel.
         r = self._radius
-        eye = rrb.EyeControls3D(kind="Orbital", position=[-3.0 * r, -6.0 * r, 1.2 * r], look_target=[0.0, 0.0, -0.3 * r],
+        eye = rrb.EyeControls3D(kind="Orbital", position=[-2.0 * r, -4.2 * r, 1.0 * r], look_target=[0.0, 0.0, -0.3 * r],
                                 eye_up=[0.0, 0.0, 1.0])
-        return rrb.Spatial3DView(origin="/world/wheel", contents="/world/**", name="wheel (red: tire force at the contact point)",
+        return rrb.Spatial3DView(origin="/world/wheel", contents="/world/**", name=WHEEL_VIEW,
                                  eye_controls=eye, line_grid=rrb.LineGrid3D(visible=False))
 
     # -- checkpoints -------------------------------------------------------

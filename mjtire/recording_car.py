@@ -244,8 +244,9 @@ class CarRecorder(RerunRecorder):
                         ["world/car", "world/car/body", "world/forces"] + [f"world/wheels/{w}" for w in WHEELS]))
         for w in WHEELS:
             if f"footprint/{w}" in self._has:
-                out.append((f"footprint {w}: p (top), |sigma|", "2d",
-                            [f"footprint/{w}/pressure/image", f"footprint/{w}/shear/image"]))
+                out.append((f"footprint {w}: p, |sigma|, sliding (orange)", "2d",
+                            [f"footprint/{w}/pressure/image", f"footprint/{w}/shear/image",
+                             f"footprint/{w}/sliding/image"]))
         for name, cols in CAR_VIEWS:
             ents = []
             for c in _columns(cols):

@@ -82,7 +82,7 @@ def colorbar(pic: Picture, steps: int = 32, gap_m: float | None = None) -> tuple
     px = (0.03 * w, h / steps)
     x0 = pic.origin_m[0] + w + gap
     bp = Picture(pic.name + "_scale", bar, (x0, pic.origin_m[1]), px, pic.lo, pic.hi, pic.unit, pic.kind)
-    xl = x0 + px[0] + 0.1 * w  # rerun centres a label on its point
+    xl = x0 + px[0] + 0.16 * w  # rerun centres a label on its point
     pos = [(xl, pic.origin_m[1]), (xl, pic.origin_m[1] + h)]
     return bp, pos, [f"{pic.hi:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.hi:.3g} {pic.unit}",
                      f"{pic.lo:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.lo:.3g} {pic.unit}"]
@@ -96,7 +96,9 @@ def _symmetric(a: np.ndarray) -> float:
 def lattice_pictures(x_m: np.ndarray, y_m: np.ndarray, ux_m: np.ndarray, uy_m: np.ndarray, dy_row_m=None,
                      gap_m: float | None = None) -> list[Picture]:
     """The body displacement unrolled around the circumference: u_x and u_y (mm) as two
-    images, u_x above u_y, each on a symmetric blue-white-red scale.
+    images, u_x above u_y, each on a viridis scale from its smallest to its largest value
+    (braking pulls the whole belt back; the scale shows what varies around it).  u_y is
+    left out when it is zero to round-off against u_x (pure braking).
 
     x_m, y_m, ux_m, uy_m: (nx, ny) arrays of `Tire.block_positions()` and
     `Tire.body_displacement()`; dy_row_m: the rows' widths (m; default from y).
@@ -118,11 +120,16 @@ def lattice_pictures(x_m: np.ndarray, y_m: np.ndarray, ux_m: np.ndarray, uy_m: n
     px = (dx, height / len(rows))
     gap = 0.25 * height if gap_m is None else gap_m
     out = []
-    for i, (name, u) in enumerate((("u_x", ux_m), ("u_y", uy_m))):
-        img = 1e3 * np.asarray(u, float)[order].T[rows]
-        m = _symmetric(img)
+    fields = [("u_x", np.asarray(ux_m, float)), ("u_y", np.asarray(uy_m, float))]
+    if is_roundoff(fields[1][1], _symmetric(fields[0][1]), rel=1e-6):
+        fields = fields[:1]
+    for i, (name, u) in enumerate(fields):
+        img = 1e3 * u[order].T[rows]
+        lo, hi = float(np.min(img)), float(np.max(img))
+        if hi - lo < 1e-9 * max(abs(hi), 1e-12):
+            lo, hi = lo - 0.5, hi + 0.5
         origin = (float(xs[0] - 0.5 * dx), float(-(y.max() + 0.5 * dy[-1])) + i * (height + gap))
-        out.append(Picture(name, colormap(img, -m, m, "diverging"), origin, px, -m, m, "mm", "diverging"))
+        out.append(Picture(name, colormap(img, lo, hi), origin, px, lo, hi, "mm", "viridis"))
     return out
 
 
@@ -135,11 +142,12 @@ def nice_ceil(x: float) -> float:
 
 
 def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float, row_width_m: float | None = None,
-                       sliding_mps: float = 1e-3, gap_m: float | None = None,
+                       sliding_mps: float = 0.02, gap_m: float | None = None,
                        hi_kPa: float | None = None) -> tuple[list[Picture], np.ndarray]:
     """The footprint's normal pressure and friction stress magnitude |sigma| (kPa) as
-    images at the footprint's real aspect (pressure above stress), and the screen
-    positions of the sliding tread columns (sliding speed > sliding_mps).
+    images at the footprint's real aspect (pressure above stress), then the state of
+    each column in contact (orange: sliding, sliding speed > sliding_mps; dark blue:
+    gripping), and the screen positions of the sliding columns.
 
     snap: `Tire.tread_snapshot()`; pitch_m: the tread columns' pitch;
     row_y_m: the tread rows' lateral positions (m); half_window_m: the image
@@ -171,7 +179,11 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
         hi = hi_kPa if hi_kPa is not None else (hi if hi > 0 else 1.0)
         out.append(Picture(name, colormap(img, 0.0, hi), (x0, top + i * (height + gap)), (pitch_m, wrow), 0.0, hi,
                            "kPa", "viridis"))
-    slide = inside & (np.asarray(snap.get("sliding_speed_mps", np.zeros(len(xs))), float) > sliding_mps)
+    nu = np.asarray(snap.get("sliding_speed_mps", np.zeros(len(xs))), float)
+    slide = inside & (nu > sliding_mps)
+    state = np.zeros((ny, ncol, 4), np.uint8)
+    state[r_img, c_img] = np.where((nu[inside] > sliding_mps)[:, None], [[255, 127, 14, 255]], [[40, 50, 110, 255]])
+    out.append(Picture("sliding", state, (x0, top + 2 * (height + gap)), (pitch_m, wrow), 0.0, 1.0, "", "state"))
     sx = x0 + (cols[slide] + 0.5) * pitch_m
-    sy = top + (height + gap) + (ny - 1 - rows[slide] + 0.5) * wrow
+    sy = top + 2 * (height + gap) + (ny - 1 - rows[slide] + 0.5) * wrow
     return out, np.c_[sx, sy]

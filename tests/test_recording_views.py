@@ -57,8 +57,9 @@ def test_quarter_car_recording_shows_what_it_holds(quarter_car):
     assert {"/timeseries/Fx_N", "/timeseries/Fz_N", "/timeseries/slip"} <= shown
     # The tire as pictures: lattice and footprint are images, the wheel has a rim and the force arrow.
     c = entity_contents(quarter_car)
-    for e in ("/lattice/u_x/image", "/lattice/u_y/image", "/footprint/pressure/image", "/footprint/shear/image"):
+    for e in ("/lattice/u_x/image", "/footprint/pressure/image", "/footprint/shear/image", "/footprint/sliding/image"):
         assert "Image:buffer" in c[e].components, e
+    assert "/lattice/u_y/image" not in c  # no lateral displacement under pure braking
     assert "Arrows3D:vectors" in c["/world/force"].components
     assert "Cylinders3D:radii" in c["/world/wheel/spin/rim"].components
 
@@ -115,7 +116,7 @@ def test_car_recording_shows_the_car_and_four_footprints(tmp_path):
     views, timeline, _ = blueprint_views(rrd)
     by = _names(views)
     assert sum(v.kind == "3D" for v in views) == 1
-    assert sorted(n for n, v in by.items() if v.kind == "2D") == [f"footprint {w}: p (top), |sigma|"
+    assert sorted(n for n, v in by.items() if v.kind == "2D") == [f"footprint {w}: p, |sigma|, sliding (orange)"
                                                                  for w in ("fl", "fr", "rl", "rr")]
     c = entity_contents(rrd)
     for e in ("/world/car", "/world/wheels/fl", "/world/wheels/rr"):
