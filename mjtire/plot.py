@@ -5,8 +5,10 @@ What is drawn depends on what each result directory holds:
 - ``curve.csv`` (a sweep): ``mu_slip.png`` (mu_x against slip),
   ``mu_theta.png`` (mu_y against slip angle) and ``mz.png`` (M_z against
   slip and/or slip angle), each overlaying every sweep given (legend: the
-  scenario's name from summary.json, else the directory's name; one line per
-  value of the other slip variable when it takes several).
+  scenario's name from summary.json, else the directory's name, with its
+  speed, load and footprint pressure; one line per value of the other slip
+  variable when it takes several).  A sweep whose M_z is zero to round-off
+  (pure braking) gets no ``mz.png`` (`mjtire plot` prints "skipped ...").
 - ``timeseries.csv`` of a car run: ``car_<label>.png``, its path, yaw rate
   and lateral acceleration, steer against lateral acceleration, each
   wheel's slip and load, and the g-g diagram;
@@ -65,6 +67,7 @@ class ResultDir:
     timeseries: dict[str, np.ndarray] | None = None
     snapshots: list[Path] = field(default_factory=list)
     block_history: dict[str, np.ndarray] | None = None
+    pressure_Pa: float | None = None  # the footprint's nominal pressure, from summary.json
 
     @property
     def empty(self) -> bool:
@@ -102,8 +105,35 @@ def _label(path: Path) -> str:
     return path.resolve().name
 
 
+def _pressure(path: Path) -> float | None:
+    """The footprint pressure of a sweep's summary.json (tire_params, else the scenario's), Pa."""
+    try:
+        s = json.loads((path / "summary.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(s, dict):
+        return None
+    tables = [t.get("footprint") for t in (s.get("tire_params"), s.get("scenario")) if isinstance(t, dict)]
+    for table in tables:
+        if isinstance(table, dict) and isinstance(table.get("pressure_Pa"), (int, float)):
+            return float(table["pressure_Pa"])
+    return None
+
+
+def conditions(d: ResultDir) -> str:
+    """'27 m/s, 2.0 kN, 0.10 MPa': a sweep's speed and load (when one value each) and footprint
+    pressure, for legends ("" for what the directory does not say)."""
+    c, parts = d.curve or {}, []
+    for key, fmt in (("speed_mps", lambda v: f"{v:g} m/s"), ("load_N", lambda v: f"{v / 1e3:.1f} kN")):
+        if key in c and len(c[key]) and np.ptp(c[key]) == 0:
+            parts.append(fmt(float(c[key][0])))
+    if d.pressure_Pa is not None:
+        parts.append(f"{d.pressure_Pa / 1e6:.2f} MPa")
+    return ", ".join(parts)
+
+
 def load_dir(path: Path) -> ResultDir:
-    d = ResultDir(path, _label(path))
+    d = ResultDir(path, _label(path), pressure_Pa=_pressure(path))
     if (path / "curve.csv").is_file():
         d.curve = read_csv_columns(path / "curve.csv")
     if (path / "timeseries.csv").is_file():
@@ -131,6 +161,7 @@ class _Writer:
         self._Figure, self._Canvas = Figure, FigureCanvasAgg
         self.out = out
         self.written: list[Path] = []
+        self.skipped: list[str] = []  # figures or panels left out, and why
 
     def figure(self, name: str, nrows: int = 1, ncols: int = 1, **kw):
         size = ABS_FIGSIZE_IN if name.startswith("abs_") else FIGSIZE_IN
@@ -178,9 +209,18 @@ def _varies(c: dict | None, key: str) -> bool:
 def _curve_lines(ax, sweeps, x, y, other, scale=1.0, **kw):
     for d in sweeps:
         c = d.curve
+        cond = conditions(d)
         for suffix, m in _groups(c, x, other):
             order = np.argsort(c[x][m], kind="stable")
-            ax.plot(c[x][m][order], scale * c[y][m][order], marker="o", ms=3, label=d.label + suffix, **kw)
+            label = d.label + (f" ({cond})" if cond else "") + suffix
+            ax.plot(c[x][m][order], scale * c[y][m][order], marker="o", ms=3, label=label, **kw)
+
+
+def mz_is_roundoff(c: dict[str, np.ndarray]) -> bool:
+    """M_z zero to round-off (pure braking): |M_z| <= 1e-9 N m per newton of load times 1 m."""
+    from .recording_images import is_roundoff
+
+    return is_roundoff(c["Mz_Nm"], float(np.max(np.abs(c.get("Fz_N", c.get("load_N", np.ones(1)))))))
 
 
 def plot_mu_slip(w: _Writer, sweeps) -> None:
@@ -260,14 +300,22 @@ def plot_car(w: _Writer, d: ResultDir) -> None:
     t = ts["t_s"]
     a = axes[0, 0]
     a.plot(ts["x_m"], ts["y_m"], color="C0")
-    a.set(xlabel="x (m)", ylabel="y (m)", title=f"path: {d.label}", aspect="equal", adjustable="datalim")
+    v0 = f", from {ts['v_mps'][0]:.1f} m/s" if "v_mps" in ts and len(t) else ""
+    a.set(xlabel="x (m)", ylabel="y (m)", title=f"path: {d.label}{v0}", aspect="equal", adjustable="datalim")
     a = axes[0, 1]
     a.plot(t, ts["yaw_rate_radps"], color="C0", label="yaw rate (rad/s)")
     a.plot(t, ts["ay_mps2"] / 9.81, color="C1", label=r"$a_y$ (g)")
-    a.set(xlabel="time t (s)", title=r"yaw rate and $a_y$")
+    a.set(xlabel="time t (s)", ylabel="rad/s; g", title=r"yaw rate and $a_y$")
     a.legend(fontsize="x-small", loc="upper left")
     a = axes[1, 0]
-    a.plot(ts["ay_mps2"] / 9.81, ts["steer_deg"], ".", ms=2, color="C2")
+    if np.max(np.abs(ts["steer_deg"])) == 0.0:  # not steered: say so instead of plotting a line at 0
+        a.text(0.5, 0.5, "no steering in this run\n(road-wheel steer 0 throughout)", ha="center", va="center",
+               transform=a.transAxes, fontsize="small")
+        a.set_xticks([])
+        a.set_yticks([])
+        w.skipped.append(f"{name}: steer against a_y (the steer is 0 throughout)")
+    else:
+        a.plot(ts["ay_mps2"] / 9.81, ts["steer_deg"], ".", ms=2, color="C2")
     a.set(xlabel=r"lateral acceleration $a_y$ (g)", ylabel="road-wheel steer (deg)", title="steer against $a_y$")
     a.xaxis.set_major_locator(MaxNLocator(4))
     a = axes[1, 1]
@@ -387,8 +435,9 @@ def plot_block_history(w: _Writer, d: ResultDir) -> None:
 
 
 # -- the verb ----------------------------------------------------------------------
-def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
-    """Write every figure the directories allow into out; returns the paths."""
+def make_figures(dirs: list[ResultDir], out: Path, notes: list[str] | None = None) -> list[Path]:
+    """Write every figure the directories allow into out; returns the paths.  `notes`, when
+    given, receives a line per figure or panel left out (a quantity zero to round-off)."""
     out.mkdir(parents=True, exist_ok=True)
     w = _Writer(out)
     _unique_labels(dirs)
@@ -399,8 +448,12 @@ def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
         plot_mu_slip(w, by_slip)
     if by_angle:
         plot_mu_theta(w, by_angle)
-    mz_slip = [d for d in by_slip if "Mz_Nm" in d.curve]
-    mz_angle = [d for d in by_angle if "Mz_Nm" in d.curve]
+    # A quantity that is zero to round-off gets no figure (its noise would be drawn as a signal).
+    noise = [d for d in sweeps if "Mz_Nm" in d.curve and mz_is_roundoff(d.curve)]
+    w.skipped += [f"mz.png: M_z is zero to round-off in {d.label} (max |M_z| "
+                  f"{float(np.max(np.abs(d.curve['Mz_Nm']))):.1e} N m)" for d in noise]
+    mz_slip = [d for d in by_slip if "Mz_Nm" in d.curve and d not in noise]
+    mz_angle = [d for d in by_angle if "Mz_Nm" in d.curve and d not in noise]
     if mz_slip or mz_angle:
         plot_mz(w, mz_slip, mz_angle)
     for d in dirs:
@@ -413,6 +466,8 @@ def make_figures(dirs: list[ResultDir], out: Path) -> list[Path]:
             plot_snapshot(w, d, p)
         if d.block_history is not None:
             plot_block_history(w, d)
+    if notes is not None:
+        notes.extend(w.skipped)
     return w.written
 
 
@@ -449,7 +504,10 @@ def plot_main(args) -> int:
             return 2
         dirs.append(d)
     out = Path(args.out) if getattr(args, "out", None) else Path(args.dirs[0])
-    written = make_figures(dirs, out)
+    notes: list[str] = []
+    written = make_figures(dirs, out, notes)
+    for n in notes:
+        print(f"skipped {n}")
     if not written:
         print("error: nothing to plot in the given directories", file=sys.stderr)
         return 2

@@ -173,3 +173,35 @@ def test_car_run_figure(tmp_path):
     assert run_plot([run], out) == 0
     assert {p.name for p in out.iterdir()} == {"car_car_demo.png"}
     assert png_size(out / "car_car_demo.png") == figure_pixels("car_car_demo.png")
+
+
+def test_mz_noise_is_not_plotted(tmp_path, capsys):
+    """Pure braking: M_z is 1e-14 N m noise; no mz.png, and the plot says why."""
+    d = tmp_path / "pure"
+    d.mkdir()
+    rng = np.random.default_rng(1)
+    rows = [[s, 0.0, np.sin(1.9 * np.arctan(12 * s)), 0.0, -3500.0 * s, 0.0, 1e-14 * rng.standard_normal(), 3500.0,
+             27.0, 3500.0] for s in np.linspace(0.0, 0.3, 7)]
+    write_csv_atomic(d / "curve.csv", CURVE, rows)
+    write_json_atomic(d / "summary.json", {"name": "pure", "tire_params": {"footprint": {"pressure_Pa": 1.0e5}}})
+    out = tmp_path / "figs"
+    assert run_plot([d], out) == 0
+    assert (out / "mu_slip.png").is_file() and not (out / "mz.png").exists()
+    assert "skipped mz.png: M_z is zero to round-off in pure" in capsys.readouterr().out
+    # With a real M_z (a cornering sweep beside it) the figure is drawn.
+    c = tmp_path / "corner"
+    c.mkdir()
+    cornering_sweep(c)
+    assert run_plot([d, c], tmp_path / "figs2") == 0
+    assert (tmp_path / "figs2" / "mz.png").is_file()
+
+
+def test_legend_names_speed_load_and_pressure(tmp_path):
+    from mjtire.plot import conditions, load_dir
+
+    d = tmp_path / "s"
+    d.mkdir()
+    braking_sweep(d, "dry")
+    assert conditions(load_dir(d)) == "27 m/s, 3.5 kN"
+    write_json_atomic(d / "summary.json", {"name": "dry", "scenario": {"footprint": {"pressure_Pa": 2.5e5}}})
+    assert conditions(load_dir(d)) == "27 m/s, 3.5 kN, 0.25 MPa"
