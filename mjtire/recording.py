@@ -114,7 +114,7 @@ _SERIES_VIEWS = (
 _CURVE_VIEWS = (("friction coefficient", ("mu_x", "mu_y")), ("forces (N)", ("Fx_N", "Fy_N", "Fz_N")),
                 ("aligning moment Mz (N m)", ("Mz_Nm",)))
 LATTICE_VIEW = "lattice unrolled around the tire: body displacement u_x (top), u_y (mm); footprint boxed"
-FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), sliding (orange) or gripping"
+FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), columns sliding (orange) or gripping"
 WHEEL_VIEW = "wheel (red: tire force at the contact point)"
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
 _WHITE = [255, 255, 255]
@@ -302,8 +302,9 @@ class RerunRecorder:
         angle = math.degrees(math.acos(np.clip(a @ z, -1, 1)))
         rot = rr.RotationAxisAngle(axis=axis / np.linalg.norm(axis) if np.linalg.norm(axis) > 1e-9 else [1, 0, 0],
                                    degrees=angle)
+        # Translucent, so that the force arrow from the contact point shows through it.
         self.rec.log(f"{entity}/shape", rr.Cylinders3D(lengths=[width], radii=[radius], rotation_axis_angles=[rot],
-                                                       colors=[[35, 35, 35]], fill_mode="solid"), static=True)
+                                                       colors=[[35, 35, 35, 150]], fill_mode="solid"), static=True)
         self.rec.log(f"{entity}/rim", rr.Cylinders3D(lengths=[1.04 * width], radii=[0.6 * radius],
                                                      rotation_axis_angles=[rot], colors=[[170, 170, 175]],
                                                      fill_mode="solid"), static=True)

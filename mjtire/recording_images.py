@@ -145,7 +145,7 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
                        sliding_mps: float = 0.02, gap_m: float | None = None,
                        hi_kPa: float | None = None) -> tuple[list[Picture], np.ndarray]:
     """The footprint's normal pressure and friction stress magnitude |sigma| (kPa) as
-    images at the footprint's real aspect (pressure above stress), then the state of
+    images at the footprint's real aspect (pressure, stress, side by side), then the state of
     each column in contact (orange: sliding, sliding speed > sliding_mps; dark blue:
     gripping), and the screen positions of the sliding columns.
 
@@ -167,7 +167,8 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
     r_img = ny - 1 - rows[inside]
     c_img = cols[inside]
     height = ny * wrow
-    gap = 0.2 * height if gap_m is None else gap_m
+    width = ncol * pitch_m
+    gap = 1.0 * width if gap_m is None else gap_m  # room for the colour bar and its labels
     top = -(float(ry.max()) + 0.5 * wrow)
     out = []
     fields = (("pressure", np.asarray(snap["pressure_Pa"], float)),
@@ -177,13 +178,13 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
         img[r_img, c_img] = 1e-3 * v[inside]
         hi = float(np.nanmax(img)) if np.any(np.isfinite(img)) else 0.0
         hi = hi_kPa if hi_kPa is not None else (hi if hi > 0 else 1.0)
-        out.append(Picture(name, colormap(img, 0.0, hi), (x0, top + i * (height + gap)), (pitch_m, wrow), 0.0, hi,
+        out.append(Picture(name, colormap(img, 0.0, hi), (x0 + i * (width + gap), top), (pitch_m, wrow), 0.0, hi,
                            "kPa", "viridis"))
     nu = np.asarray(snap.get("sliding_speed_mps", np.zeros(len(xs))), float)
     slide = inside & (nu > sliding_mps)
     state = np.zeros((ny, ncol, 4), np.uint8)
     state[r_img, c_img] = np.where((nu[inside] > sliding_mps)[:, None], [[255, 127, 14, 255]], [[40, 50, 110, 255]])
-    out.append(Picture("sliding", state, (x0, top + 2 * (height + gap)), (pitch_m, wrow), 0.0, 1.0, "", "state"))
-    sx = x0 + (cols[slide] + 0.5) * pitch_m
-    sy = top + 2 * (height + gap) + (ny - 1 - rows[slide] + 0.5) * wrow
+    out.append(Picture("sliding", state, (x0 + 2 * (width + gap), top), (pitch_m, wrow), 0.0, 1.0, "", "state"))
+    sx = x0 + 2 * (width + gap) + (cols[slide] + 0.5) * pitch_m
+    sy = top + (ny - 1 - rows[slide] + 0.5) * wrow
     return out, np.c_[sx, sy]

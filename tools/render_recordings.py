@@ -14,7 +14,7 @@ Chromium and takes about a minute per recording on two cores.  A PNG is
 made only when its recording passes the check.
 
 The recordings are written to --work (default a temporary folder) and kept
-there.  The screenshot waits RR_MIN_WAIT seconds at least (default here 40:
+there.  The screenshot waits RR_MIN_WAIT seconds at least (default here 90:
 a loaded machine streams a 2 MiB recording into the viewer slowly, and a
 shot taken earlier shows half the run).
 """
@@ -57,14 +57,21 @@ def build(name: str, work: Path) -> Path:
     return rrd
 
 
-def shoot(rrd: Path, png: Path, max_wait_s: int) -> None:
+def shoot(rrd: Path, png: Path, max_wait_s: int, tries: int = 2) -> bool:
+    """The screenshot (True when made); a second try when the browser times out (a loaded machine)."""
     env = dict(os.environ)
-    env.setdefault("RR_MIN_WAIT", "40")
+    env.setdefault("RR_MIN_WAIT", "90")
     png.parent.mkdir(parents=True, exist_ok=True)
-    subprocess.run(["bash", str(SHOT), str(rrd), str(png), str(max_wait_s)], check=True, env=env)
-    console = png.with_suffix(".console.txt")
-    if console.exists():
-        console.unlink()  # the browser's log: thousands of lines, not a figure
+    ok = False
+    for _ in range(tries):
+        ok = subprocess.run(["bash", str(SHOT), str(rrd), str(png), str(max_wait_s)], env=env).returncode == 0
+        if ok:
+            break
+    console = png.parent / (png.name + ".console.txt")
+    for c in (console, png.with_suffix(".console.txt")):
+        if c.exists():
+            c.unlink()  # the browser's log: thousands of lines, not a figure
+    return ok
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -87,8 +94,9 @@ def main(argv: list[str] | None = None) -> int:
         for p in problems:
             print(f"{name}: {p}")
         failed = failed or bool(problems)
-        if not problems and not args.no_shoot:
-            shoot(rrd, Path(args.out) / f"rerun_{name}.png", args.max_wait)
+        if not problems and not args.no_shoot and not shoot(rrd, Path(args.out) / f"rerun_{name}.png", args.max_wait):
+            print(f"{name}: no screenshot (see the tool's output above)")
+            failed = True
     print(f"recordings in {work}")
     return 1 if failed else 0
 
