@@ -138,9 +138,10 @@ def test_vehicle_timeseries_equal_the_csv(vehicle_run):
 def test_vehicle_entities_and_timelines(vehicle_run):
     names = entities(vehicle_run.path)
     for e in ("/world/wheel", "/world/wheel/spin", "/world/wheel/spin/shape", "/world/wheel/spin/rim",
-              "/lattice/u_x/image", "/lattice/u_y/image", "/footprint/pressure/image", "/footprint/shear/image",
+              "/lattice/u_x/image", "/footprint/pressure/image", "/footprint/shear/image", "/footprint/sliding/image",
               "/tread_block/stress_x_Pa", "/tread_block/stress_y_Pa", "/tread_block/x_m"):
         assert e in names, e
+    assert "/lattice/u_y/image" not in names  # braking straight: no lateral displacement to draw
     for line in RrdReader(str(vehicle_run.path)).store().summary().splitlines():
         if "static=False" in line:
             assert "'sim_time'" in line and "log_time" not in line, line
@@ -168,12 +169,13 @@ def test_lattice_snapshots(vehicle_run):
     pics = lattice_pictures(x0[0], x0[1], u[0], u[1])
     np.testing.assert_array_equal(imgs[-1], pics[0].rgba)
     # Unrolled around the circumference (one pixel column per body block).  Braked, the belt
-    # (tread rows, the middle of the image) is pulled back further than the sidewalls tied to
-    # the rim (top and bottom rows), so it is coloured more strongly.
+    # (tread rows, the middle of the image) is pulled back further (u_x more negative) than the
+    # sidewalls tied to the rim (top and bottom rows): darker on the viridis scale (min..max).
     assert imgs[-1].shape[1] == u.shape[1]  # (2, nx, ny): nx columns
-    colour = 255 - imgs[-1][..., :3].min(axis=-1).astype(float)  # 0 for white (no displacement)
-    h = colour.shape[0]
-    assert colour[h // 2 - 1:h // 2 + 1].mean() > 1.5 * max(colour[0].mean(), colour[-1].mean())
+    bright = imgs[-1][..., :3].astype(float).sum(axis=-1)
+    h = bright.shape[0]
+    assert bright[h // 2 - 1:h // 2 + 1].mean() < min(bright[0].mean(), bright[-1].mean()) - 150
+    assert pics[0].lo < pics[0].hi < 0  # mm: the whole belt is pulled back
     _, labels = read_column(vehicle_run.path, "/lattice/u_x_labels", "Points2D:positions", "sim_time")
     assert len(labels[-1]) == 2  # the colour bar's two end labels
 
