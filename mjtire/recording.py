@@ -505,6 +505,7 @@ class RerunRecorder:
                 rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
                 self._frames[e] = frame
             rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+            self._grow_bounds(prefix, pic.origin_m, pic.size_m, pic.origin_m[0] + 1.05 * pic.size_m[0])
             return
         bar, pos, texts = colorbar(pic)
         if self._frames.get(e) != frame:  # placement and colour bar only when they change (chunks are costly)
@@ -520,10 +521,13 @@ class RerunRecorder:
             rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2, show_labels=True),
                     static=fixed_scale)
             self._has.add(f"{e}_labels")
-        w, h = pic.size_m
-        x0, y0 = pic.origin_m
+        self._grow_bounds(prefix, pic.origin_m, pic.size_m, bar.origin_m[0] + 0.32 * pic.size_m[0])
+
+    def _grow_bounds(self, prefix: str, origin, size, x_right: float) -> None:
+        """The 2D view's visible range: every picture of the prefix, with its colour bar labels."""
+        (x0, y0), (w, h) = origin, size
         b = self._bounds.setdefault(prefix, [math.inf, -math.inf, math.inf, -math.inf])
-        self._bounds[prefix] = [min(b[0], x0), max(b[1], bar.origin_m[0] + 0.32 * w), min(b[2], y0 - 0.05 * h),
+        self._bounds[prefix] = [min(b[0], x0 - 0.02 * w), max(b[1], x_right), min(b[2], y0 - 0.05 * h),
                                 max(b[3], y0 + 1.05 * h)]
 
     def _log_footprint(self, prefix: str, tread: dict, pitch_m, row_y_m, lattice=None) -> None:
@@ -683,7 +687,7 @@ class RerunRecorder:
                 rows.append(rrb.Horizontal(*pics))
             tl = self._timelines.get(self._primary or "slip", ("point",))[0] if plots else "point"
             return rrb.Blueprint(rrb.Vertical(*rows) if rows else rrb.TextDocumentView(origin="/"),
-                                 rrb.TimePanel(timeline=tl), collapse_panels=False)
+                                 *self._panels(tl))
         rows = []
         for row in _SERIES_VIEWS:
             cells = [self._series_view(name, views[name][1], corner) for name, _, corner in row if name in views]
@@ -699,7 +703,16 @@ class RerunRecorder:
         left = rrb.Vertical(*rows) if rows else None
         parts = [p for p in (left, rrb.Vertical(*right) if right else None) if p is not None]
         return rrb.Blueprint(rrb.Horizontal(*parts, column_shares=[3, 2][:len(parts)]) if parts else
-                             rrb.TextDocumentView(origin="/"), rrb.TimePanel(timeline="sim_time"))
+                             rrb.TextDocumentView(origin="/"), *self._panels("sim_time"))
+
+    @staticmethod
+    def _panels(timeline: str):
+        """The viewer's side panels folded away (the views get the room), the time panel as a bar
+        on `timeline` (scrub it to move through the run or the sweep's points)."""
+        import rerun.blueprint as rrb
+
+        return (rrb.BlueprintPanel(state="collapsed"), rrb.SelectionPanel(state="collapsed"),
+                rrb.TimePanel(timeline=timeline, state="collapsed"))
 
     def _wheel_view(self):
         import rerun.blueprint as rrb

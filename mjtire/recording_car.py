@@ -286,4 +286,4 @@ class CarRecorder(RerunRecorder):
         if rows:
             parts.append(rrb.Vertical(*rows))
         return rrb.Blueprint(rrb.Horizontal(*parts, column_shares=[1, 1][:len(parts)]) if parts else
-                             rrb.TextDocumentView(origin="/"), rrb.TimePanel(timeline="sim_time"))
+                             rrb.TextDocumentView(origin="/"), *self._panels("sim_time"))
