@@ -480,7 +480,7 @@ class RerunRecorder:
                             row_y_m=None) -> None:
         """`log_snapshot` from arrays: block positions x0, y0 and displacement ux, uy (m,
         (nx, ny) arrays) and the `Tire.tread_snapshot()` dict (or None)."""
-        rr, rec = self._rr, self.rec
+        rec = self.rec
         self._set_snapshot_time(t, point)
         self._snapshots += 1
         x0, y0, ux, uy = (np.asarray(a, float) for a in (x0, y0, ux, uy))
@@ -521,14 +521,14 @@ class RerunRecorder:
             rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2, show_labels=True),
                     static=fixed_scale)
             self._has.add(f"{e}_labels")
-        self._grow_bounds(prefix, pic.origin_m, pic.size_m, bar.origin_m[0] + 0.32 * pic.size_m[0])
+        self._grow_bounds(prefix, pic.origin_m, pic.size_m, bar.origin_m[0] + 0.25 * pic.size_m[0])
 
     def _grow_bounds(self, prefix: str, origin, size, x_right: float) -> None:
         """The 2D view's visible range: every picture of the prefix, with its colour bar labels."""
         (x0, y0), (w, h) = origin, size
         b = self._bounds.setdefault(prefix, [math.inf, -math.inf, math.inf, -math.inf])
-        self._bounds[prefix] = [min(b[0], x0 - 0.02 * w), max(b[1], x_right), min(b[2], y0 - 0.05 * h),
-                                max(b[3], y0 + 1.05 * h)]
+        self._bounds[prefix] = [min(b[0], x0 - 0.02 * w), max(b[1], x_right), min(b[2], y0 - 0.25 * h),
+                                max(b[3], y0 + 1.25 * h)]
 
     def _log_footprint(self, prefix: str, tread: dict, pitch_m, row_y_m, lattice=None) -> None:
         rr, rec = self._rr, self.rec

@@ -267,7 +267,7 @@ class CarRecorder(RerunRecorder):
         left = []
         threed = [v for v in views if v[1] == "3d"]
         if threed:
-            eye = rrb.EyeControls3D(kind="Orbital", position=[-9.0, -7.0, 4.0], look_target=[0.5, 0.0, 0.3],
+            eye = rrb.EyeControls3D(kind="Orbital", position=[-6.0, -4.8, 2.6], look_target=[0.4, 0.0, 0.2],
                                     eye_up=[0.0, 0.0, 1.0])
             left.append(rrb.Spatial3DView(origin="/world/car", contents="/world/**", name=threed[0][0],
                                           eye_controls=eye, line_grid=rrb.LineGrid3D(visible=False)))

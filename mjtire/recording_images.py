@@ -82,8 +82,9 @@ def colorbar(pic: Picture, steps: int = 32, gap_m: float | None = None) -> tuple
     px = (0.03 * w, h / steps)
     x0 = pic.origin_m[0] + w + gap
     bp = Picture(pic.name + "_scale", bar, (x0, pic.origin_m[1]), px, pic.lo, pic.hi, pic.unit, pic.kind)
-    xl = x0 + px[0] + 0.16 * w  # rerun centres a label on its point
-    pos = [(xl, pic.origin_m[1]), (xl, pic.origin_m[1] + h)]
+    # Rerun centres a label on its point: the ends' labels go above and below the bar.
+    xl = x0 + 0.5 * px[0]
+    pos = [(xl, pic.origin_m[1] - 0.12 * h), (xl, pic.origin_m[1] + 1.12 * h)]
     return bp, pos, [f"{pic.hi:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.hi:.3g} {pic.unit}",
                      f"{pic.lo:+.3g} {pic.unit}" if pic.kind != "viridis" else f"{pic.lo:.3g} {pic.unit}"]
 
@@ -166,9 +167,8 @@ def footprint_pictures(snap: dict, pitch_m: float, row_y_m, half_window_m: float
     inside = (cols >= 0) & (cols < ncol)
     r_img = ny - 1 - rows[inside]
     c_img = cols[inside]
-    height = ny * wrow
     width = ncol * pitch_m
-    gap = 1.0 * width if gap_m is None else gap_m  # room for the colour bar and its labels
+    gap = 0.5 * width if gap_m is None else gap_m  # room for the colour bar
     top = -(float(ry.max()) + 0.5 * wrow)
     out = []
     fields = (("pressure", np.asarray(snap["pressure_Pa"], float)),
