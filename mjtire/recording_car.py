@@ -79,7 +79,7 @@ class CarRecorder(RerunRecorder):
     kinds = ("car",)
 
     def __init__(self, path: str | os.PathLike, application_id: str = "mjtire", kind: str = "car", *,
-                 snapshot_dt: float | None = 0.05, checkpoint_s: float = 0.5, **options):
+                 snapshot_dt: float | None = 0.05, checkpoint_s: float = 1.0, **options):
         super().__init__(path, application_id, kind, snapshot_dt=snapshot_dt, checkpoint_s=checkpoint_s, **options)
         self.car = None
         self._bodies: dict[str, int] = {}
