@@ -1,9 +1,11 @@
 """Car runs: the `kind = "car"` scenario of `mjtire run` (the sedan on four tires).
 
-    mjtire run scenarios/car_abs_100kmh.toml --out out/abs [--set brake.decel_mps2=6]
+    mjtire run scenarios/car_abs_100kmh.toml --out out/abs [--set brake.decel_mps2=6] [--rrd out/abs.rrd]
 
 The car runs through the same loop as the quarter car (`mjtire.vehicle.run_loop`),
-as a vehicle with four wheels.  Wheels are called fl, fr, rl, rr.
+as a vehicle with four wheels.  Wheels are called fl, fr, rl, rr.  `--rrd`
+records the run for Rerun (`mjtire.recording_car.CarRecorder`: the car and
+its wheels in 3D, the tire forces, the path, the footprints and the plots).
 
 Scenario contract (tables; unknown keys are errors naming them, exit 2):
 
