@@ -10,7 +10,8 @@ A problem is a view with no entity holding data ("No data available." in
 the viewer), an entity a view names that holds no data, a time series view
 whose entities hold no scalars on the time panel's time line (an empty
 plot), a plotted series that is zero to round-off (noise drawn as a
-signal), or a recording without exactly one blueprint.
+signal), curves drawn in a 2D view (no axes, y down: upside down), or a
+recording without exactly one blueprint.
 """
 
 from __future__ import annotations
@@ -163,4 +164,7 @@ def check_recording(path: str | Path, noise_abs: float = 1e-9) -> list[str]:
         elif v.kind in ("2D", "3D"):
             if not any(c in contents[e].components for e in with_data for c in _VISUAL):
                 problems.append(f"view {v.name!r} ({v.kind}) has nothing to draw")
+            comps = {c for e in with_data for c in contents[e].components}
+            if v.kind == "2D" and "LineStrips2D:strips" in comps and "Image:buffer" not in comps:
+                problems.append(f"view {v.name!r} draws curves in a 2D view (no axes, y pointing down)")
     return problems

@@ -140,11 +140,14 @@ def test_check_finds_empty_views_and_noise(tmp_path):
                      columns=rr.Scalars.columns(scalars=[1e-13, -2e-13]))
     rec.send_columns("a/real", indexes=[rr.TimeColumn("sim_time", duration=[0.0, 0.1])],
                      columns=rr.Scalars.columns(scalars=[1.0, 2.0]))
+    rec.log("curves/mu", rr.LineStrips2D([[[0.0, 0.0], [0.1, 1.0]]]), static=True)
     rec.send_blueprint(rrb.Blueprint(rrb.Horizontal(rrb.TimeSeriesView(origin="/a", name="plots"),
-                                                    rrb.Spatial2DView(origin="/lattice", name="lattice")),
+                                                    rrb.Spatial2DView(origin="/lattice", name="lattice"),
+                                                    rrb.Spatial2DView(origin="/curves", name="mu-slip")),
                                      rrb.TimePanel(timeline="sim_time")), make_active=True, make_default=True)
     rec.disconnect()
     problems = check_recording(p)
     assert any("'lattice'" in q and "empty" in q for q in problems)
     assert any("/a/noise" in q and "round-off" in q for q in problems)
+    assert any("'mu-slip'" in q and "2D view" in q for q in problems)
     assert not any("/a/real" in q for q in problems)
