@@ -265,6 +265,7 @@ class RerunRecorder:
         self._frames: dict[str, tuple] = {}
         self._fp_scale: dict[str, float] = {}
         self._scalars: dict[str, tuple[list[float], list[float]]] = {}  # entity -> (t, value), sent at checkpoints
+        self._timed_buf: dict[str, tuple[str, list, list]] = {}  # entity -> (kind, times, values), likewise
         self._points: dict[int, tuple[float, float]] = {}
         self._timelines: dict[str, tuple[str, float]] = {}
         self._primary: str | None = None
@@ -425,6 +426,19 @@ class RerunRecorder:
             vs.append(float(v))
 
     # -- snapshots ---------------------------------------------------------
+    def _timed(self, entity: str, kind: str, value) -> None:
+        """An image ("image": RGBA array) or labelled points ("labels": (positions, texts)) at the
+        current snapshot's times, sent with send_columns at the next checkpoint (one rec.log per
+        picture cost 2 ms on a loaded machine: most of what recording a run cost)."""
+        _, ts, vs = self._timed_buf.setdefault(entity, (kind, [], []))
+        ts.append(self._snap_times)
+        vs.append(value)
+
+    def _time_columns(self, ts: list[dict]) -> list:
+        rr = self._rr
+        return [rr.TimeColumn(k, duration=[x[k] for x in ts]) if k == "sim_time" else
+                rr.TimeColumn(k, sequence=[x[k] for x in ts]) for k in ts[0]]
+
     def _scalar(self, entity: str, value: float) -> None:
         """A scalar at the current snapshot's times (sent at the next checkpoint)."""
         ts, vs = self._scalars.setdefault(entity, ([], []))
@@ -500,11 +514,13 @@ class RerunRecorder:
         rr, rec = self._rr, self.rec
         e = f"{prefix}/{pic.name}"
         frame = (tuple(np.round(pic.origin_m, 6)), tuple(np.round(pic.pixel_m, 9)))
+        if e not in self._frames:
+            rec.log(f"{e}/image", rr.Image.from_fields(magnification_filter="Nearest"), static=True)
         if pic.kind == "state":  # no colour scale: two colours, named in the view
             if self._frames.get(e) != frame:
                 rec.log(e, rr.Transform3D(translation=[*pic.origin_m, 0.0], scale=[*pic.pixel_m, 1.0]))
                 self._frames[e] = frame
-            rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+            self._timed(f"{e}/image", "image", pic.rgba)
             self._grow_bounds(prefix, pic.origin_m, pic.size_m, pic.origin_m[0] + 1.05 * pic.size_m[0])
             return
         bar, pos, texts = colorbar(pic)
@@ -514,13 +530,19 @@ class RerunRecorder:
             if e not in self._frames:
                 rec.log(f"{e}_scale/image", rr.Image(bar.rgba, color_model="RGBA"), static=True)
             self._frames[e] = frame
-        rec.log(f"{e}/image", rr.Image(pic.rgba, color_model="RGBA", magnification_filter="Nearest"))
+        self._timed(f"{e}/image", "image", pic.rgba)
         names = {"u_x": "u_x", "u_y": "u_y", "pressure": "p", "shear": "|sigma|"}
         texts = [f"{names.get(pic.name, pic.name)} {texts[0]}", texts[1]]
-        if not (fixed_scale and f"{e}_labels" in self._has):  # a fixed scale's labels once
-            rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2, show_labels=True),
-                    static=fixed_scale)
-            self._has.add(f"{e}_labels")
+        if fixed_scale:  # a fixed scale's labels once
+            if f"{e}_labels" not in self._has:
+                rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2,
+                                                    show_labels=True), static=True)
+        else:
+            if f"{e}_labels" not in self._has:
+                rec.log(f"{e}_labels", rr.Points2D.from_fields(radii=1e-4, colors=[_WHITE], show_labels=True),
+                        static=True)
+            self._timed(f"{e}_labels", "labels", (np.asarray(pos, float), texts))
+        self._has.add(f"{e}_labels")
         self._grow_bounds(prefix, pic.origin_m, pic.size_m, bar.origin_m[0] + 0.25 * pic.size_m[0])
 
     def _grow_bounds(self, prefix: str, origin, size, x_right: float) -> None:
@@ -566,7 +588,9 @@ class RerunRecorder:
             for pic in lattice:
                 dy = pic.origin_m[1] - lattice[0].origin_m[1]
                 boxes.append([[lo, y0 + dy], [hi, y0 + dy], [hi, y1 + dy], [lo, y1 + dy], [lo, y0 + dy]])
-            rec.log("lattice/footprint", rr.LineStrips2D(boxes, colors=[[0, 0, 0]], radii=0.003))
+            if "lattice/footprint" not in self._has:  # once: the footprint's extent hardly changes
+                rec.log("lattice/footprint", rr.LineStrips2D(boxes, colors=[[0, 0, 0]], radii=0.003))
+                self._has.add("lattice/footprint")
 
     # -- sweeps ------------------------------------------------------------
     def set_points(self, points) -> None:
@@ -759,11 +783,22 @@ class RerunRecorder:
                 a.clear()
         for e, (ts, vs) in self._scalars.items():
             if ts:
-                idx = [rr.TimeColumn(k, duration=[x[k] for x in ts]) if k == "sim_time" else
-                       rr.TimeColumn(k, sequence=[x[k] for x in ts]) for k in ts[0]]
-                rec.send_columns(e, indexes=idx, columns=rr.Scalars.columns(scalars=np.array(vs)))
+                rec.send_columns(e, indexes=self._time_columns(ts), columns=rr.Scalars.columns(scalars=np.array(vs)))
                 ts.clear()
                 vs.clear()
+        for e, (kind, ts, vs) in self._timed_buf.items():
+            if not ts:
+                continue
+            if kind == "image":
+                fmt = [rr.components.ImageFormat(v.shape[1], v.shape[0], color_model="RGBA", channel_datatype="U8")
+                       for v in vs]
+                cols = rr.Image.columns(buffer=[np.ascontiguousarray(v).tobytes() for v in vs], format=fmt)
+            else:
+                cols = rr.Points2D.columns(positions=np.concatenate([p for p, _ in vs]),
+                                           labels=[t for _, ls in vs for t in ls]).partition([len(p) for p, _ in vs])
+            rec.send_columns(e, indexes=self._time_columns(ts), columns=cols)
+            ts.clear()
+            vs.clear()
         self._flush_more()
         self._buffered = 0
         rec.flush()

@@ -129,7 +129,9 @@ def lattice_pictures(x_m: np.ndarray, y_m: np.ndarray, ux_m: np.ndarray, uy_m: n
         lo, hi = float(np.min(img)), float(np.max(img))
         if hi - lo < 1e-9 * max(abs(hi), 1e-12):
             lo, hi = lo - 0.5, hi + 0.5
-        origin = (float(xs[0] - 0.5 * dx), float(-(y.max() + 0.5 * dy[-1])) + i * (height + gap))
+        # A fixed origin (the columns' x shift by less than a pixel as the tire rolls): the
+        # placement is logged once, not per snapshot.
+        origin = (-0.5 * len(xs) * dx, float(-(y.max() + 0.5 * dy[-1])) + i * (height + gap))
         out.append(Picture(name, colormap(img, lo, hi), origin, px, lo, hi, "mm", "viridis"))
     return out
 
