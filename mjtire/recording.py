@@ -65,7 +65,7 @@ time panel opens on the swept variable.  `set_points` tells the recorder
 the sweep's grid first (so that snapshots get the slip time lines too).
 
 Checkpoints: buffered rows are sent and the file sink flushed every
-`checkpoint_s` of sim time (default 0.1 s) or `chunk_rows` rows (default
+`checkpoint_s` of sim time (default 0.5 s; a car 1 s) or `chunk_rows` rows (default
 500), at each `log_curve`, and on `flush()`/`close()`.  A run killed
 between checkpoints keeps everything up to the last one; the file then has
 no footer but rerun reads it (``rerun rrd optimize`` rewrites it).
@@ -221,7 +221,7 @@ class RerunRecorder:
     kinds = ("vehicle", "sweep")
 
     def __init__(self, path: str | os.PathLike, application_id: str = "mjtire", kind: str = "vehicle", *,
-                 snapshot_dt: float | None = 0.02, magnification: float = 10.0, checkpoint_s: float = 0.1,
+                 snapshot_dt: float | None = 0.02, magnification: float = 10.0, checkpoint_s: float = 0.5,
                  chunk_rows: int = 500, wheel_axis=(0.0, 1.0, 0.0), recording_name: str | None = None,
                  force_scale_m_per_N: float = 1e-4):
         if kind not in self.kinds:
