@@ -567,7 +567,7 @@ class RerunRecorder:
             row_y_m = np.unique(np.round(np.asarray(tread["y_m"], float), 9))
         half = float(np.max(np.abs(xs)))
         if prefix not in self._window:  # window and colour scale fixed over the run, so that frames compare
-            self._window[prefix] = max(1.3 * half, 4 * pitch_m)
+            self._window[prefix] = max(1.6 * half, 4 * pitch_m)  # room for the load transfer of braking
             p0 = np.asarray(tread.get("pressure_Pa", [1e5]), float)
             self._fp_scale[prefix] = nice_ceil(1.25e-3 * float(p0.max()) if len(p0) else 100.0)
         pics, sliding = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix],
