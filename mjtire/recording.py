@@ -117,7 +117,7 @@ LATTICE_VIEW = "lattice unrolled around the tire: body displacement u_x (top), u
 FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), columns sliding (orange) or gripping"
 WHEEL_VIEW = "wheel (red: tire force at the contact point)"
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
-_WHITE = [255, 255, 255]
+_WHITE = [60, 60, 60]  # label boxes: dark, so that the light text reads on the white view
 
 
 def stress_colors(values: np.ndarray, scale: float) -> np.ndarray:
