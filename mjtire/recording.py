@@ -117,7 +117,7 @@ LATTICE_VIEW = "lattice unrolled around the tire: body displacement u_x (top), u
 FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), columns sliding (orange) or gripping"
 WHEEL_VIEW = "wheel (red: tire force at the contact point)"
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
-_WHITE = [60, 60, 60]  # label boxes: dark, so that the light text reads on the white view
+_LABEL = [60, 60, 60]  # label boxes: dark, so that the light text reads on the white view
 
 
 def stress_colors(values: np.ndarray, scale: float) -> np.ndarray:
@@ -535,11 +535,11 @@ class RerunRecorder:
         texts = [f"{names.get(pic.name, pic.name)} {texts[0]}", texts[1]]
         if fixed_scale:  # a fixed scale's labels once
             if f"{e}_labels" not in self._has:
-                rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_WHITE] * 2,
+                rec.log(f"{e}_labels", rr.Points2D(pos, labels=texts, radii=1e-4, colors=[_LABEL] * 2,
                                                     show_labels=True), static=True)
         else:
             if f"{e}_labels" not in self._has:
-                rec.log(f"{e}_labels", rr.Points2D.from_fields(radii=1e-4, colors=[_WHITE], show_labels=True),
+                rec.log(f"{e}_labels", rr.Points2D.from_fields(radii=1e-4, colors=[_LABEL], show_labels=True),
                         static=True)
             self._timed(f"{e}_labels", "labels", (np.asarray(pos, float), texts))
         self._has.add(f"{e}_labels")
