@@ -353,7 +353,7 @@ def plot_mu_path(w: _Writer, d: ResultDir, sweeps) -> None:
         m = np.isclose(g, g[np.argmin(np.abs(g))])  # the curve nearest straight braking
         order = np.argsort(c["slip"][m], kind="stable")
         ax.plot(c["slip"][m][order], c["mu_x"][m][order], ls=styles[i % len(styles)], color=str(0.55 * (i % 3) / 2),
-                lw=1.3, label=f"steady: {s.label}")
+                lw=1.3, label=f"steady: {s.label}" + (f" ({conditions(s)})" if conditions(s) else ""))
     ax.plot(ts["slip"], ts["mu_eff"], color="C0", lw=0.8, alpha=0.8, label=f"dynamic: {d.label}")
     ax.plot(ts["slip"][:1], ts["mu_eff"][:1], "o", color="C2", ms=4, label="start")
     ax.set(xlabel="slip s", ylabel=r"$\mu_\mathrm{eff}(t) = F_x/F_N$", title=r"dynamic $\mu$-slip path")
