@@ -316,8 +316,8 @@ def plot_car(w: _Writer, d: ResultDir) -> None:
         w.skipped.append(f"{name}: steer against a_y (the steer is 0 throughout)")
     else:
         a.plot(ts["ay_mps2"] / 9.81, ts["steer_deg"], ".", ms=2, color="C2")
+        a.xaxis.set_major_locator(MaxNLocator(4))
     a.set(xlabel=r"lateral acceleration $a_y$ (g)", ylabel="road-wheel steer (deg)", title="steer against $a_y$")
-    a.xaxis.set_major_locator(MaxNLocator(4))
     a = axes[1, 1]
     moving = ts["v_mps"] > 1.0  # the slip ratio means nothing near standstill
     for k, wname in enumerate(WHEELS):

@@ -175,6 +175,22 @@ def test_car_run_figure(tmp_path):
     assert png_size(out / "car_car_demo.png") == figure_pixels("car_car_demo.png")
 
 
+def test_unsteered_car_says_so_instead_of_a_line_at_zero(tmp_path, capsys):
+    from mjtire.maneuvers import car_columns
+
+    cols = car_columns()
+    t = np.linspace(0.0, 2.0, 201)
+    data = {c: np.zeros_like(t) for c in cols}
+    data.update(t_s=t, x_m=20.0 * t, v_mps=20.0 - 8.0 * t, ax_mps2=-8.0 + 0 * t)
+    for w in ("fl", "fr", "rl", "rr"):
+        data[f"{w}_slip"], data[f"{w}_Fz_N"] = 0.05 + 0 * t, 3500.0 + 0 * t
+    run = tmp_path / "straight"
+    write_csv_atomic(run / "timeseries.csv", cols, np.column_stack([data[c] for c in cols]).tolist())
+    assert run_plot([run], tmp_path / "figs") == 0
+    assert "skipped car_straight.png: steer against a_y (the steer is 0 throughout)" in capsys.readouterr().out
+    assert (tmp_path / "figs" / "car_straight.png").is_file()
+
+
 def test_mz_noise_is_not_plotted(tmp_path, capsys):
     """Pure braking: M_z is 1e-14 N m noise; no mz.png, and the plot says why."""
     d = tmp_path / "pure"
