@@ -1,9 +1,11 @@
 """Car runs: the `kind = "car"` scenario of `mjtire run` (the sedan on four tires).
 
-    mjtire run scenarios/car_abs_100kmh.toml --out out/abs [--set brake.decel_mps2=6]
+    mjtire run scenarios/car_abs_100kmh.toml --out out/abs [--set brake.decel_mps2=6] [--rrd out/abs.rrd]
 
 The car runs through the same loop as the quarter car (`mjtire.vehicle.run_loop`),
-as a vehicle with four wheels.  Wheels are called fl, fr, rl, rr.
+as a vehicle with four wheels.  Wheels are called fl, fr, rl, rr.  `--rrd`
+records the run for Rerun (`mjtire.recording_car.CarRecorder`: the car and
+its wheels in 3D, the tire forces, the path, the footprints and the plots).
 
 Scenario contract (tables; unknown keys are errors naming them, exit 2):
 
@@ -845,9 +847,9 @@ def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=No
     car = Car(model, data, setup, scenario, base_dir)
     car.initial_state()
     est = setup.stop_time_s if setup.stop_time_s is not None else setup.initial_speed_mps / (0.8 * G) + 1.0
-    if recorder is not None:
-        raise ScenarioError("--rrd", "recording a car run is not supported yet")
-    arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, None,
+    if recorder is not None and hasattr(recorder, "bind"):
+        recorder.bind(car)  # a CarRecorder logs the car's bodies and four tires
+    arr, info = run_loop(model, data, car, setup.stop_speed_mps, setup.stop_time_s, setup.output_dt_s, est, recorder,
                          progress, None if checkpoint is None else (lambda rows: checkpoint(car.columns, rows)))
     summary = car.summary(arr, info, time.perf_counter() - wall0, scenario)
     return VehicleResult(car.columns, arr, summary, None)

@@ -642,8 +642,6 @@ def run_main(args) -> int:
         from .maneuvers import resolve_car
 
         resolve_car(data, path.parent)
-        if getattr(args, "rrd", None):
-            raise ScenarioError("--rrd", "recording a car run is not supported yet")
     else:
         resolve(data, path.parent)
         tire_params(data, path.parent)
@@ -684,4 +682,4 @@ def _make_recorder(rrd: str, scenario: dict):
     """A Rerun recorder (mjtire.recording.make_recorder) for --rrd."""
     from .recording import make_recorder
 
-    return make_recorder(rrd, kind="vehicle")
+    return make_recorder(rrd, kind="car" if scenario.get("kind") == "car" else "vehicle")

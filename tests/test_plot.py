@@ -203,3 +203,51 @@ def test_camber_turn_slip_load_and_parking_figures(tmp_path):
     assert "mu_theta.png" not in names and "mz.png" in names  # mz from the load sweep's slip curves
     for n in ("camber.png", "parking_parking.png"):
         assert png_size(out / n) == figure_pixels(n)
+
+
+def test_unsteered_car_says_so_instead_of_a_line_at_zero(tmp_path, capsys):
+    from mjtire.maneuvers import car_columns
+
+    cols = car_columns()
+    t = np.linspace(0.0, 2.0, 201)
+    data = {c: np.zeros_like(t) for c in cols}
+    data.update(t_s=t, x_m=20.0 * t, v_mps=20.0 - 8.0 * t, ax_mps2=-8.0 + 0 * t)
+    for w in ("fl", "fr", "rl", "rr"):
+        data[f"{w}_slip"], data[f"{w}_Fz_N"] = 0.05 + 0 * t, 3500.0 + 0 * t
+    run = tmp_path / "straight"
+    write_csv_atomic(run / "timeseries.csv", cols, np.column_stack([data[c] for c in cols]).tolist())
+    assert run_plot([run], tmp_path / "figs") == 0
+    assert "skipped car_straight.png: steer against a_y (the steer is 0 throughout)" in capsys.readouterr().out
+    assert (tmp_path / "figs" / "car_straight.png").is_file()
+
+
+def test_mz_noise_is_not_plotted(tmp_path, capsys):
+    """Pure braking: M_z is 1e-14 N m noise; no mz.png, and the plot says why."""
+    d = tmp_path / "pure"
+    d.mkdir()
+    rng = np.random.default_rng(1)
+    rows = [[s, 0.0, np.sin(1.9 * np.arctan(12 * s)), 0.0, -3500.0 * s, 0.0, 1e-14 * rng.standard_normal(), 3500.0,
+             27.0, 3500.0] for s in np.linspace(0.0, 0.3, 7)]
+    write_csv_atomic(d / "curve.csv", CURVE, rows)
+    write_json_atomic(d / "summary.json", {"name": "pure", "tire_params": {"footprint": {"pressure_Pa": 1.0e5}}})
+    out = tmp_path / "figs"
+    assert run_plot([d], out) == 0
+    assert (out / "mu_slip.png").is_file() and not (out / "mz.png").exists()
+    assert "skipped mz.png: M_z is zero to round-off in pure" in capsys.readouterr().out
+    # With a real M_z (a cornering sweep beside it) the figure is drawn.
+    c = tmp_path / "corner"
+    c.mkdir()
+    cornering_sweep(c)
+    assert run_plot([d, c], tmp_path / "figs2") == 0
+    assert (tmp_path / "figs2" / "mz.png").is_file()
+
+
+def test_legend_names_speed_load_and_pressure(tmp_path):
+    from mjtire.plot import conditions, load_dir
+
+    d = tmp_path / "s"
+    d.mkdir()
+    braking_sweep(d, "dry")
+    assert conditions(load_dir(d)) == "27 m/s, 3.5 kN"
+    write_json_atomic(d / "summary.json", {"name": "dry", "scenario": {"footprint": {"pressure_Pa": 2.5e5}}})
+    assert conditions(load_dir(d)) == "27 m/s, 3.5 kN, 0.25 MPa"
