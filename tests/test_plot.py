@@ -200,7 +200,8 @@ def test_camber_turn_slip_load_and_parking_figures(tmp_path):
     assert plot_main(args) == 0
     names = {p.name for p in out.glob("*.png")}
     assert {"camber.png", "turn_slip.png", "mu_max_load.png", "parking_parking.png"} <= names
-    assert "mu_theta.png" not in names and "mz.png" in names  # mz from the load sweep's slip curves
+    # The camber and turn-slip sweeps stay off mu_theta and mz; the load sweep's M_z is zero (pure braking).
+    assert "mu_theta.png" not in names and "mz.png" not in names
     for n in ("camber.png", "parking_parking.png"):
         assert png_size(out / n) == figure_pixels(n)
 
