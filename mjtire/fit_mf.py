@@ -1,6 +1,6 @@
 """Fit Magic Formula 6.1 coefficients to steady force data (scipy least squares).
 
-    data = MFData.from_arrays(Fz, kappa, alpha, fx, fy, mz)   # N, -, rad, N, N, N m (MF signs)
+    data = MFData.from_arrays(Fz, kappa, alpha, fx, fy, mz, gamma)   # N, -, rad, N, N, N m, rad (MF signs)
     fit = fit_mf61(data, fnomin_N=4000.0, unloaded_radius_m=0.316)
     fit.coefficients        # {NAME: value} for the .tir sections
     fit.stages              # per stage: names, cost, success, message
@@ -14,7 +14,15 @@ M_z / (F_z R0) for the moment) so that every load weighs alike:
 3. M_z0 (kappa = 0, with F_y0 from 2): QBZ1-3, QCZ1, QDZ1-2, QEZ1-3;
 4. combined F_x (kappa and alpha both non-zero): RBX1-2, RCX1, REX1-2;
 5. combined F_y: RBY1-3, RCY1, REY1-2;
-6. combined M_z: SSZ1-2.
+6. combined M_z: SSZ1-2;
+7. F_y camber (kappa = 0, gamma != 0; with the gamma = 0 points, which these
+   terms leave alone): PKY6-7 (camber stiffness), PVY3-4 (camber vertical
+   shift), PEY4 (camber asymmetry of the curvature), PKY3 and PDY3 (|gamma|
+   and gamma^2 reduction of the cornering stiffness and the friction), and
+   with two or more camber magnitudes PKY5 and PEY5 as well (with one
+   magnitude a gamma^2 and an |gamma| term are the same column);
+8. M_z camber: QHZ3-4 (trail shift), QBZ4-5, QDZ3 (trail), QEZ5, QDZ8-9
+   (residual torque), and with two or more magnitudes QDZ4 and QDZ10-11.
 
 Without `free_shifts` the horizontal and vertical shifts (PHX, PVX, PHY, PVY,
 QHZ, RHX, RHY), the asymmetry terms PEY3 and QEZ4, the residual torque
@@ -22,8 +30,12 @@ QHZ, RHX, RHY), the asymmetry terms PEY3 and QEZ4, the residual torque
 whose footprint is symmetric about its rolling axis has none of them, and
 fitting them to data from one side of the curve would only fit noise.
 With `free_shifts=True` they are fitted too (the data must then hold both
-signs of each slip).  Camber (gamma) and inflation pressure terms are not
-fitted: they are written as 0.
+signs of each slip).  The camber stages run where the data hold cambered
+pure-lateral points (they need both signs of alpha, since camber makes the
+curve asymmetric); the terms of load dependence (PKY7, PVY4, QHZ4, QDZ9,
+QDZ11) need two loads or more.  Inflation pressure terms and camber in F_x
+(PDX3) and the combined weights (RBX3, RBY4, RVY3, SSZ3-4) are not fitted:
+they stay 0.
 """
 
 from __future__ import annotations
@@ -39,7 +51,8 @@ from .magic_formula import MagicFormula
 
 @dataclass(frozen=True)
 class MFData:
-    """Steady points in MF signs: load Fz (N), kappa (-), alpha (rad), F_x, F_y (N), M_z (N m)."""
+    """Steady points in MF signs: load Fz (N), kappa (-), alpha (rad), F_x, F_y (N), M_z (N m),
+    camber gamma (rad, > 0 top of the wheel to the right seen from behind: ISO / TYDEX W)."""
 
     Fz: np.ndarray
     kappa: np.ndarray
@@ -47,29 +60,35 @@ class MFData:
     fx: np.ndarray
     fy: np.ndarray
     mz: np.ndarray
+    gamma: np.ndarray
 
     @classmethod
-    def from_arrays(cls, Fz, kappa, alpha, fx, fy, mz) -> MFData:
-        arrs = np.broadcast_arrays(*(np.asarray(v, float).ravel() for v in (Fz, kappa, alpha, fx, fy, mz)))
+    def from_arrays(cls, Fz, kappa, alpha, fx, fy, mz, gamma=0.0) -> MFData:
+        arrs = np.broadcast_arrays(*(np.asarray(v, float).ravel() for v in (Fz, kappa, alpha, fx, fy, mz, gamma)))
         return cls(*(a.copy() for a in arrs))
 
     def subset(self, mask) -> MFData:
-        return MFData(*(getattr(self, f)[mask] for f in ("Fz", "kappa", "alpha", "fx", "fy", "mz")))
+        return MFData(*(getattr(self, f)[mask] for f in ("Fz", "kappa", "alpha", "fx", "fy", "mz", "gamma")))
 
     def __len__(self) -> int:
         return len(self.Fz)
 
     @property
     def pure_x(self):
-        return (self.alpha == 0.0)
+        return (self.alpha == 0.0) & (self.gamma == 0.0)
 
     @property
     def pure_y(self):
-        return (self.kappa == 0.0)
+        return (self.kappa == 0.0) & (self.gamma == 0.0)
 
     @property
     def combined(self):
-        return (self.alpha != 0.0) & (self.kappa != 0.0)
+        return (self.alpha != 0.0) & (self.kappa != 0.0) & (self.gamma == 0.0)
+
+    @property
+    def cambered_y(self):
+        """Pure lateral points with camber (kappa = 0, gamma != 0)."""
+        return (self.kappa == 0.0) & (self.gamma != 0.0)
 
 
 @dataclass(frozen=True)
@@ -122,6 +141,20 @@ _FYC_SHIFTS = [("RHY1", 0.0, -0.2, 0.2), ("RHY2", 0.0, -0.2, 0.2), ("RVY1", 0.0,
                ("RVY2", 0.0, -1.0, 1.0), ("RVY4", 0.0, -200.0, 200.0), ("RVY5", 1.9, -10.0, 10.0),
                ("RVY6", 0.0, -50.0, 50.0)]
 _MZC = [("SSZ1", 0.0, -1.0, 1.0), ("SSZ2", 0.0, -1.0, 1.0)]
+# camber terms: (name, start, lower, upper, needs: "load" = two loads or more, "mag" = two |gamma| or more)
+_FYG = [("PKY6", 0.0, -20.0, 20.0, ""), ("PKY7", 0.0, -20.0, 20.0, "load"), ("PVY3", 0.0, -5.0, 5.0, ""),
+        ("PVY4", 0.0, -5.0, 5.0, "load"), ("PEY4", 0.0, -100.0, 100.0, ""), ("PKY3", 0.0, -5.0, 5.0, ""),
+        ("PDY3", 0.0, -50.0, 50.0, ""), ("PKY5", 0.0, -200.0, 200.0, "mag"), ("PEY5", 0.0, -500.0, 500.0, "mag")]
+_MZG = [("QHZ3", 0.0, -2.0, 2.0, ""), ("QHZ4", 0.0, -2.0, 2.0, "load"), ("QBZ4", 0.0, -50.0, 50.0, ""),
+        ("QBZ5", 0.0, -50.0, 50.0, ""), ("QDZ3", 0.0, -50.0, 50.0, ""), ("QEZ5", 0.0, -50.0, 50.0, ""),
+        ("QDZ8", 0.0, -10.0, 10.0, ""), ("QDZ9", 0.0, -10.0, 10.0, "load"), ("QDZ4", 0.0, -200.0, 200.0, "mag"),
+        ("QDZ10", 0.0, -50.0, 50.0, "mag"), ("QDZ11", 0.0, -50.0, 50.0, "mag")]
+
+
+def _camber_spec(spec, n_loads: int, n_magnitudes: int):
+    """The camber terms the data can tell apart (module docstring, stages 7-8)."""
+    ok = {"": True, "load": n_loads >= 2, "mag": n_magnitudes >= 2}
+    return [s[:4] for s in spec if ok[s[4]]]
 
 
 def _stage(name: str, spec, base: dict[str, float], residual: Callable[[MagicFormula], np.ndarray],
@@ -221,22 +254,64 @@ def fit_mf61(data: MFData, fnomin_N: float, unloaded_radius_m: float, free_shift
         coeffs, st = _stage("Mz combined", _MZC, coeffs,
                             lambda mf: (mf.evaluate(pc.Fz, pc.kappa, pc.alpha).mz_Nm - pc.mz) / (pc.Fz * R0), len(pc))
         fit.stages.append(st)
+    pg = data.subset(data.cambered_y)
+    if len(pg) >= 4 and np.ptp(pg.alpha) > 0:
+        # the gamma = 0 points ride along: the camber terms must leave them alone (PEY4 and the
+        # |gamma| terms do by construction; this keeps the stage honest if a term did not)
+        both = data.subset(data.pure_y | data.cambered_y)
+        n_loads = len(set(np.round(pg.Fz, 6).tolist()))
+        n_mag = len(set(np.round(np.abs(pg.gamma), 9).tolist()))
+
+        def fy_res(mf):
+            return (mf.evaluate(both.Fz, both.kappa, both.alpha, both.gamma, combined=False).fy_N - both.fy) / both.Fz
+
+        def mz_res(mf):
+            return (mf.evaluate(both.Fz, both.kappa, both.alpha, both.gamma, combined=False).mz_Nm - both.mz) \
+                / (both.Fz * R0)
+
+        near = np.abs(pg.Fz - fnomin_N) == np.min(np.abs(pg.Fz - fnomin_N))
+        small = near & (pg.alpha == 0.0)
+        starts = {}
+        if np.any(small):
+            # F_y(alpha = 0) ~ K_y,gamma0 sin(gamma) = F_z PKY6 sin(gamma) near the nominal load
+            starts["PKY6"] = float(np.sum(pg.fy[small] / pg.Fz[small] * np.sin(pg.gamma[small]))
+                                   / np.sum(np.sin(pg.gamma[small]) ** 2))
+        coeffs, st = _stage("Fy camber", _camber_spec(_FYG, n_loads, n_mag), coeffs, fy_res, len(pg), starts,
+                            ({}, {"PVY3": 0.5 * starts.get("PKY6", 0.0)}))
+        fit.stages.append(st)
+        coeffs, st = _stage("Mz camber", _camber_spec(_MZG, n_loads, n_mag), coeffs, mz_res, len(pg))
+        fit.stages.append(st)
     fit.coefficients = coeffs
     return fit
 
 
 def residuals_by_load(mf: MagicFormula, data: MFData) -> list[dict]:
     """Per load: RMS and max |error| of F_x, F_y (in units of F_N) and M_z (N m), over all points."""
+    r = mf.evaluate(data.Fz, data.kappa, data.alpha, data.gamma)
+    return [_errors(r, data, np.isclose(data.Fz, load), {"load_N": float(load)})
+            for load in sorted(set(np.round(data.Fz, 6).tolist()))]
+
+
+def residuals_by_camber(mf: MagicFormula, data: MFData) -> list[dict]:
+    """Per camber gamma (rad, MF sign) and load: the errors of `residuals_by_load` over the
+    pure-lateral points (kappa = 0) at that camber."""
+    r = mf.evaluate(data.Fz, data.kappa, data.alpha, data.gamma)
     out = []
-    r = mf.evaluate(data.Fz, data.kappa, data.alpha)
-    for load in sorted(set(np.round(data.Fz, 6).tolist())):
-        m = np.isclose(data.Fz, load)
-        entry = {"load_N": float(load), "n_points": int(m.sum())}
-        for key, model, meas, scale in (("Fx", r.fx_N, data.fx, load), ("Fy", r.fy_N, data.fy, load),
-                                        ("Mz", r.mz_Nm, data.mz, 1.0)):
-            e = (model[m] - meas[m]) / scale
-            unit = "per_FN" if scale != 1.0 else "Nm"
-            entry[f"{key}_rms_{unit}"] = float(np.sqrt(np.mean(e ** 2)))
-            entry[f"{key}_max_{unit}"] = float(np.max(np.abs(e)))
-        out.append(entry)
+    for g in sorted(set(np.round(data.gamma, 12).tolist())):
+        for load in sorted(set(np.round(data.Fz, 6).tolist())):
+            m = np.isclose(data.gamma, g, rtol=0.0, atol=1e-12) & np.isclose(data.Fz, load) & (data.kappa == 0.0)
+            if m.any():
+                out.append(_errors(r, data, m, {"gamma_rad": float(g), "load_N": float(load)}))
     return out
+
+
+def _errors(r, data: MFData, m, entry: dict) -> dict:
+    entry = {**entry, "n_points": int(m.sum())}
+    load = entry["load_N"]
+    for key, model, meas, scale in (("Fx", r.fx_N, data.fx, load), ("Fy", r.fy_N, data.fy, load),
+                                    ("Mz", r.mz_Nm, data.mz, 1.0)):
+        e = (model[m] - meas[m]) / scale
+        unit = "per_FN" if scale != 1.0 else "Nm"
+        entry[f"{key}_rms_{unit}"] = float(np.sqrt(np.mean(e ** 2)))
+        entry[f"{key}_max_{unit}"] = float(np.max(np.abs(e)))
+    return entry

@@ -14,9 +14,13 @@ relaxation behaviour and the radius model.
 
 Sign convention: ISO / TYDEX W axes, as in every `.tir`: kappa > 0 driving,
 alpha > 0 gives F_y < 0 (PKY1 < 0), M_z > 0 turns the heading towards the
-velocity.  mjtire's convention differs only in the slip ratio:
-`kappa = -s` (mjtire's s > 0 is braking); alpha = mjtire's slip angle theta,
-and F_x, F_y, M_z of mjtire are the MF ones (`from_mjtire_slip`).
+velocity, gamma > 0 tilts the top of the wheel to the right seen from
+behind (a rotation about +x, y pointing left), so that its camber thrust is
+F_y < 0 (PKY6 < 0).  mjtire's convention differs in the slip ratio,
+`kappa = -s` (mjtire's s > 0 is braking), and in the camber, `gamma =
+-camber` (mjtire's camber > 0 leans left, thrust F_y > 0); alpha = mjtire's
+slip angle theta, and F_x, F_y, M_z of mjtire are the MF ones
+(`from_mjtire_slip`, `from_mjtire_camber`).
 
 Units: N, rad, Pa, m.  Missing coefficients are 0, missing scaling factors
 (names starting with L) 1; FNOMIN and UNLOADED_RADIUS are required.
@@ -50,6 +54,11 @@ class MFForces:
 def from_mjtire_slip(s):
     """MF longitudinal slip kappa of mjtire's slip s (s > 0 braking): kappa = -s."""
     return -np.asarray(s, float)
+
+
+def from_mjtire_camber(camber_rad):
+    """MF inclination gamma (rad) of mjtire's camber (rad, > 0 leaning left): gamma = -camber."""
+    return -np.asarray(camber_rad, float)
 
 
 class _Coeffs(dict):
@@ -243,6 +252,12 @@ class MagicFormula:
         """|K_y,alpha| = |B C D| of F_y0 (N/rad) at load Fz, zero camber (positive)."""
         Fz, dfz, dpi, gs = self._base(np.asarray(Fz, float), 0.0, pressure_Pa)
         return np.abs(self._fy0(Fz, dfz, dpi, gs, np.zeros_like(Fz))[1]["Kya"])
+
+    def camber_stiffness(self, Fz, pressure_Pa=None, dgamma_rad: float = 1e-4):
+        """(dF_y0/dgamma in N/rad, dM_z0/dgamma in N m/rad) at alpha = kappa = gamma = 0, load Fz:
+        central differences of the pure-slip values, MF sign (gamma > 0 top of the wheel to the right)."""
+        p, m = (self.evaluate(Fz, 0.0, 0.0, g, pressure_Pa, combined=False) for g in (dgamma_rad, -dgamma_rad))
+        return (p.fy_N - m.fy_N) / (2 * dgamma_rad), (p.mz_Nm - m.mz_Nm) / (2 * dgamma_rad)
 
     def peak_mu(self, Fz, pressure_Pa=None):
         """(mu_x, mu_y) peak friction coefficients D/Fz at load Fz, zero camber."""

@@ -14,20 +14,29 @@ and
     slip_angle_deg = [...]           # pure lateral sweep (and M_z), at s = 0
     combined_slip = [...]            # combined sweep: combined_slip x combined_slip_angle_deg
     combined_slip_angle_deg = [...]
+    camber_deg = [-4.0, 0.0, 4.0]    # camber sweep (mjtire sign, > 0 leaning left; 0 entries skipped)
+    camber_slip_angle_deg = [...]    # its slip angles, both signs (camber makes F_y(alpha) asymmetric)
     settle = {...}                   # rig.SettleCriterion fields, as in a sweep
     free_shifts = false              # fit the shifts and asymmetry terms too (mjtire.fit_mf)
     scheduler = "processes"          # or "dask"; dask_address = "tcp://..."
 
-Each of the three sweeps runs through `mjtire.sweep.run_sweep` (so it is
-journaled, resumes, and runs with --jobs or on Dask) into
-`<out stem>_sweeps/{pure_x,pure_y,combined}`.  The coefficients are fitted
+Each sweep runs through `mjtire.sweep.run_sweep` (so it is journaled,
+resumes, and runs with --jobs or on Dask) into
+`<out stem>_sweeps/{pure_x,pure_y,combined,camber}` (camber only where
+`camber_deg` has a non-zero entry: s = 0, every load, the non-zero cambers
+at `camber_slip_angle_deg`).  The coefficients are fitted
 by `mjtire.fit_mf.fit_mf61` and written to the .tir (`build_tir`).  Beside
 it: `<stem>_fit.json` (residuals per load, RMS and max, F_x and F_y in units
-of F_N and M_z in N m; the stages; headline figures; wall time) and
+of F_N and M_z in N m, and per camber and load over the pure-lateral
+points; the stages; headline figures; wall time) and
 `<stem>_fit.png` (mjtire's points over the fitted curves).
 
-Conventions in the file: MF 6.1 (FITTYP = 61), ISO/TYDEX W axes (kappa = -s);
-camber terms 0 (mjtire's sweeps have no camber yet), inflation pressure terms 0
+Conventions in the file: MF 6.1 (FITTYP = 61), ISO/TYDEX W axes (kappa = -s,
+gamma = -camber: MF's gamma > 0 tilts the top of the wheel to the right seen
+from behind, towards -y, and its camber thrust F_y < 0 (PKY6 < 0 in the
+published file); mjtire's camber > 0 leans left, thrust F_y > 0);
+CAMMIN/CAMMAX span the swept cambers (0 without a camber sweep, the camber
+terms then 0); inflation pressure terms 0
 (NOMPRES = INFLPRES = the tire's inflation, 220 kPa unless `[tire]
 inflation_Pa`), rolling resistance and overturning moment 0, scaling factors 1.
 A fit stage that does not converge is reported on stderr and the command
@@ -45,7 +54,7 @@ from typing import Any
 
 import numpy as np
 
-from .fit_mf import MFData, MFFit, fit_mf61, residuals_by_load
+from .fit_mf import MFData, MFFit, fit_mf61, residuals_by_camber, residuals_by_load
 from .io import write_json_atomic
 from .magic_formula import MagicFormula
 from .params import TireParams
@@ -54,7 +63,8 @@ from .tir import TirFile, write_tir
 
 _TOP_KEYS = {"kind", "name", "description", "tire", "footprint", "friction", "tir"}
 _TIR_KEYS = {"loads_N", "nominal_load_N", "speed_mps", "slip", "slip_angle_deg", "combined_slip",
-             "combined_slip_angle_deg", "settle", "free_shifts", "scheduler", "dask_address"}
+             "combined_slip_angle_deg", "camber_deg", "camber_slip_angle_deg", "settle", "free_shifts", "scheduler",
+             "dask_address"}
 DEFAULTS = {
     "loads_N": [2000.0, 4000.0, 6000.0, 8000.0],
     "speed_mps": 27.0,
@@ -62,8 +72,11 @@ DEFAULTS = {
     "slip_angle_deg": [0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0],
     "combined_slip": [0.02, 0.05, 0.1, 0.2],
     "combined_slip_angle_deg": [2.0, 4.0, 8.0],
+    "camber_deg": [0.0],
+    "camber_slip_angle_deg": [-8.0, -4.0, -2.0, -1.0, 0.0, 1.0, 2.0, 4.0, 8.0],
 }
-SWEEPS = ("pure_x", "pure_y", "combined")
+SWEEPS = ("pure_x", "pure_y", "combined", "camber")
+"""The sweeps in their order; "camber" only with a non-zero camber."""
 
 
 @dataclass(frozen=True)
@@ -99,8 +112,9 @@ def spec_from_dict(data: dict, base_dir: Path) -> TirSpec:
     free = t.get("free_shifts", False)
     if not isinstance(free, bool):
         raise ScenarioError("tir.free_shifts", f"must be true or false, got {free!r}")
-    for key in ("slip", "slip_angle_deg", "combined_slip", "combined_slip_angle_deg"):
+    for key in ("slip", "slip_angle_deg", "combined_slip", "combined_slip_angle_deg", "camber_slip_angle_deg"):
         number_list(t[key], f"tir.{key}")
+    cambers = [c for c in number_list(t["camber_deg"], "tir.camber_deg") if c != 0.0]
     tire = data.get("tire") or {}
     lt = str(tire.get("size", "")).strip().upper().startswith("LT")
     inflation = tire.get("inflation_Pa") or (350.0e3 if lt else 220.0e3)  # as mjtire.params.tire_from_size
@@ -113,6 +127,8 @@ def spec_from_dict(data: dict, base_dir: Path) -> TirSpec:
     plans = {"pure_x": {"slip": t["slip"], "slip_angle_deg": 0.0},
              "pure_y": {"slip": 0.0, "slip_angle_deg": t["slip_angle_deg"]},
              "combined": {"slip": t["combined_slip"], "slip_angle_deg": t["combined_slip_angle_deg"]}}
+    if cambers:
+        plans["camber"] = {"slip": 0.0, "slip_angle_deg": t["camber_slip_angle_deg"], "camber_deg": cambers}
     sweeps = {}
     for name, plan in plans.items():
         d = {"kind": "sweep", "name": f"{base_name}_{name}", **common, "sweep": {**sw, **plan}}
@@ -133,11 +149,12 @@ def load_tir_scenario(path: str | Path, overrides: list[str] = ()) -> TirSpec:
 
 
 def sweep_data(rows_by_sweep: dict[str, list[dict]]) -> MFData:
-    """mjtire sweep rows -> MFData in MF signs (kappa = -s, alpha = theta; F and M_z as they are)."""
+    """mjtire sweep rows -> MFData in MF signs (kappa = -s, alpha = theta, gamma = -camber; F and M_z
+    as they are: the module docstring has the camber sign)."""
     rows = [r for name in SWEEPS for r in rows_by_sweep.get(name, [])]
-    col = lambda k: np.array([float(r[k]) for r in rows])  # noqa: E731
+    col = lambda k: np.array([float(r.get(k, 0.0)) for r in rows])  # noqa: E731
     return MFData.from_arrays(col("load_N"), -col("slip"), np.radians(col("slip_angle_deg")), col("Fx_N"),
-                              col("Fy_N"), col("Mz_Nm"))
+                              col("Fy_N"), col("Mz_Nm"), -np.radians(col("camber_deg")))
 
 
 # -- the .tir ----------------------------------------------------------------
@@ -158,7 +175,8 @@ COEFFICIENT_SECTIONS = {"LONGITUDINAL_COEFFICIENTS": _LONG, "OVERTURNING_COEFFIC
 
 
 def build_tir(coeffs: dict[str, float], params: TireParams, *, speed_mps: float, inflation_Pa: float,
-              loads_N: tuple[float, ...], slips: list[float], angles_deg: list[float]) -> TirFile:
+              loads_N: tuple[float, ...], slips: list[float], angles_deg: list[float],
+              gammas_rad: list[float] = (0.0,)) -> TirFile:
     """A TNO/MF-Tyre 6.1 property file of the fitted coefficients and the tire's dimensions.
 
     Dimensions, inertia and vertical stiffness come from the mjtire tire
@@ -167,7 +185,7 @@ def build_tir(coeffs: dict[str, float], params: TireParams, *, speed_mps: float,
     (`mjtire.lattice.modes`), with the carcass stiffness m_belt (2 pi f)^2.
     The effective rolling radius coefficients are typical MF-Tyre values
     (BREFF 8.4, DREFF 0.27, FREFF 0.07), not fitted: mjtire does not model it.
-    The valid ranges are those of the sweeps.
+    The valid ranges are those of the sweeps (`gammas_rad`: the cambers, MF sign).
     """
     from .lattice.layout import body_layout
     from .lattice.modes import lowest_mode
@@ -223,7 +241,8 @@ def build_tir(coeffs: dict[str, float], params: TireParams, *, speed_mps: float,
                      ("LONG_SLIP_RANGE", "KPUMIN", -max(slips)), ("LONG_SLIP_RANGE", "KPUMAX", -min(slips)),
                      ("SLIP_ANGLE_RANGE", "ALPMIN", -math.radians(max(angles_deg))),
                      ("SLIP_ANGLE_RANGE", "ALPMAX", math.radians(max(angles_deg))),
-                     ("INCLINATION_ANGLE_RANGE", "CAMMIN", 0.0), ("INCLINATION_ANGLE_RANGE", "CAMMAX", 0.0),
+                     ("INCLINATION_ANGLE_RANGE", "CAMMIN", min(0.0, *gammas_rad)),
+                     ("INCLINATION_ANGLE_RANGE", "CAMMAX", max(0.0, *gammas_rad)),
                      ("INFLATION_PRESSURE_RANGE", "PRESMIN", inflation_Pa),
                      ("INFLATION_PRESSURE_RANGE", "PRESMAX", inflation_Pa)):
         sec(s_, k, v)
@@ -237,13 +256,18 @@ def build_tir(coeffs: dict[str, float], params: TireParams, *, speed_mps: float,
 
 # -- headline figures ------------------------------------------------------------
 def headline(mf: MagicFormula, loads_N) -> list[dict]:
-    """Per load: peak mu_x, mu_y (D / F_z), slip stiffness BCD_x (N and per F_N), cornering stiffness (N/rad)."""
+    """Per load: peak mu_x, mu_y (D / F_z), slip stiffness BCD_x (N and per F_N), cornering stiffness (N/rad),
+    and the camber stiffnesses dF_y/dgamma (N/rad) and dM_z/dgamma (N m/rad) at zero slip, MF sign
+    (gamma > 0 top to the right: a real tire's F_y and M_z then fall, both negative)."""
     loads = np.asarray(loads_N, float)
     mux, muy = mf.peak_mu(loads)
     kx, ky = mf.slip_stiffness(loads), mf.cornering_stiffness(loads)
+    kg, mg = mf.camber_stiffness(loads)
     return [{"load_N": float(L), "mu_x_peak": float(a), "mu_y_peak": float(b), "BCD_x_N": float(c),
-             "BCD_x_per_FN": float(c / L), "C_alpha_N_per_rad": float(d)}
-            for L, a, b, c, d in zip(loads, np.broadcast_to(mux, loads.shape), np.broadcast_to(muy, loads.shape), kx, ky)]
+             "BCD_x_per_FN": float(c / L), "C_alpha_N_per_rad": float(d), "K_gamma_N_per_rad": float(e),
+             "Mz_gamma_Nm_per_rad": float(f)}
+            for L, a, b, c, d, e, f in zip(loads, np.broadcast_to(mux, loads.shape), np.broadcast_to(muy, loads.shape),
+                                           kx, ky, kg, mg)]
 
 
 @dataclass
@@ -264,7 +288,8 @@ def run_tir(spec: TirSpec, out_path: str | Path, jobs: int | None = None, restar
     t0 = time.perf_counter()
     rows = {}
     sweep_wall = {}
-    for name in SWEEPS:
+    names = [n for n in SWEEPS if n in spec.sweeps]
+    for name in names:
         res = run_sweep(spec.sweeps[name], work / name, jobs=jobs, restart=restart, progress=progress,
                         dask_address=dask_address)
         rows[name] = res.rows
@@ -273,33 +298,38 @@ def run_tir(spec: TirSpec, out_path: str | Path, jobs: int | None = None, restar
     data = sweep_data(rows)
     R0 = spec.params.lattice.radius_m
     fit = fit_mf61(data, spec.nominal_load_N, R0, free_shifts=spec.free_shifts)
-    px, py = spec.sweeps["pure_x"], spec.sweeps["pure_y"]
+    px, py, cam = spec.sweeps["pure_x"], spec.sweeps["pure_y"], spec.sweeps.get("camber")
     tir = build_tir(fit.coefficients, spec.params, speed_mps=spec.speed_mps, inflation_Pa=spec.inflation_Pa,
                     loads_N=spec.loads_N, slips=list(px.slips) + list(spec.sweeps["combined"].slips),
-                    angles_deg=list(py.slip_angles_deg))
+                    angles_deg=list(py.slip_angles_deg) + list(cam.slip_angles_deg if cam else []),
+                    gammas_rad=[-math.radians(c) for c in (cam.cambers_deg if cam else [0.0])])
     header = [f"Magic Formula 6.1 fitted by mjtire to its lattice tire ({spec.name})",
-              f"loads {', '.join(f'{L:g}' for L in spec.loads_N)} N at {spec.speed_mps:g} m/s; camber terms 0 "
-              f"(not swept), pressure terms 0, shifts {'fitted' if spec.free_shifts else '0 (symmetric tire)'}"]
+              f"loads {', '.join(f'{L:g}' for L in spec.loads_N)} N at {spec.speed_mps:g} m/s; "
+              + (f"camber {', '.join(f'{c:g}' for c in cam.cambers_deg)} deg (mjtire sign; MF gamma = -camber), "
+                 if cam else "camber terms 0 (not swept), ")
+              + f"pressure terms 0, shifts {'fitted' if spec.free_shifts else '0 (symmetric tire)'}"]
     write_tir(out, tir, header)
     mf = MagicFormula.from_tir(out)
     residuals = residuals_by_load(mf, data)
-    unsettled = sum(1 for name in SWEEPS for r in rows[name] if not r["settled"])
+    unsettled = sum(1 for name in names for r in rows[name] if not r["settled"])
     summary = {"name": spec.name, "description": spec.description, "tir": str(out),
                "nominal_load_N": spec.nominal_load_N, "speed_mps": spec.speed_mps, "fidelity_params": {
                    "tread_n_slices": spec.params.tread.n_slices,
                    "tread_columns_per_block": spec.params.tread.columns_per_block},
                "n_points": len(data), "n_unsettled": unsettled, "residuals": residuals,
+               "residuals_by_camber": [{"camber_deg": -math.degrees(e["gamma_rad"]) + 0.0, **e}
+                                       for e in residuals_by_camber(mf, data)],
                "headline": headline(mf, spec.loads_N),
                "stages": [{"name": s.name, "coefficients": list(s.names), "cost": s.cost, "success": s.success,
                            "message": s.message, "n_points": s.n_points, "at_bounds": list(s.at_bounds)}
                           for s in fit.stages],
                "converged": fit.success, "sweep_wall_time_s": sweep_wall, "wall_time_s": time.perf_counter() - t0,
-               "sweeps_wall_time_s": t_sweeps, "sweep_dirs": {n: str(work / n) for n in SWEEPS}}
+               "sweeps_wall_time_s": t_sweeps, "sweep_dirs": {n: str(work / n) for n in names}}
     if figure:
         try:
             from .tir_plot import overlay_figure
 
-            summary["figure"] = str(overlay_figure([work / n for n in SWEEPS], mf, out.with_name(out.stem + "_fit.png"),
+            summary["figure"] = str(overlay_figure([work / n for n in names], mf, out.with_name(out.stem + "_fit.png"),
                                                    title=f"{spec.name}: mjtire (points) and fitted MF 6.1 (lines)"))
         except ImportError:
             summary["figure"] = None  # matplotlib missing: the fit stands without its figure
