@@ -17,12 +17,12 @@ M_z / (F_z R0) for the moment) so that every load weighs alike:
 6. combined M_z: SSZ1-2;
 7. F_y camber (kappa = 0, gamma != 0; with the gamma = 0 points, which these
    terms leave alone): PKY6-7 (camber stiffness), PVY3-4 (camber vertical
-   shift), PEY4 (camber asymmetry of the curvature), PKY3 and PDY3 (|gamma|
-   and gamma^2 reduction of the cornering stiffness and the friction), and
-   with two or more camber magnitudes PKY5 and PEY5 as well (with one
-   magnitude a gamma^2 and an |gamma| term are the same column);
+   shift), PEY4-5 (curvature), PKY3, PKY5 and PDY3 (the cornering stiffness
+   and the friction with |gamma| and gamma^2);
 8. M_z camber: QHZ3-4 (trail shift), QBZ4-5, QDZ3 (trail), QEZ5, QDZ8-9
-   (residual torque), and with two or more magnitudes QDZ4 and QDZ10-11.
+   (residual torque), and with two or more camber magnitudes QDZ4 and
+   QDZ10-11 (with one magnitude they are the same columns as QDZ3 and
+   QDZ8-9: gamma^2 ~ |gamma|, gamma |gamma| ~ gamma).
 
 Without `free_shifts` the horizontal and vertical shifts (PHX, PVX, PHY, PVY,
 QHZ, RHX, RHY), the asymmetry terms PEY3 and QEZ4, the residual torque
@@ -32,8 +32,8 @@ fitting them to data from one side of the curve would only fit noise.
 With `free_shifts=True` they are fitted too (the data must then hold both
 signs of each slip).  The camber stages run where the data hold cambered
 pure-lateral points (they need both signs of alpha, since camber makes the
-curve asymmetric); the terms of load dependence (PKY7, PVY4, QHZ4, QDZ9,
-QDZ11) need two loads or more.  Inflation pressure terms and camber in F_x
+curve asymmetric); the terms of load dependence (PKY5, PKY7, PVY4, QHZ4,
+QDZ9, QDZ11) need two loads or more.  Inflation pressure terms and camber in F_x
 (PDX3) and the combined weights (RBX3, RBY4, RVY3, SSZ3-4) are not fitted:
 they stay 0.
 """
@@ -144,7 +144,7 @@ _MZC = [("SSZ1", 0.0, -1.0, 1.0), ("SSZ2", 0.0, -1.0, 1.0)]
 # camber terms: (name, start, lower, upper, needs: "load" = two loads or more, "mag" = two |gamma| or more)
 _FYG = [("PKY6", 0.0, -20.0, 20.0, ""), ("PKY7", 0.0, -20.0, 20.0, "load"), ("PVY3", 0.0, -5.0, 5.0, ""),
         ("PVY4", 0.0, -5.0, 5.0, "load"), ("PEY4", 0.0, -100.0, 100.0, ""), ("PKY3", 0.0, -5.0, 5.0, ""),
-        ("PDY3", 0.0, -50.0, 50.0, ""), ("PKY5", 0.0, -200.0, 200.0, "mag"), ("PEY5", 0.0, -500.0, 500.0, "mag")]
+        ("PDY3", 0.0, -50.0, 50.0, ""), ("PKY5", 0.0, -200.0, 200.0, "load"), ("PEY5", 0.0, -500.0, 500.0, "")]
 _MZG = [("QHZ3", 0.0, -2.0, 2.0, ""), ("QHZ4", 0.0, -2.0, 2.0, "load"), ("QBZ4", 0.0, -50.0, 50.0, ""),
         ("QBZ5", 0.0, -50.0, 50.0, ""), ("QDZ3", 0.0, -50.0, 50.0, ""), ("QEZ5", 0.0, -50.0, 50.0, ""),
         ("QDZ8", 0.0, -10.0, 10.0, ""), ("QDZ9", 0.0, -10.0, 10.0, "load"), ("QDZ4", 0.0, -200.0, 200.0, "mag"),
