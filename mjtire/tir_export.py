@@ -114,7 +114,8 @@ def spec_from_dict(data: dict, base_dir: Path) -> TirSpec:
         raise ScenarioError("tir.free_shifts", f"must be true or false, got {free!r}")
     for key in ("slip", "slip_angle_deg", "combined_slip", "combined_slip_angle_deg", "camber_slip_angle_deg"):
         number_list(t[key], f"tir.{key}")
-    cambers = [c for c in number_list(t["camber_deg"], "tir.camber_deg") if c != 0.0]
+    cambers = [c for c in number_list(t["camber_deg"], "tir.camber_deg", -sweep.MAX_CAMBER_DEG, sweep.MAX_CAMBER_DEG)
+               if c != 0.0]
     tire = data.get("tire") or {}
     lt = str(tire.get("size", "")).strip().upper().startswith("LT")
     inflation = tire.get("inflation_Pa") or (350.0e3 if lt else 220.0e3)  # as mjtire.params.tire_from_size
