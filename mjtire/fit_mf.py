@@ -17,8 +17,11 @@ M_z / (F_z R0) for the moment) so that every load weighs alike:
 6. combined M_z: SSZ1-2;
 7. F_y camber (kappa = 0, gamma != 0; with the gamma = 0 points, which these
    terms leave alone): PKY6-7 (camber stiffness), PVY3-4 (camber vertical
-   shift), PEY4-5 (curvature), PKY3, PKY5 and PDY3 (the cornering stiffness
-   and the friction with |gamma| and gamma^2);
+   shift), PEY4 (camber asymmetry of the curvature), PKY3 and PDY3 (the
+   cornering stiffness and the friction with |gamma| and gamma^2), and with
+   two or more camber magnitudes PKY5 and PEY5 (with one magnitude the data
+   cannot say how they grow with gamma: fitted to mjtire's +-4 deg they ran
+   to their bounds, which extrapolates wildly, so they stay 0);
 8. M_z camber: QHZ3-4 (trail shift), QBZ4-5, QDZ3 (trail), QEZ5, QDZ8-9
    (residual torque), and with two or more camber magnitudes QDZ4 and
    QDZ10-11 (with one magnitude they are the same columns as QDZ3 and
@@ -144,7 +147,7 @@ _MZC = [("SSZ1", 0.0, -1.0, 1.0), ("SSZ2", 0.0, -1.0, 1.0)]
 # camber terms: (name, start, lower, upper, needs: "load" = two loads or more, "mag" = two |gamma| or more)
 _FYG = [("PKY6", 0.0, -20.0, 20.0, ""), ("PKY7", 0.0, -20.0, 20.0, "load"), ("PVY3", 0.0, -5.0, 5.0, ""),
         ("PVY4", 0.0, -5.0, 5.0, "load"), ("PEY4", 0.0, -100.0, 100.0, ""), ("PKY3", 0.0, -5.0, 5.0, ""),
-        ("PDY3", 0.0, -50.0, 50.0, ""), ("PKY5", 0.0, -200.0, 200.0, "load"), ("PEY5", 0.0, -500.0, 500.0, "")]
+        ("PDY3", 0.0, -50.0, 50.0, ""), ("PKY5", 0.0, -200.0, 200.0, "mag"), ("PEY5", 0.0, -500.0, 500.0, "mag")]
 _MZG = [("QHZ3", 0.0, -2.0, 2.0, ""), ("QHZ4", 0.0, -2.0, 2.0, "load"), ("QBZ4", 0.0, -50.0, 50.0, ""),
         ("QBZ5", 0.0, -50.0, 50.0, ""), ("QDZ3", 0.0, -50.0, 50.0, ""), ("QEZ5", 0.0, -50.0, 50.0, ""),
         ("QDZ8", 0.0, -10.0, 10.0, ""), ("QDZ9", 0.0, -10.0, 10.0, "load"), ("QDZ4", 0.0, -200.0, 200.0, "mag"),

@@ -318,7 +318,7 @@ def run_tir(spec: TirSpec, out_path: str | Path, jobs: int | None = None, restar
                    "tread_n_slices": spec.params.tread.n_slices,
                    "tread_columns_per_block": spec.params.tread.columns_per_block},
                "n_points": len(data), "n_unsettled": unsettled, "residuals": residuals,
-               "residuals_by_camber": [{"camber_deg": -math.degrees(e["gamma_rad"]) + 0.0, **e}
+               "residuals_by_camber": [{"camber_deg": round(-math.degrees(e["gamma_rad"]), 9) + 0.0, **e}
                                        for e in residuals_by_camber(mf, data)],
                "headline": headline(mf, spec.loads_N),
                "stages": [{"name": s.name, "coefficients": list(s.names), "cost": s.cost, "success": s.success,

@@ -75,15 +75,15 @@ def test_fit_recovers_the_published_camber_terms(pub):
 
 
 def test_one_camber_magnitude_fits_the_terms_it_can_tell_apart(pub):
-    """With one |gamma| the M_z terms in gamma^2 and gamma |gamma| (QDZ4, QDZ10-11) are not fitted:
-    they are the same columns as QDZ3 and QDZ8-9 then, which take them up: the fit still meets
-    the curves."""
-    known = MagicFormula({k: (0.0 if k.startswith("PP") else v) for k, v in pub.items()})
+    """With one |gamma| the terms in gamma^2 beside |gamma| (PKY5, PEY5, QDZ4) and gamma |gamma|
+    (QDZ10-11) are not fitted; the M_z ones are the same columns as QDZ3 and QDZ8-9 then, which take
+    them up: a tire without PKY5 and PEY5 is met within 0.5 % of F_N."""
+    known = MagicFormula({k: (0.0 if k.startswith("PP") or k in ("PKY5", "PEY5") else v) for k, v in pub.items()})
     data = _lateral(known, [3000.0, 6000.0, 9000.0], ALPHAS, np.array([-0.05, 0.0, 0.05]))
     fit = fit_mf61(data, pub["FNOMIN"], pub["UNLOADED_RADIUS"], free_shifts=True)
     fitted = {n for s in fit.stages for n in s.names}
-    assert not fitted & {"QDZ4", "QDZ10", "QDZ11"}
-    assert {"PKY6", "PKY7", "PVY3", "PVY4", "PKY3", "PKY5", "PEY5", "QDZ3", "QDZ8", "QHZ3"} <= fitted
+    assert not fitted & {"PKY5", "PEY5", "QDZ4", "QDZ10", "QDZ11"}
+    assert {"PKY6", "PKY7", "PVY3", "PVY4", "PKY3", "PDY3", "PEY4", "QDZ3", "QDZ8", "QHZ3", "QBZ4"} <= fitted
     for e in residuals_by_camber(fit.model(), data):
         assert e["Fy_max_per_FN"] < 0.005 and e["Mz_max_Nm"] < 0.005 * e["load_N"] * pub["UNLOADED_RADIUS"]
 
