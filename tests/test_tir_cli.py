@@ -71,7 +71,7 @@ def test_tir_cli_fits_resumes_and_writes_its_files(tmp_path, capsys):
     assert (tmp_path / "small_fit.png").stat().st_size > 10000
     assert first["n_points"] == 2 * (4 + 4 + 2 + 3)
     # camber: MF gamma = -camber; mjtire's thrust at camber +4 deg (F_y > 0, to the lean) is the file's
-    tir = read_tir(out)
+    tir, mf = read_tir(out), MagicFormula.from_tir(out)
     assert tir.get("CAMMIN") == pytest.approx(-math.radians(4.0)) and tir.get("CAMMAX") == 0.0
     assert {(e["camber_deg"], e["load_N"]) for e in first["residuals_by_camber"]} == \
         {(c, L) for c in (0.0, 4.0) for L in (3000.0, 5000.0)}
@@ -83,7 +83,6 @@ def test_tir_cli_fits_resumes_and_writes_its_files(tmp_path, capsys):
         fy = float(mf.evaluate(float(r["load_N"]), 0.0, 0.0, from_mjtire_camber(math.radians(4.0))).fy_N)
         assert fy > 0 and abs(fy - float(r["Fy_N"])) < 0.05 * float(r["load_N"])
     assert all(h["K_gamma_N_per_rad"] < 0 for h in first["headline"])
-    mf = MagicFormula.from_tir(out)
     # the residuals reported are those of the written file against the sweep points
     rows = list(csv.DictReader(open(tmp_path / "small_sweeps" / "pure_x" / "curve.csv")))
     Fz = np.array([float(r["load_N"]) for r in rows])
