@@ -15,9 +15,8 @@ M_z / (F_z R0) for the moment) so that every load weighs alike:
 4. combined F_x (kappa and alpha both non-zero): RBX1-2, RCX1, REX1-2;
 5. combined F_y: RBY1-3, RCY1, REY1-2;
 6. combined M_z: SSZ1-2;
-7. F_y camber (kappa = 0, gamma != 0; with the gamma = 0 points, which these
-   terms leave alone): PKY6-7 (camber stiffness), PVY3-4 (camber vertical
-   shift), PEY4 (camber asymmetry of the curvature), PKY3 and PDY3 (the
+7. F_y camber (kappa = 0, gamma != 0; the terms vanish at gamma = 0):
+   PKY6-7 (camber stiffness), PVY3-4 (camber vertical shift), PEY4 (camber asymmetry of the curvature), PKY3 and PDY3 (the
    cornering stiffness and the friction with |gamma| and gamma^2), and with
    two or more camber magnitudes PKY5 and PEY5 (with one magnitude the data
    cannot say how they grow with gamma: fitted to mjtire's +-4 deg they ran
@@ -259,18 +258,15 @@ def fit_mf61(data: MFData, fnomin_N: float, unloaded_radius_m: float, free_shift
         fit.stages.append(st)
     pg = data.subset(data.cambered_y)
     if len(pg) >= 4 and np.ptp(pg.alpha) > 0:
-        # the gamma = 0 points ride along: the camber terms must leave them alone (PEY4 and the
-        # |gamma| terms do by construction; this keeps the stage honest if a term did not)
-        both = data.subset(data.pure_y | data.cambered_y)
         n_loads = len(set(np.round(pg.Fz, 6).tolist()))
         n_mag = len(set(np.round(np.abs(pg.gamma), 9).tolist()))
 
+        # the camber terms vanish at gamma = 0, so the cambered points alone decide them
         def fy_res(mf):
-            return (mf.evaluate(both.Fz, both.kappa, both.alpha, both.gamma, combined=False).fy_N - both.fy) / both.Fz
+            return (mf.evaluate(pg.Fz, pg.kappa, pg.alpha, pg.gamma, combined=False).fy_N - pg.fy) / pg.Fz
 
         def mz_res(mf):
-            return (mf.evaluate(both.Fz, both.kappa, both.alpha, both.gamma, combined=False).mz_Nm - both.mz) \
-                / (both.Fz * R0)
+            return (mf.evaluate(pg.Fz, pg.kappa, pg.alpha, pg.gamma, combined=False).mz_Nm - pg.mz) / (pg.Fz * R0)
 
         near = np.abs(pg.Fz - fnomin_N) == np.min(np.abs(pg.Fz - fnomin_N))
         small = near & (pg.alpha == 0.0)
