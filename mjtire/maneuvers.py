@@ -721,9 +721,13 @@ def _first_crossing(t: np.ndarray, y: np.ndarray, level: float, after: float) ->
 def step_steer_figures(t, r, t50: float, steady_from: float) -> dict:
     """ISO 7401: steady yaw rate (mean after steady_from), response time (50 % steer to 90 % of
     steady), peak response time (50 % steer to the yaw-rate peak), overshoot (peak / steady - 1)."""
-    steady = float(np.mean(r[t >= steady_from]))
     after = t >= t50
     k = int(np.argmax(np.abs(r) * after))
+    late = t >= steady_from
+    if not np.any(late):  # the run ended before the yaw rate could settle
+        return {"yaw_rate_steady_radps": None, "yaw_rate_response_time_s": None,
+                "peak_response_time_s": float(t[k] - t50), "yaw_rate_peak_radps": float(r[k]), "overshoot": None}
+    steady = float(np.mean(r[late]))
     t90 = _first_crossing(t, r, 0.9 * steady, t50)
     return {"yaw_rate_steady_radps": steady, "yaw_rate_response_time_s": None if t90 is None else t90 - t50,
             "peak_response_time_s": float(t[k] - t50), "yaw_rate_peak_radps": float(r[k]),
