@@ -9,7 +9,8 @@ Sign conventions (ISO 8855, z up): x forward, y left; yaw positive
 counter-clockwise seen from above; a positive road-wheel steer angle turns
 the car left (positive yaw rate).  Steer commands are road-wheel angles in
 radians (the car's; the runner shares it between the front wheels with
-`ackermann_steer` and drives the steering wheel through the steering ratio), drive torques N m (> 0 forward), brake torques N m (>= 0).
+`ackermann_steer` and drives the steering wheel through the steering
+ratio), drive torques N m (> 0 forward), brake torques N m (>= 0).
 
 - `StepSteer`: ISO 7401 step, a ramp from 0 to the amplitude in `rise_s`
   (the standard asks for a steering input faster than 0.15 s... 0.2 s).
@@ -190,16 +191,18 @@ class Polyline:
         self.xy_m, self.closed = p, bool(closed)
         self.s_m = np.concatenate([[0.0], np.cumsum(length)])
         self.length_m = float(self.s_m[-1])
-        # Heading per segment, unwrapped; curvature at the vertices as d(heading)/ds between
-        # segment midpoints (zero at an open path's ends).
-        self._heading = np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))
+        # Heading per segment (unwrapped, at its midpoint); curvature at the vertices as
+        # d(heading)/ds between segment midpoints (zero at an open path's ends).
+        heading = np.unwrap(np.arctan2(seg[:, 1], seg[:, 0]))
         mid = 0.5 * (self.s_m[1:] + self.s_m[:-1])
         kappa = np.zeros(len(p))
-        kappa[1:-1] = np.diff(self._heading) / np.diff(mid)
-        if closed:
-            turn = (self._heading[0] - self._heading[-1] + math.pi) % (2 * math.pi) - math.pi
+        kappa[1:-1] = np.diff(heading) / np.diff(mid)
+        if closed:  # the neighbouring segments across the join, so that interpolation wraps
+            turn = (heading[0] - heading[-1] + math.pi) % (2 * math.pi) - math.pi
             kappa[0] = kappa[-1] = turn / (mid[0] + self.length_m - mid[-1])
-        self._mid, self._kappa = mid, kappa
+            mid = np.concatenate([[mid[-1] - self.length_m], mid, [mid[0] + self.length_m]])
+            heading = np.concatenate([[heading[0] - turn], heading, [heading[-1] + turn]])
+        self._mid, self._heading, self._kappa = mid, heading, kappa
 
     def _wrap(self, s: float) -> float:
         return s % self.length_m if self.closed else min(max(s, 0.0), self.length_m)
@@ -211,13 +214,7 @@ class Polyline:
     def heading_at(self, s: float) -> float:
         """Path heading (rad, counter-clockwise from world x) at arc length s, linear between the
         segments' midpoints (a chord's direction belongs to its middle)."""
-        s = self._wrap(s)
-        if self.closed:
-            mid = np.concatenate([[self._mid[-1] - self.length_m], self._mid, [self._mid[0] + self.length_m]])
-            turn = (self._heading[0] - self._heading[-1] + math.pi) % (2 * math.pi) - math.pi
-            head = np.concatenate([[self._heading[0] - turn], self._heading, [self._heading[-1] + turn]])
-            return float(np.interp(s, mid, head))
-        return float(np.interp(s, self._mid, self._heading))
+        return float(np.interp(self._wrap(s), self._mid, self._heading))
 
     def curvature_at(self, s: float) -> float:
         """Path curvature (1/m, > 0 turning left) at arc length s, linear between vertices."""
