@@ -325,6 +325,12 @@ class FrictionLaw:
     dln_p: float = 1.0
     p_r0_m: np.ndarray | None = None
     pressure_Pa: float | None = None
+    branches: Branches | None = field(default=None, repr=False, compare=False)
+    """What the law was built from (`from_branches`; None for a hand-made table):
+    with `params` and `scale` it rebuilds the law at another T0 (`at_temperature`)."""
+    params: FrictionParams | None = field(default=None, repr=False, compare=False)
+    scale: float = 1.0
+    """The product of the `scaled` factors applied since `from_branches`."""
 
     kink: np.ndarray = field(init=False, repr=False, compare=False)
     """(GRID_N,): per table cell, the largest change of d mu / d ln v at its two
@@ -372,7 +378,8 @@ class FrictionLaw:
             table[1] = PchipInterpolator(branches.log10_v, hot)(x)
             # Below the table mu must fall to zero linearly in v; the kernel does
             # that from the grid's first point, so hold the table's lowest value.
-            return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C)
+            return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C,
+                       branches=branches, params=p)
         # Over pressure: PCHIP in log10 v, then in ln p onto a uniform ln p grid.
         lnp = np.log(pressures)
         n_p = PRESSURE_REFINE * (len(pressures) - 1) + 1
@@ -390,7 +397,8 @@ class FrictionLaw:
         table = np.ascontiguousarray((1.0 - wp) * p_tables[ia] + wp * p_tables[ia + 1])
         D_ref = float((1.0 - wp) * D_grid[ia] + wp * D_grid[ia + 1])
         return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D_ref, D_ref, p.temperature_C,
-                   p_tables, float(lnp_grid[0]), float(lnp_grid[1] - lnp_grid[0]), p_r0, p_ref)
+                   p_tables, float(lnp_grid[0]), float(lnp_grid[1] - lnp_grid[0]), p_r0, p_ref,
+                   branches=branches, params=p)
 
     def at_pressure(self, pressure_Pa: float) -> FrictionLaw:
         """This law (over pressure) as a pressure-independent one at `pressure_Pa`
@@ -409,7 +417,26 @@ class FrictionLaw:
         if not (isinstance(factor, (int, float)) and math.isfinite(factor) and factor > 0):
             raise ParameterError("friction_scale", f"must be a positive number, got {factor!r}")
         pt = None if self.p_tables is None else self.p_tables * float(factor)
-        return dataclasses.replace(self, table=self.table * float(factor), p_tables=pt)
+        return dataclasses.replace(self, table=self.table * float(factor), p_tables=pt,
+                                   scale=self.scale * float(factor))
+
+    def temperature_range_C(self) -> tuple[float, float] | None:
+        """The background temperatures (C) the branches tabulate, lowest and highest
+        block (None: a law not built from branches).  Outside it the branches are
+        only a generic WLF shift."""
+        if self.branches is None:
+            return None
+        T = self.branches.temperatures_C
+        return float(T[0]), float(T[-1])
+
+    def at_temperature(self, temperature_C: float) -> FrictionLaw:
+        """The same law (branches, D, r0/D, nominal pressure, scale) at background
+        temperature `temperature_C` (C): the thermal model's T0 field."""
+        if self.branches is None or self.params is None:
+            raise ValueError("this FrictionLaw was not built from branches: it cannot be rebuilt at another T0")
+        law = FrictionLaw.from_branches(self.branches, dataclasses.replace(self.params, temperature_C=float(temperature_C)),
+                                        self.pressure_Pa)
+        return law if self.scale == 1.0 else law.scaled(self.scale)
 
     def mu(self, v_mps, r_m=np.inf, pressure_Pa: float | None = None):
         """mu(v, r) (vectorized, for tests and figures), at `pressure_Pa` for a

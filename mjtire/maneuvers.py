@@ -83,16 +83,17 @@ from .drivers import (
     DriverError,
     FeedforwardFollower,
     PurePursuit,
-    ackermann_steer,
     RampSteer,
     SineDwellSteer,
     SpeedController,
     StepSteer,
     TableSteer,
+    ackermann_steer,
 )
 from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
+from .thermal_setup import ThermalSetup, heat_summary, make_heat, thermal_setup
 from .vehicle import (
     _ABS_KEYS,
     G,
@@ -114,7 +115,8 @@ FOLLOWERS = ("pure_pursuit", "feedforward")
 DLC_START_M = 20.0  # where the double lane change's first section begins (world x)
 STEER_KINDS = ("none", "step", "ramp", "sine_dwell", "table", "path")
 BRAKE_MODES = ("none", "pedal", "abs", "lock")
-_TOP = {"kind", "name", "description", "model", "car", "stop", "tires", "surfaces", "steer", "speed", "brake", "abs"}
+_TOP = {"kind", "name", "description", "model", "car", "stop", "tires", "surfaces", "steer", "speed", "brake", "abs",
+        "thermal"}
 _TIRE_TABLES = ("footprint", "friction", "lattice", "tread")
 _STEER_KEYS = {"kind", "amplitude_deg", "start_s", "rise_s", "rate_degps", "frequency_Hz", "dwell_s", "times_s",
                "angles_deg", "path", "radius_m", "direction", "points_xy_m", "lookahead_time_s", "min_lookahead_m",
@@ -179,6 +181,7 @@ class CarSetup:
     brake: dict
     abs: dict
     threads: int = 1
+    thermal: ThermalSetup = ThermalSetup(enabled=False)
 
 
 def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
@@ -271,7 +274,8 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
                 raise _unknown_wheel("abs", k) if isinstance(v, dict) else ScenarioError(
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
             check_keys(v, _ABS_KEYS - {"algorithm", "sampling"}, f"abs.{k}")
-    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads)
+    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads,
+                    thermal_setup(data, default_enabled=True))
 
 
 # -- the car's geometry and state -------------------------------------------
@@ -405,6 +409,9 @@ class Car:
         self.drive = dict.fromkeys(WHEELS, 0.0)
         self._steer_cmd, self._held, self.brake_t0 = 0.0, None, None
         self._build_drivers()
+        # Each wheel's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows its tread's surface.
+        self.heat = {w: make_heat(self.tires[w].tire, setup.thermal) for w in WHEELS}
+        self.heat_initial = {w: h.temperatures_C() if h is not None else None for w, h in self.heat.items()}
 
     # -- drivers ---------------------------------------------------------------
     def _build_drivers(self) -> None:
@@ -643,7 +650,9 @@ class Car:
         return c.update(t, meas)
 
     def after_step(self) -> None:
-        pass
+        for w, h in self.heat.items():
+            if h is not None:
+                h.after_advance(self.tires[w].tire, self.dt)
 
     def speed_mps(self) -> float:
         """The CG's speed over the ground (a car sliding sideways is not at rest)."""
@@ -699,6 +708,7 @@ class Car:
                       **({"abs_target_slip": self.auto_target_slip} if self.auto_target_slip else {}),
                       "front_axle_share": (self.static_loads_N["fl"] + self.static_loads_N["fr"])
                       / sum(self.static_loads_N.values())}
+        out["thermal"] = {w: heat_summary(self.heat[w], self.heat_initial[w]) for w in WHEELS}
         out["scenario"] = {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(self.setup.mjcf)}}
         return out
 

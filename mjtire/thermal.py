@@ -56,6 +56,10 @@ class ThermalError(ValueError):
     """A thermal parameter is out of its range (the message names it)."""
 
 
+class ThermalRangeError(RuntimeError):
+    """The tread's temperature left the range the friction branches tabulate."""
+
+
 @dataclass(frozen=True)
 class ThermalParams:
     """The tire's thermal parameters (SI units; defaults: a passenger tire).
@@ -318,6 +322,43 @@ class TireHeat:
         self._elapsed = 0.0
         self._friction_J = self._damping_J = None
         self._angle_rad = 0.0
+        self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
+        self.coupled = False
+        self.temperature_range_C: tuple[float, float] | None = None
+
+    def couple(self, tire, step_C: float = 1.0) -> None:
+        """Make each tread column's friction law follow the surface temperature of its ring
+        cell: the tire's road laws become families over a T0 grid of `step_C` (C) steps
+        spanning the temperatures that every road surface's branches tabulate
+        (`Tire.enable_temperature_field`); after each thermal step each probe of each row
+        takes the node nearest to the surface temperature of the ring cell there.  The
+        flash temperature stays the law's (the cold-hot weight is unchanged)."""
+        ranges = [law.temperature_range_C() for law in tire.surfaces]
+        if any(r is None or r[1] <= r[0] for r in ranges):
+            raise ThermalError("thermal.enabled: the friction branches must tabulate two or more temperatures "
+                               "(the thermal model does not extrapolate a single table with WLF)")
+        lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
+        n = int(math.floor((hi - lo) / step_C + 1e-9))
+        self.temperature_range_C = (lo, hi)
+        tire.enable_temperature_field(lo + step_C * np.arange(n + 1))
+        self.coupled = True
+        self.update_friction(tire)
+
+    def update_friction(self, tire) -> None:
+        """Set the tire's T0 bins from the ring's surface under each probe; refuse a
+        temperature outside the branches' range (ThermalRangeError names it)."""
+        r = self.ring
+        ang = (r.psi_rad + np.asarray(tire.surface_probe_x_m(), dtype=float) / r.radius_m) % (2.0 * math.pi)
+        j = np.minimum((ang / (2.0 * math.pi) * r.params.n_cells).astype(np.int64), r.params.n_cells - 1)
+        T = r.surface_C[:, j]  # (rows, probes)
+        lo, hi = self.temperature_range_C
+        if T.min() < lo or T.max() > hi:
+            i, k = np.unravel_index(int(np.argmax(np.maximum(lo - T, T - hi))), T.shape)
+            raise ThermalRangeError(f"tread surface temperature {T[i, k]:.1f} C in tread row {i} lies outside the "
+                                    f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
+                                    f"extrapolate the compound); use a warmer start, air or road, or a compound "
+                                    f"tabulated over a wider range")
+        tire.set_temperature_bins(tire.temperature_bin(T))
 
     @classmethod
     def for_tire(cls, tire, params: ThermalParams | None = None, initial_C: float | None = None,
@@ -348,8 +389,12 @@ class TireHeat:
         share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
         self.ring.advance(t, self._angle_rad / t, tire.wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
                           np.zeros(len(share)), damping_W if L > 0 else 0.0)
+        self.fed_friction_J += friction_W * t
+        self.fed_damping_J += damping_W * t
         self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
         self._elapsed = self._angle_rad = 0.0
+        if self.coupled:
+            self.update_friction(tire)
 
     def temperatures_C(self) -> dict[str, float]:
         """Means over the ring: surface, bulk; the carcass and gas."""

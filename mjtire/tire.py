@@ -135,7 +135,7 @@ class Tire:
 
     # Arrays that evolve (state) and the kernel's scratch space.
     _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
-              "_surface")
+              "_surface", "_road_ids", "_T_bin")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_s_sch", "_out")
 
     def __init__(self, params: TireParams | None = None):
@@ -143,8 +143,12 @@ class Tire:
         p.validate()
         lat, tr = p.lattice, p.tread
         self.friction = FrictionLaw.from_params(p.friction, p.footprint.pressure_Pa)
+        self._T_grid: np.ndarray | None = None  # the T0 field's grid (enable_temperature_field)
         self.set_surfaces([self.friction])
+        # The kernel's table index per probe: road surface id * n_T + temperature bin.
         self._surface = np.zeros((p.lattice.ny_tread, self.N_SURFACE_PROBES), np.int64)
+        self._road_ids = np.zeros_like(self._surface)
+        self._T_bin = np.zeros_like(self._surface)
         self.footprint = footprint_geometry(p.footprint, lat)
         self.body = body_layout(lat)
         self.body_dt = p.body_dt_s
@@ -191,6 +195,9 @@ class Tire:
         for k in self._STATE:
             getattr(self, k).fill(0)
         self._last.fill(-10)  # no column was integrated in the previous step
+        if self._T_grid is not None:  # the T0 field restarts at the tire's own temperature
+            self._T_bin.fill(self.temperature_bin(self.params.friction.temperature_C))
+            self._surface[...] = self._T_bin
         self.t = float(t)
         self._step = 0
         self._roll = 0.0
@@ -253,6 +260,9 @@ class Tire:
         if any((law.ln_p_min, law.dln_p, law.n_pressures) != grid for law in over_p):
             raise ValueError("the surfaces' friction laws over pressure must share one pressure grid")
         self.surfaces = laws
+        if self._T_grid is not None:  # each road law as a family over the T0 grid
+            _check_temperature_grid(laws, self._T_grid)
+            laws = [law.at_temperature(T) for law in laws for T in self._T_grid]
         self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
         if n_p == 1:
             self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
@@ -265,7 +275,47 @@ class Tire:
             self._r0s = np.concatenate([law.p_r0_m if law.p_tables is not None else np.full(n_p, law.r0_m)
                                         for law in laws])
         if hasattr(self, "_surface"):
-            self._surface.fill(0)
+            self._road_ids.fill(0)
+            self._surface[...] = self._T_bin
+
+    # -- the background temperature field ---------------------------------
+    @property
+    def temperature_grid_C(self) -> np.ndarray | None:
+        """The T0 grid (C) of the temperature field, None when it is off."""
+        return None if self._T_grid is None else self._T_grid.copy()
+
+    def enable_temperature_field(self, grid_C) -> None:
+        """Let T0 vary per tread row and probe (`set_temperature_bins`): every road
+        law becomes a family over `grid_C` (C, uniform, increasing), rebuilt from
+        its branches (`FrictionLaw.at_temperature`).  The grid must lie within
+        every surface's tabulated temperatures: outside them a table is only a
+        generic WLF shift, which the tire refuses.  Bins start at the grid node
+        nearest to the tire's own temperature_C."""
+        grid = np.asarray(grid_C, dtype=float)
+        if grid.ndim != 1 or len(grid) < 2 or np.any(np.diff(grid) <= 0) or not np.allclose(
+                np.diff(grid), grid[1] - grid[0]):
+            raise ValueError("the temperature grid must be uniform and increasing, with 2 nodes or more")
+        _check_temperature_grid(self.surfaces, grid)
+        self._T_grid = grid
+        self._T_bin.fill(self.temperature_bin(self.params.friction.temperature_C))
+        self.set_surfaces(self.surfaces)
+
+    def temperature_bin(self, temperature_C):
+        """Nearest node of the T0 grid (int, or an int array), clipped to the grid."""
+        g = self._T_grid
+        k = np.rint((np.asarray(temperature_C, dtype=float) - g[0]) / (g[1] - g[0])).astype(np.int64)
+        return np.clip(k, 0, len(g) - 1)
+
+    def set_temperature_bins(self, bins) -> None:
+        """T0 node (index into `temperature_grid_C`) under each probe of each tread row,
+        (ny_tread, N_SURFACE_PROBES), for the coming advances."""
+        if self._T_grid is None:
+            raise ValueError("the temperature field is off (enable_temperature_field)")
+        bins = np.asarray(bins)
+        if bins.shape != self._T_bin.shape or bins.min() < 0 or bins.max() >= len(self._T_grid):
+            raise ValueError(f"temperature bins must have shape {self._T_bin.shape} and lie in 0..{len(self._T_grid) - 1}")
+        self._T_bin[...] = bins
+        np.add(self._road_ids * len(self._T_grid), self._T_bin, out=self._surface)
 
     def surface_probe_x_m(self, normal_load_N: float | None = None) -> np.ndarray:
         """Footprint x (m) of the road-surface probes of every row: N_SURFACE_PROBES
@@ -286,7 +336,11 @@ class Tire:
             raise ValueError(f"road surface ids must have shape {self._surface.shape}, got {ids.shape}")
         if ids.size and (ids.min() < 0 or ids.max() >= len(self.surfaces)):
             raise ValueError(f"road surface ids must lie in 0..{len(self.surfaces) - 1}")
-        self._surface[...] = ids
+        self._road_ids[...] = ids
+        if self._T_grid is None:
+            self._surface[...] = ids
+        else:
+            np.add(self._road_ids * len(self._T_grid), self._T_bin, out=self._surface)
 
     # -- the three phases ------------------------------------------------
     def synchronize(self, t: float, wheel: WheelState) -> None:
@@ -492,6 +546,15 @@ class Tire:
             pad = np.pad(u, ((0, 0), (1, 1)))
             e += 0.5 * float(np.sum(b.k_link[d][None, :] * np.diff(pad, axis=1) ** 2))
         return e
+
+
+def _check_temperature_grid(laws, grid: np.ndarray) -> None:
+    """Every law's branches must tabulate the whole T0 grid (no WLF extrapolation)."""
+    for i, law in enumerate(laws):
+        rng = law.temperature_range_C()
+        if rng is None or grid[0] < rng[0] - 1e-9 or grid[-1] > rng[1] + 1e-9:
+            raise ValueError(f"surface {i}: the temperature grid {grid[0]:g}..{grid[-1]:g} C lies outside its "
+                             f"branches' temperatures {'none' if rng is None else f'{rng[0]:g}..{rng[1]:g} C'}")
 
 
 def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce]:

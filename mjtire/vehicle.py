@@ -89,6 +89,7 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
+from .thermal_setup import ThermalSetup, heat_summary, make_heat, thermal_setup
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -98,7 +99,7 @@ LOCKUP_SLIP = 0.5
 CHECKPOINT_S = 2.0
 """Wall-clock seconds between the timeseries checkpoints of `mjtire run`."""
 
-_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction",
+_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction", "thermal",
         "surfaces"}
 _ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_torque_Nm", "min_speed_mps",
              "hold_torque_Nm", "max_torque_Nm", "release_decel_mps2", "hold_decel_mps2", "release_steps",
@@ -136,6 +137,7 @@ class VehicleSetup:
     lock_torque_Nm: float
     abs: dict
     brake_mechanism: str = "actuator"
+    thermal: ThermalSetup = ThermalSetup(enabled=False)
 
 
 def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
@@ -191,7 +193,8 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
             raise ScenarioError("abs.target_slip", f"is only for algorithm = 'known_slip', not {alg!r}")
     if st is None and sv is None:
         raise ScenarioError("stop", "give speed_mps and/or time_s")
-    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech)
+    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech,
+                        thermal_setup(data, default_enabled=True))
 
 
 def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface]:
@@ -442,6 +445,9 @@ class QuarterCar(Plant):
         self.n_pre = int(round(setup.pre_roll_s / self.dt))
         self.brake_work, self.lockups, self._above = 0.0, 0, False
         self.command, self.held = 0.0, None
+        # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
+        self.heat = make_heat(self.tire, setup.thermal)
+        self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
 
     def initial_state(self) -> None:
         m, d, s = self.model, self.data, self.setup
@@ -512,6 +518,8 @@ class QuarterCar(Plant):
             self.lockups += 1
         self._above = s > LOCKUP_SLIP
         self._w_after = w_after
+        if self.heat is not None:
+            self.heat.after_advance(self.tire, self.dt)
 
     def row(self, t_now: float) -> tuple:
         last = self.element.last
@@ -549,6 +557,7 @@ class QuarterCar(Plant):
                        "tire_rim_work_J": float(tire.energy.rim_work_J - self.rim0),
                        "tire_friction_J": float(tire.energy.friction_J),
                        "tire_body_damping_J": float(tire.energy.body_damping_J)},
+            "thermal": heat_summary(self.heat, self.heat_initial),
             "brake_mode": setup.brake_mode,
             "brake_mechanism": setup.brake_mechanism,
             "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
