@@ -123,6 +123,29 @@ LIMITS: tuple[Limit, ...] = (
     *(Limit(f"{p}.reapply_fraction", 0.0, 1.0, "", "a fraction of the torque") for p in ("abs", "abs.*")),
     *(Limit(f"{p}.{k}", 0.0, 1e3, "m/s^2", "wheel decelerations") for p in ("abs", "abs.*")
       for k in ("release_decel_mps2", "hold_decel_mps2")),
+    # -- the tire's heat (mjtire.thermal_setup) ----------------------------------
+    Limit("thermal.initial_C", -60.0, 250.0, "C", "as friction.temperature_C; it must also lie within the friction "
+          "branches' temperatures (60-100 C for the default compound), checked against the tire"),
+    Limit("thermal.air_C", -60.0, 150.0, "C", "ambient air on Earth, or a heated test cell"),
+    Limit("thermal.road_C", -60.0, 150.0, "C", "road surfaces from ice to sun-baked asphalt"),
+    Limit("thermal.step_s", 1e-4, 0.1, "s", "the thermal step: the ring's footprint heat is a 10 ms mean"),
+    Limit("thermal.n_cells", 8, 4096, "cells", "circumferential cells of the tread ring", True),
+    Limit("thermal.surface_thickness_m", 1e-5, 0.01, "m", "the tread's surface layer (0.5-2 mm)"),
+    Limit("thermal.bulk_thickness_m", 1e-4, 0.05, "m", "the rest of the tread (passenger 6-9 mm)"),
+    Limit("thermal.rubber_density_kgpm3", 500.0, 3000.0, "kg/m^3", "filled rubbers 1100-1200"),
+    Limit("thermal.rubber_heat_capacity_JpkgK", 500.0, 5000.0, "J/(kg K)", "filled rubbers 1600-2000"),
+    Limit("thermal.rubber_conductivity_WpmK", 0.01, 5.0, "W/(m K)", "filled rubbers 0.2-0.3; negative conducts "
+          "heat uphill"),
+    Limit("thermal.road_effusivity_Ws05pm2K", 10.0, 1e5, "W s^0.5/(m^2 K)", "asphalt ~1600, concrete ~2000, "
+          "ice ~2000"),
+    Limit("thermal.road_contact_share", 0.0, 1.0, "", "a share of the nominal footprint"),
+    Limit("thermal.carcass_heat_capacity_JpK", 10.0, 1e6, "J/K", "a passenger carcass ~9 kJ/K"),
+    Limit("thermal.gas_heat_capacity_JpK", 0.1, 1e5, "J/K", "the inflation gas (~60 J/K)"),
+    *(Limit(f"thermal.{k}", 0.0, 10.0, "m^2", "a tire's areas are under 1 m^2")
+      for k in ("sidewall_area_m2", "inner_area_m2", "rim_area_m2")),
+    *(Limit(f"thermal.{k}", 0.0, 1e4, "W/(m^2 K)", "film coefficients of air (5-200)")
+      for k in ("inner_film_Wpm2K", "free_convection_Wpm2K", "forced_convection_Wpm2K_per_mps08")),
+    Limit("thermal.max_contact_time_s", 1e-3, 100.0, "s", "caps the road conductance at standstill"),
 )
 
 

@@ -93,7 +93,7 @@ from .drivers import (
 from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
-from .thermal_setup import ThermalSetup, heat_summary, make_heat, thermal_setup
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
 from .vehicle import (
     _ABS_KEYS,
     G,
@@ -274,8 +274,10 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
                 raise _unknown_wheel("abs", k) if isinstance(v, dict) else ScenarioError(
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
             check_keys(v, _ABS_KEYS - {"algorithm", "sampling"}, f"abs.{k}")
-    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads,
-                    thermal_setup(data, default_enabled=True))
+    thermal = thermal_setup(data, default_enabled=DEFAULT_ENABLED)
+    for w in WHEELS if thermal.enabled else ():
+        check_start(thermal, wheel_tire_params(data.get("tires") or {}, w, base_dir).friction)
+    return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads, thermal)
 
 
 # -- the car's geometry and state -------------------------------------------

@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import njit
+from .tire import TireError
 
 # Ledger entries (J, cumulative).
 LED_FRICTION_IN, LED_FRICTION_ROAD, LED_DAMPING_IN, LED_AIR, LED_ROAD, LED_RIM = range(6)
@@ -56,8 +57,9 @@ class ThermalError(ValueError):
     """A thermal parameter is out of its range (the message names it)."""
 
 
-class ThermalRangeError(RuntimeError):
-    """The tread's temperature left the range the friction branches tabulate."""
+class ThermalRangeError(TireError):
+    """The tread's temperature left the range the friction branches tabulate (a simulation
+    failure: the CLI exits 3 with this one line)."""
 
 
 @dataclass(frozen=True)
@@ -354,7 +356,8 @@ class TireHeat:
         lo, hi = self.temperature_range_C
         if T.min() < lo or T.max() > hi:
             i, k = np.unravel_index(int(np.argmax(np.maximum(lo - T, T - hi))), T.shape)
-            raise ThermalRangeError(f"tread surface temperature {T[i, k]:.1f} C in tread row {i} lies outside the "
+            raise ThermalRangeError(f"at t = {tire.t:.3f} s the tread surface temperature {T[i, k]:.1f} C in tread "
+                                    f"row {i} lies outside the "
                                     f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
                                     f"extrapolate the compound); use a warmer start, air or road, or a compound "
                                     f"tabulated over a wider range")

@@ -1,20 +1,27 @@
 """The scenario's `[thermal]` table: the tire's heat (mjtire.thermal) in vehicle and car runs.
 
     [thermal]
-    enabled = true          # vehicle and car runs: on by default; steady sweeps: off (fixed T0)
+    enabled = true          # default false (DEFAULT_ENABLED, see below)
     initial_C = 80.0        # every node's start (default: the tire's friction.temperature_C)
     air_C = 80.0            # ambient air (default: initial_C)
     road_C = 80.0           # road surface (default: initial_C)
     step_s = 0.01           # the thermal step (s)
     surface_thickness_m = 1e-3   # ... and any other ThermalParams field
 
-The defaults put air and road at the tire's own temperature: with no work
-done the tread then stays at today's fixed T0, and the default compound is
-only tabulated (and only meaningful) at 60-100 C, so 20 C air would cool
-a long run's tread out of that range (the tire refuses rather than
-extrapolates: `ThermalRangeError`).  Temperatures must lie above absolute
-zero; initial_C within the friction branches' range (checked when the
-field couples to the tire).
+With the heat on, each tread column's friction law follows the surface
+temperature of its ring cell (`TireHeat.couple`), and summary.json gives
+each wheel's initial and final surface, bulk, carcass and gas temperatures
+and the heat ledger.
+
+Air and road default to the tire's own temperature: with no work done the
+tread then stays at today's fixed T0.  The default compound is only
+tabulated (and only meaningful: its Arrhenius shift makes it glassy below
+~50 C) at 60-100 C, and the tire refuses to leave that range rather than
+extrapolate (`ThermalRangeError`, exit 3): 20 C air would cool a long run's
+tread out of it, and a locked wheel heats its flat spot past 100 C within a
+second (scenarios/locked_wheel.toml fails at t ~ 0.3 s).  That is why the
+heat is off by default in vehicle and car runs too (DEFAULT_ENABLED): on by
+default, the shipped locked-wheel runs would fail.  Sweeps keep a fixed T0.
 """
 
 from __future__ import annotations
@@ -26,6 +33,9 @@ from typing import Any
 from .limits import ScenarioError
 from .scenario import check_keys, number
 from .thermal import ThermalError, ThermalParams, TireHeat
+
+DEFAULT_ENABLED = False
+"""Vehicle and car runs: heat off unless `[thermal] enabled = true` (module docstring)."""
 
 _PARAM_FIELDS = {f.name: f for f in dataclasses.fields(ThermalParams)}
 _KEYS = {"enabled", "initial_C", "air_C", "road_C", "step_s"} | set(_PARAM_FIELDS)
@@ -78,6 +88,25 @@ def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
         field, _, problem = str(exc).partition(" ")
         raise ScenarioError(field, problem) from None
     return ThermalSetup(enabled, temps.get("initial_C"), temps.get("air_C"), temps.get("road_C"), step, params)
+
+
+def check_start(setup: ThermalSetup, friction_params, field: str = "thermal.initial_C") -> None:
+    """With the heat on, the start (initial_C, default the tire's temperature_C) must lie
+    within the branches' temperatures of the tire's compound (ScenarioError on `field`)."""
+    if not setup.enabled:
+        return
+    from .friction import compound_path, load_branches
+
+    fp = friction_params
+    branches = load_branches(fp.branches_csv) if fp.branches_csv else load_branches(compound_path(fp.compound))
+    T = branches.temperatures_C
+    t0 = fp.temperature_C if setup.initial_C is None else setup.initial_C
+    if len(T) < 2:
+        raise ScenarioError("thermal.enabled", "the friction branches must tabulate two or more temperatures (the "
+                            "thermal model does not extrapolate a single table with WLF)")
+    if not T[0] <= t0 <= T[-1]:
+        raise ScenarioError(field, f"{t0:g} C lies outside the friction branches' range {T[0]:g}..{T[-1]:g} C "
+                            f"(the tire does not extrapolate them)")
 
 
 def make_heat(tire, setup: ThermalSetup) -> TireHeat | None:

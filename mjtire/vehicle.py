@@ -89,7 +89,7 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
-from .thermal_setup import ThermalSetup, heat_summary, make_heat, thermal_setup
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -194,7 +194,7 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     if st is None and sv is None:
         raise ScenarioError("stop", "give speed_mps and/or time_s")
     return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech,
-                        thermal_setup(data, default_enabled=True))
+                        thermal_setup(data, default_enabled=DEFAULT_ENABLED))
 
 
 def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface]:
@@ -654,8 +654,8 @@ def run_main(args) -> int:
         if getattr(args, "rrd", None):
             raise ScenarioError("--rrd", "recording a car run is not supported yet")
     else:
-        resolve(data, path.parent)
-        tire_params(data, path.parent)
+        setup = resolve(data, path.parent)
+        check_start(setup.thermal, tire_params(data, path.parent).friction)
         scenario_surfaces(data, path.parent)
     check_output_dir(args.out, "--out")
     if getattr(args, "rrd", None):
