@@ -589,6 +589,12 @@ class Car:
         if self.steer is not None:
             self.steer.reset()
         self.drive = dict.fromkeys(WHEELS, 0.0)
+        self.tire_work0 = {}
+        for w in WHEELS:
+            tire = self.tires[w].tire
+            self.tire_work0[w] = (tire.energy.friction_J, tire.energy.body_damping_J)
+            if self.heat[w] is not None:
+                self.heat[w].start(tire)
 
     def control(self, t: float | None) -> None:
         d = self.data
@@ -710,7 +716,11 @@ class Car:
                       **({"abs_target_slip": self.auto_target_slip} if self.auto_target_slip else {}),
                       "front_axle_share": (self.static_loads_N["fl"] + self.static_loads_N["fr"])
                       / sum(self.static_loads_N.values())}
-        out["thermal"] = {w: heat_summary(self.heat[w], self.heat_initial[w]) for w in WHEELS}
+        for w, h in self.heat.items():
+            if h is not None:
+                h.flush(self.tires[w].tire)
+        out["thermal"] = {w: heat_summary(self.heat[w], self.heat_initial[w], self.tires[w].tire, self.tire_work0[w])
+                          for w in WHEELS}
         out["scenario"] = {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(self.setup.mjcf)}}
         return out
 

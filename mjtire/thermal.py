@@ -373,6 +373,11 @@ class TireHeat:
         return cls(ThermalRing(params or ThermalParams(), lat.radius_m, lat.tread_width_m, lat.ny_tread, t0, air_C,
                                road_C), step_s)
 
+    def start(self, tire) -> None:
+        """Count the tire's work from now on (else from the first `after_advance`'s end)."""
+        self._friction_J, self._damping_J = tire.energy.friction_J, tire.energy.body_damping_J
+        self._elapsed = self._angle_rad = 0.0
+
     def after_advance(self, tire, dt: float) -> None:
         e = tire.energy
         if self._friction_J is None:
@@ -381,6 +386,16 @@ class TireHeat:
         self._angle_rad += tire.wheel.omega_radps * dt
         if self._elapsed < self.step_s - 1e-12:
             return
+        self._step(tire)
+
+    def flush(self, tire) -> None:
+        """Advance the ring over the time since its last step (the end of a run), so that
+        `fed_friction_J` and `fed_damping_J` hold all of the tire's work since `start`."""
+        if self._friction_J is not None and self._elapsed > 0.0:
+            self._step(tire)
+
+    def _step(self, tire) -> None:
+        e = tire.energy
         t = self._elapsed
         friction_W = max(e.friction_J - self._friction_J, 0.0) / t
         damping_W = max(e.body_damping_J - self._damping_J, 0.0) / t

@@ -133,10 +133,16 @@ def make_heat(tire, setup: ThermalSetup) -> TireHeat | None:
     return heat
 
 
-def heat_summary(heat: TireHeat | None, initial: dict[str, float] | None) -> dict[str, Any]:
-    """summary.json's thermal block of one wheel: initial and final temperatures (C) and the ledger (J)."""
+def heat_summary(heat: TireHeat | None, initial: dict[str, float] | None, tire=None, work0=None) -> dict[str, Any]:
+    """summary.json's thermal block of one wheel: initial and final temperatures (C), the ring's
+    heat ledger (J), and the tire's friction and damping work since t = 0 (`work0`: the
+    tire's (friction_J, body_damping_J) then), which the ledger's inputs must add up to."""
     if heat is None:
         return {"enabled": False}
-    return {"enabled": True, "initial": initial, "final": heat.temperatures_C(), "ledger_J": heat.ring.balance_J(),
-            "air_C": heat.ring.air_C, "road_C": heat.ring.road_C, "step_s": heat.step_s,
-            "temperature_range_C": list(heat.temperature_range_C)}
+    out = {"enabled": True, "initial": initial, "final": heat.temperatures_C(), "ledger_J": heat.ring.balance_J(),
+           "air_C": heat.ring.air_C, "road_C": heat.ring.road_C, "step_s": heat.step_s,
+           "temperature_range_C": list(heat.temperature_range_C)}
+    if tire is not None and work0 is not None:
+        out["tire_work_J"] = {"friction_J": tire.energy.friction_J - work0[0],
+                              "body_damping_J": tire.energy.body_damping_J - work0[1]}
+    return out

@@ -473,7 +473,10 @@ class QuarterCar(Plant):
         self.v0 = float(self.element.kinematics().v_c_mps)
         self.x0 = float(self.data.qpos[self.x_qpos])
         self.rim0 = self.tire.energy.rim_work_J
+        self.tire_work0 = (self.tire.energy.friction_J, self.tire.energy.body_damping_J)
         self.ke0 = _kinetic(self.model, self.data)
+        if self.heat is not None:
+            self.heat.start(self.tire)
 
     def speed_mps(self) -> float:
         return float(self.data.qvel[self.x_dof])
@@ -538,6 +541,8 @@ class QuarterCar(Plant):
         v1 = float(d.qvel[self.x_dof])
         ke1 = _kinetic(m, d)
         v0 = self.v0
+        if self.heat is not None:
+            self.heat.flush(tire)
         return {
             "stop_time_s": t_stop,
             "stop_distance_m": float(d.qpos[self.x_qpos]) - self.x0,
@@ -557,7 +562,7 @@ class QuarterCar(Plant):
                        "tire_rim_work_J": float(tire.energy.rim_work_J - self.rim0),
                        "tire_friction_J": float(tire.energy.friction_J),
                        "tire_body_damping_J": float(tire.energy.body_damping_J)},
-            "thermal": heat_summary(self.heat, self.heat_initial),
+            "thermal": heat_summary(self.heat, self.heat_initial, tire, self.tire_work0),
             "brake_mode": setup.brake_mode,
             "brake_mechanism": setup.brake_mechanism,
             "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
