@@ -218,6 +218,6 @@ def number_list(value: Any, field: str, minimum: float | None = None, maximum: f
 
 def scenario_kind(data: dict[str, Any]) -> str:
     kind = data.get("kind")
-    if kind not in ("sweep", "vehicle", "car", "parking"):
-        raise ScenarioError("kind", f"must be 'sweep', 'vehicle', 'car' or 'parking', got {kind!r}")
+    if kind not in ("sweep", "vehicle", "car", "parking", "transient"):
+        raise ScenarioError("kind", f"must be 'sweep', 'vehicle', 'car', 'parking' or 'transient', got {kind!r}")
     return kind

@@ -650,6 +650,10 @@ def run_main(args) -> int:
         from .parking import parking_main
 
         return parking_main(args, data)
+    if data.get("kind") == "transient":
+        from .transient import transient_main
+
+        return transient_main(args, data)
     is_car = data.get("kind") == "car"
     # A bad key, value or output path exits before anything runs.
     if is_car:
