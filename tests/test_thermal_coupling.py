@@ -152,3 +152,36 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     assert out == pytest.approx(L["friction_to_rubber_J"] + L["damping_J"], rel=0.01)
     assert th["initial"]["surface_C"] == 80.0 and th["final"]["surface_C"] > 80.0
     assert set(th["final"]) >= {"surface_C", "bulk_C", "carcass_C", "gas_C"}
+
+
+@pytest.mark.slow
+def test_the_hysteresis_loop_shifts_the_way_the_branches_give_at_the_heated_tread():
+    """Slip 0 -> 1 -> 0 at 27 m/s from 60 C (scenarios/hysteresis.toml, shortened to 2 s).  The
+    mechanism: the friction heat of the rising half warms the tread's surface, and the falling
+    half slides on the hotter rubber.  At a slip s the footprint slides at ~s v, so the heat's share
+    of the loop (heat on minus heat off, falling half) has the sign of mu_hot(s v, T_hot) -
+    mu_hot(s v, 60 C) in the branches file: a descending branch below the ascending one where a
+    hotter tread grips less, above it where it grips more (this compound at 60-80 C and metres per
+    second is still on the glassy side: it grips more).  The rising half at small slip, before
+    any heat has built up, is the same with and without the heat."""
+    from mjtire.scenario import load_toml
+    from mjtire.transient import run_transient, spec_from_dict
+
+    data = load_toml(SCEN / "hysteresis.toml")
+    data["transient"]["times_s"] = [0.0, 1.0, 2.0]
+    on, _ = run_transient(spec_from_dict(data, SCEN))
+    data["thermal"]["enabled"] = False
+    off, _ = run_transient(spec_from_dict(data, SCEN))
+    branches = load_branches(compound_path("passenger"))
+    k = int(np.argmax(on[:, 1]))
+    rising = (np.abs(on[:k, 1] - 0.03) < 0.01)
+    assert np.mean(on[:k, 3][rising]) == pytest.approx(np.mean(off[:k, 3][rising]), rel=2e-3)
+    for s in (0.2, 0.5):
+        down = np.nonzero(np.abs(on[k:, 1] - s) < 0.01)[0] + k
+        T_hot = float(np.mean(on[down, 7]))  # the ring's hottest surface: the footprint's material
+        assert T_hot > 65.0
+        x = math.log10(s * 27.0)
+        branch = float(np.interp(x, branches.log10_v, branches.at(T_hot)[1]) -
+                       np.interp(x, branches.log10_v, branches.at(60.0)[1]))
+        gap = float(np.mean(on[down, 3]) - np.mean(off[down, 3]))
+        assert abs(gap) > 0.005 and np.sign(gap) == np.sign(branch), (s, T_hot, gap, branch)
