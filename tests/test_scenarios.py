@@ -34,6 +34,10 @@ def test_scenario_loads_and_resolves(path):
         resolve_car(data, path.parent)
         for w in WHEELS:
             wheel_tire_params(data.get("tires") or {}, w, path.parent)
+    elif kind == "transient":
+        from mjtire.transient import spec_from_dict
+
+        spec_from_dict(data, path.parent)
     else:
         tire_params(data, path.parent)
 
