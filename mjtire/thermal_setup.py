@@ -19,7 +19,7 @@ tabulated (and only meaningful: its Arrhenius shift makes it glassy below
 ~50 C) at 60-100 C, and the tire refuses to leave that range rather than
 extrapolate (`ThermalRangeError`, exit 3): 20 C air would cool a long run's
 tread out of it, and a locked wheel heats its flat spot past 100 C within a
-second (scenarios/locked_wheel.toml fails at t ~ 0.3 s).  That is why the
+second (scenarios/locked_wheel.toml with the heat on stops with it within 1 s).  That is why the
 heat is off by default in vehicle and car runs too (DEFAULT_ENABLED): on by
 default, the shipped locked-wheel runs would fail.  Sweeps keep a fixed T0.
 """
