@@ -20,8 +20,9 @@ temperature.  Besides the shared tables (`mjtire.scenario`):
 Outputs (atomic): `timeseries.csv` (COLUMNS) and `summary.json` (the
 resolved scenario, the temperatures at the start and end, the heat ledger,
 and for a slip raised and lowered again the ascending and descending mu_x
-at the same slips: `loop`); with matplotlib, `transient.png` (mu against
-slip, up and down, and the temperatures against time).
+at the same slips: `loop`); with matplotlib, `transient.png` (mu_x against
+slip, up and down, or with the slip fixed mu_y against time; and the
+temperatures against time).
 """
 
 from __future__ import annotations
@@ -157,9 +158,14 @@ def write_figure(path: Path, rows: np.ndarray, title: str) -> bool:
         return False
     k = int(np.argmax(np.abs(rows[:, 1])))
     fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
-    a.plot(rows[:k + 1, 1], rows[:k + 1, 3], label="slip rising")
-    a.plot(rows[k:, 1], rows[k:, 3], label="slip falling")
-    a.set_xlabel("slip s"), a.set_ylabel("mu_x"), a.legend(), a.grid(alpha=0.3)
+    if np.ptp(rows[:, 1]) > 1e-6:  # a slip schedule: the loop
+        a.plot(rows[:k + 1, 1], rows[:k + 1, 3], label="slip rising")
+        a.plot(rows[k:, 1], rows[k:, 3], label="slip falling")
+        a.set_xlabel("slip s"), a.set_ylabel("mu_x")
+    else:  # a slip-angle schedule: mu_y against time
+        a.plot(rows[:, 0], rows[:, 4], label="mu_y")
+        a.set_xlabel("t (s)"), a.set_ylabel("mu_y")
+    a.legend(), a.grid(alpha=0.3)
     for j, name in ((6, "surface (mean)"), (7, "surface (max)"), (8, "bulk"), (9, "carcass")):
         b.plot(rows[:, 0], rows[:, j], label=name)
     b.set_xlabel("t (s)"), b.set_ylabel("T (C)"), b.legend(), b.grid(alpha=0.3)
