@@ -46,6 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import njit
+from .tire import TireError
 
 # Ledger entries (J, cumulative).
 LED_FRICTION_IN, LED_FRICTION_ROAD, LED_DAMPING_IN, LED_AIR, LED_ROAD, LED_RIM = range(6)
@@ -54,6 +55,11 @@ LED_SIZE = 6
 
 class ThermalError(ValueError):
     """A thermal parameter is out of its range (the message names it)."""
+
+
+class ThermalRangeError(TireError):
+    """The tread's temperature left the range the friction branches tabulate (a simulation
+    failure: the CLI exits 3 with this one line)."""
 
 
 @dataclass(frozen=True)
@@ -318,6 +324,44 @@ class TireHeat:
         self._elapsed = 0.0
         self._friction_J = self._damping_J = None
         self._angle_rad = 0.0
+        self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
+        self.coupled = False
+        self.temperature_range_C: tuple[float, float] | None = None
+
+    def couple(self, tire, step_C: float = 1.0) -> None:
+        """Make each tread column's friction law follow the surface temperature of its ring
+        cell: the tire's road laws become families over a T0 grid of `step_C` (C) steps
+        spanning the temperatures that every road surface's branches tabulate
+        (`Tire.enable_temperature_field`); after each thermal step each probe of each row
+        takes the node nearest to the surface temperature of the ring cell there.  The
+        flash temperature stays the law's (the cold-hot weight is unchanged)."""
+        ranges = [law.temperature_range_C() for law in tire.surfaces]
+        if any(r is None or r[1] <= r[0] for r in ranges):
+            raise ThermalError("thermal.enabled: the friction branches must tabulate two or more temperatures "
+                               "(the thermal model does not extrapolate a single table with WLF)")
+        lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
+        n = int(math.floor((hi - lo) / step_C + 1e-9))
+        self.temperature_range_C = (lo, hi)
+        tire.enable_temperature_field(lo + step_C * np.arange(n + 1))
+        self.coupled = True
+        self.update_friction(tire)
+
+    def update_friction(self, tire) -> None:
+        """Set the tire's T0 bins from the ring's surface under each probe; refuse a
+        temperature outside the branches' range (ThermalRangeError names it)."""
+        r = self.ring
+        ang = (r.psi_rad + np.asarray(tire.surface_probe_x_m(), dtype=float) / r.radius_m) % (2.0 * math.pi)
+        j = np.minimum((ang / (2.0 * math.pi) * r.params.n_cells).astype(np.int64), r.params.n_cells - 1)
+        T = r.surface_C[:, j]  # (rows, probes)
+        lo, hi = self.temperature_range_C
+        if T.min() < lo or T.max() > hi:
+            i, k = np.unravel_index(int(np.argmax(np.maximum(lo - T, T - hi))), T.shape)
+            raise ThermalRangeError(f"at t = {tire.t:.3f} s the tread surface temperature {T[i, k]:.1f} C in tread "
+                                    f"row {i} lies outside the "
+                                    f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
+                                    f"extrapolate the compound); use a warmer start, air or road, or a compound "
+                                    f"tabulated over a wider range")
+        tire.set_temperature_bins(tire.temperature_bin(T))
 
     @classmethod
     def for_tire(cls, tire, params: ThermalParams | None = None, initial_C: float | None = None,
@@ -329,6 +373,11 @@ class TireHeat:
         return cls(ThermalRing(params or ThermalParams(), lat.radius_m, lat.tread_width_m, lat.ny_tread, t0, air_C,
                                road_C), step_s)
 
+    def start(self, tire) -> None:
+        """Count the tire's work from now on (else from the first `after_advance`'s end)."""
+        self._friction_J, self._damping_J = tire.energy.friction_J, tire.energy.body_damping_J
+        self._elapsed = self._angle_rad = 0.0
+
     def after_advance(self, tire, dt: float) -> None:
         e = tire.energy
         if self._friction_J is None:
@@ -337,6 +386,16 @@ class TireHeat:
         self._angle_rad += tire.wheel.omega_radps * dt
         if self._elapsed < self.step_s - 1e-12:
             return
+        self._step(tire)
+
+    def flush(self, tire) -> None:
+        """Advance the ring over the time since its last step (the end of a run), so that
+        `fed_friction_J` and `fed_damping_J` hold all of the tire's work since `start`."""
+        if self._friction_J is not None and self._elapsed > 0.0:
+            self._step(tire)
+
+    def _step(self, tire) -> None:
+        e = tire.energy
         t = self._elapsed
         friction_W = max(e.friction_J - self._friction_J, 0.0) / t
         damping_W = max(e.body_damping_J - self._damping_J, 0.0) / t
@@ -348,8 +407,12 @@ class TireHeat:
         share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
         self.ring.advance(t, self._angle_rad / t, tire.wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
                           np.zeros(len(share)), damping_W if L > 0 else 0.0)
+        self.fed_friction_J += friction_W * t
+        self.fed_damping_J += damping_W * t
         self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
         self._elapsed = self._angle_rad = 0.0
+        if self.coupled:
+            self.update_friction(tire)
 
     def temperatures_C(self) -> dict[str, float]:
         """Means over the ring: surface, bulk; the carcass and gas."""

@@ -89,6 +89,7 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -98,7 +99,7 @@ LOCKUP_SLIP = 0.5
 CHECKPOINT_S = 2.0
 """Wall-clock seconds between the timeseries checkpoints of `mjtire run`."""
 
-_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction",
+_TOP = {"kind", "name", "description", "model", "vehicle", "stop", "brake", "abs", "tire", "footprint", "friction", "thermal",
         "surfaces"}
 _ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_torque_Nm", "min_speed_mps",
              "hold_torque_Nm", "max_torque_Nm", "release_decel_mps2", "hold_decel_mps2", "release_steps",
@@ -136,6 +137,7 @@ class VehicleSetup:
     lock_torque_Nm: float
     abs: dict
     brake_mechanism: str = "actuator"
+    thermal: ThermalSetup = ThermalSetup(enabled=False)
 
 
 def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
@@ -191,7 +193,8 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
             raise ScenarioError("abs.target_slip", f"is only for algorithm = 'known_slip', not {alg!r}")
     if st is None and sv is None:
         raise ScenarioError("stop", "give speed_mps and/or time_s")
-    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech)
+    return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech,
+                        thermal_setup(data, default_enabled=DEFAULT_ENABLED))
 
 
 def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface]:
@@ -442,6 +445,9 @@ class QuarterCar(Plant):
         self.n_pre = int(round(setup.pre_roll_s / self.dt))
         self.brake_work, self.lockups, self._above = 0.0, 0, False
         self.command, self.held = 0.0, None
+        # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
+        self.heat = make_heat(self.tire, setup.thermal)
+        self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
 
     def initial_state(self) -> None:
         m, d, s = self.model, self.data, self.setup
@@ -467,7 +473,10 @@ class QuarterCar(Plant):
         self.v0 = float(self.element.kinematics().v_c_mps)
         self.x0 = float(self.data.qpos[self.x_qpos])
         self.rim0 = self.tire.energy.rim_work_J
+        self.tire_work0 = (self.tire.energy.friction_J, self.tire.energy.body_damping_J)
         self.ke0 = _kinetic(self.model, self.data)
+        if self.heat is not None:
+            self.heat.start(self.tire)
 
     def speed_mps(self) -> float:
         return float(self.data.qvel[self.x_dof])
@@ -512,6 +521,8 @@ class QuarterCar(Plant):
             self.lockups += 1
         self._above = s > LOCKUP_SLIP
         self._w_after = w_after
+        if self.heat is not None:
+            self.heat.after_advance(self.tire, self.dt)
 
     def row(self, t_now: float) -> tuple:
         last = self.element.last
@@ -530,6 +541,8 @@ class QuarterCar(Plant):
         v1 = float(d.qvel[self.x_dof])
         ke1 = _kinetic(m, d)
         v0 = self.v0
+        if self.heat is not None:
+            self.heat.flush(tire)
         return {
             "stop_time_s": t_stop,
             "stop_distance_m": float(d.qpos[self.x_qpos]) - self.x0,
@@ -549,6 +562,7 @@ class QuarterCar(Plant):
                        "tire_rim_work_J": float(tire.energy.rim_work_J - self.rim0),
                        "tire_friction_J": float(tire.energy.friction_J),
                        "tire_body_damping_J": float(tire.energy.body_damping_J)},
+            "thermal": heat_summary(self.heat, self.heat_initial, tire, self.tire_work0),
             "brake_mode": setup.brake_mode,
             "brake_mechanism": setup.brake_mechanism,
             "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
@@ -636,6 +650,10 @@ def run_main(args) -> int:
         from .parking import parking_main
 
         return parking_main(args, data)
+    if data.get("kind") == "transient":
+        from .transient import transient_main
+
+        return transient_main(args, data)
     is_car = data.get("kind") == "car"
     # A bad key, value or output path exits before anything runs.
     if is_car:
@@ -643,8 +661,8 @@ def run_main(args) -> int:
 
         resolve_car(data, path.parent)
     else:
-        resolve(data, path.parent)
-        tire_params(data, path.parent)
+        setup = resolve(data, path.parent)
+        check_start(setup.thermal, tire_params(data, path.parent).friction)
         scenario_surfaces(data, path.parent)
     check_output_dir(args.out, "--out")
     if getattr(args, "rrd", None):
