@@ -1,13 +1,17 @@
 """The one numba policy of the package.
 
-`cache=True` so that a second process starts in milliseconds; `fastmath` is
-limited to contraction and reassociation so that `math.isfinite` checks keep
-working inside the kernels (they stop a run that goes non-finite).
+`cache=True` so that a second process starts in milliseconds.  `fastmath` is
+limited to contraction (fused multiply-add), signed zeros and reciprocals:
+without `nnan`/`ninf` the `math.isfinite` checks keep working inside the
+kernels (they stop a run that goes non-finite), and without `reassoc` a
+kernel compiled afresh and the same kernel loaded from numba's cache give
+the same bits (with it they differed by ~1e-13 relative, so a sweep's
+workers disagreed with their parent on a cold cache).
 """
 
 import numba
 
-FASTMATH = {"contract", "reassoc", "nsz", "arcp"}
+FASTMATH = {"contract", "nsz", "arcp"}
 
 
 def njit(fn=None, **kw):
