@@ -397,7 +397,8 @@ class Car:
         # share from the model's custom numeric `mjtire_ackermann` (0: both wheels at the same angle).
         gears = {float(m.actuator_gear[a, 0]) for a, _ in self.steer_act.values()}
         if len(gears) > 1 or (gears and min(gears) <= 0.0):
-            raise ScenarioError("model.mjcf", f"the steering actuators need one positive gear (the steering ratio), got {sorted(gears)}")
+            raise ScenarioError("model.mjcf", "the steering actuators need one positive gear (the steering ratio), "
+                                f"got {sorted(gears)}")
         self.steering_ratio = gears.pop() if gears else 1.0
         self.ackermann = _custom_numeric(m, "mjtire_ackermann", 0.0)
         if not 0.0 <= self.ackermann <= 1.0:

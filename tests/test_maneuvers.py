@@ -7,8 +7,18 @@ import numpy as np
 import pytest
 
 from mjtire.cli import main
-from mjtire.drivers import (BrakePedal, CarState, FeedforwardFollower, Polyline, PurePursuit, SineDwellSteer,
-                            SpeedController, StepSteer, TableSteer, ackermann_steer)
+from mjtire.drivers import (
+    BrakePedal,
+    CarState,
+    FeedforwardFollower,
+    Polyline,
+    PurePursuit,
+    SineDwellSteer,
+    SpeedController,
+    StepSteer,
+    TableSteer,
+    ackermann_steer,
+)
 from mjtire.maneuvers import WHEELS, car_columns, dlc_gates, dlc_path, resolve_car
 from mjtire.scenario import apply_overrides, load_toml
 from mjtire.vehicle import run_vehicle
