@@ -241,7 +241,24 @@ class Polyline:
         return best[1], best[2]
 
 
-class PurePursuit:
+class _PathFollower:
+    """What both path followers keep: the path, the progress along it (it only moves forward,
+    so a path that crosses itself is followed in order) and the last cross-track distance
+    (m, > 0 left of the path)."""
+
+    def __init__(self, path_xy_m, closed: bool):
+        self.path = Polyline(path_xy_m, closed)
+
+    def reset(self) -> None:
+        self._progress_m = 0.0
+        self.cross_track_m = 0.0
+
+    def _track(self, q: np.ndarray) -> None:
+        arc, self.cross_track_m = self.path.project(q, self._progress_m)
+        self._progress_m = max(self._progress_m, arc)
+
+
+class PurePursuit(_PathFollower):
     """Pure-pursuit path follower on a polyline (module docstring).
 
     path_xy_m: (n, 2) points in driving order; wheelbase_m; rear_axle_offset_m:
@@ -252,7 +269,7 @@ class PurePursuit:
 
     def __init__(self, path_xy_m, wheelbase_m: float, rear_axle_offset_m: float = 0.0, lookahead_time_s: float = 0.6,
                  min_lookahead_m: float = 4.0, max_steer_rad: float = 0.6, closed: bool = False):
-        self.path = Polyline(path_xy_m, closed)
+        super().__init__(path_xy_m, closed)
         self.wheelbase_m = _finite(wheelbase_m, "wheelbase_m", 0.0)
         self.rear_axle_offset_m = _finite(rear_axle_offset_m, "rear_axle_offset_m")
         self.lookahead_time_s = _finite(lookahead_time_s, "lookahead_time_s", 0.0)
@@ -262,15 +279,10 @@ class PurePursuit:
         self.max_steer_rad = _finite(max_steer_rad, "max_steer_rad", 0.0)
         self.reset()
 
-    def reset(self) -> None:
-        self._progress_m = 0.0
-        self.cross_track_m = 0.0
-
     def update(self, t: float, state: CarState) -> float:
         c, s = math.cos(state.yaw_rad), math.sin(state.yaw_rad)
         rear = np.array([state.x_m - self.rear_axle_offset_m * c, state.y_m - self.rear_axle_offset_m * s])
-        arc, self.cross_track_m = self.path.project(rear, self._progress_m)
-        self._progress_m = max(self._progress_m, arc)
+        self._track(rear)
         ld = max(self.min_lookahead_m, self.lookahead_time_s * abs(state.vx_mps))
         # The goal: the first path point ahead at distance ld from the rear axle (walk along the arc).
         target = self.path.point_at(self._progress_m + ld)
@@ -287,7 +299,7 @@ class PurePursuit:
         return min(max(delta, -self.max_steer_rad), self.max_steer_rad)
 
 
-class FeedforwardFollower:
+class FeedforwardFollower(_PathFollower):
     """Path follower with curvature feed-forward and look-ahead feedback.
 
     After Kapania and Gerdes (2015), "Design of a feedback-feedforward
@@ -309,7 +321,7 @@ class FeedforwardFollower:
 
     def __init__(self, path_xy_m, wheelbase_m: float, understeer_deg_per_g: float = 2.5, gain_radpm: float = 0.053,
                  lookahead_m: float = 14.2, preview_s: float = 0.1, max_steer_rad: float = 0.6, closed: bool = False):
-        self.path = Polyline(path_xy_m, closed)
+        super().__init__(path_xy_m, closed)
         self.wheelbase_m = _finite(wheelbase_m, "wheelbase_m", 0.0)
         self.understeer_radpmps2 = math.radians(_finite(understeer_deg_per_g, "understeer_deg_per_g")) / 9.80665
         self.gain_radpm = _finite(gain_radpm, "gain_radpm", 0.0)
@@ -318,14 +330,8 @@ class FeedforwardFollower:
         self.max_steer_rad = _finite(max_steer_rad, "max_steer_rad", 0.0)
         self.reset()
 
-    def reset(self) -> None:
-        self._progress_m = 0.0
-        self.cross_track_m = 0.0
-
     def update(self, t: float, state: CarState) -> float:
-        q = np.array([state.x_m, state.y_m])
-        arc, self.cross_track_m = self.path.project(q, self._progress_m)
-        self._progress_m = max(self._progress_m, arc)
+        self._track(np.array([state.x_m, state.y_m]))
         v = abs(state.vx_mps)
         kappa = self.path.curvature_at(self._progress_m + v * self.preview_s)
         dpsi = (state.yaw_rad - self.path.heading_at(self._progress_m) + math.pi) % (2 * math.pi) - math.pi

@@ -34,9 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from .io import write_csv_atomic, write_json_atomic
 from .params import TireParams
-from .scenario import ScenarioError, check_keys, number, tire_params
+from .scenario import check_keys, number, tire_params
 
 COLUMNS = ["t_s", "steer_deg", "Mz_Nm", "bore_Nm", "sliding_fraction"]
 _TOP = {"kind", "name", "description", "tire", "footprint", "friction", "parking"}
@@ -114,21 +113,12 @@ def run_parking(spec: ParkingSpec) -> tuple[np.ndarray, dict]:
     return rows, summary
 
 
-def parking_main(args, data: dict) -> int:
-    """The `mjtire run` verb for a parking scenario (`data`: the scenario read and checked)."""
-    from .io import check_output_dir
+RUN = run_parking
+CSV_NAME = "parking.csv"
 
-    path = Path(args.scenario)
-    spec = spec_from_dict(data, path.parent)
-    if getattr(args, "rrd", None):
-        raise ScenarioError("--rrd", "recording a parking run is not supported")
-    check_output_dir(args.out, "--out")
-    rows, summary = run_parking(spec)
-    out = Path(args.out)
-    write_csv_atomic(out / "parking.csv", COLUMNS, rows.tolist())
-    summary["scenario"] = data
-    write_json_atomic(out / "summary.json", summary)
-    print(f"{path.name}: bore torque {summary['bore_torque_Nm']:.1f} N m at {summary['steer_max_deg']:.1f} deg "
-          f"(rigid sliding footprint {summary['rigid_bore_torque_Nm']:.1f} N m), torsional stiffness "
-          f"{(summary['torsional_stiffness_Nm_per_rad'] or 0.0):.0f} N m/rad -> {out}")
-    return 0
+
+def report(out: Path, name: str, spec: ParkingSpec, rows: np.ndarray, summary: dict) -> str:
+    """The run's one-line report (`vehicle.run_main` writes the files)."""
+    return (f"{name}: bore torque {summary['bore_torque_Nm']:.1f} N m at {summary['steer_max_deg']:.1f} deg "
+            f"(rigid sliding footprint {summary['rigid_bore_torque_Nm']:.1f} N m), torsional stiffness "
+            f"{(summary['torsional_stiffness_Nm_per_rad'] or 0.0):.0f} N m/rad -> {out}")

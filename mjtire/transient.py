@@ -36,7 +36,6 @@ from typing import Any
 
 import numpy as np
 
-from .io import write_csv_atomic, write_json_atomic
 from .params import TireParams
 from .scenario import ScenarioError, check_keys, number, number_list, tire_params
 from .thermal_setup import ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
@@ -177,24 +176,15 @@ def write_figure(path: Path, rows: np.ndarray, title: str) -> bool:
     return True
 
 
-def transient_main(args, data: dict) -> int:
-    """The `mjtire run` verb for a transient scenario (`data`: the scenario read and checked)."""
-    from .io import check_output_dir
+RUN = run_transient
+CSV_NAME = "timeseries.csv"
 
-    path = Path(args.scenario)
-    spec = spec_from_dict(data, path.parent)
-    if getattr(args, "rrd", None):
-        raise ScenarioError("--rrd", "recording a transient run is not supported")
-    check_output_dir(args.out, "--out")
-    rows, summary = run_transient(spec)
-    out = Path(args.out)
-    write_csv_atomic(out / "timeseries.csv", COLUMNS, rows.tolist())
-    summary["scenario"] = data
-    write_json_atomic(out / "summary.json", summary)
-    write_figure(out / "transient.png", rows, f"{spec.name or path.stem}: {spec.speed_mps:g} m/s, {spec.load_N:g} N")
+
+def report(out: Path, name: str, spec: TransientSpec, rows: np.ndarray, summary: dict) -> str:
+    """Writes transient.png beside the files `vehicle.run_main` wrote; the run's one-line report."""
+    write_figure(out / "transient.png", rows, f"{spec.name or Path(name).stem}: {spec.speed_mps:g} m/s, {spec.load_N:g} N")
     th, loop = summary["thermal"], summary["loop"]
     temp = (f"surface {th['initial']['surface_C']:.1f} -> {th['final']['surface_C']:.1f} C (max "
             f"{th['final']['surface_max_C']:.1f})" if th["enabled"] else "heat off")
     gap = f", mu down - up {loop['mean_down_minus_up']:+.3f}" if loop and loop["mean_down_minus_up"] is not None else ""
-    print(f"{path.name}: {temp}{gap} -> {out}")
-    return 0
+    return f"{name}: {temp}{gap} -> {out}"

@@ -640,20 +640,36 @@ def _kinetic(m: mujoco.MjModel, d: mujoco.MjData) -> float:
     return 0.5 * float(d.qvel @ Mv)
 
 
+def _rig_run(args, data: dict, path: Path) -> int:
+    """A parking or transient run (a tire on the rig, no MuJoCo): the module's spec, run and
+    report (`mjtire.parking`, `mjtire.transient`), with the checks and outputs of every run."""
+    import importlib
+
+    from .io import check_output_dir, write_csv_atomic, write_json_atomic
+
+    kind = data["kind"]
+    mod = importlib.import_module(f".{kind}", __package__)
+    spec = mod.spec_from_dict(data, path.parent)
+    if getattr(args, "rrd", None):
+        raise ScenarioError("--rrd", f"recording a {kind} run is not supported")
+    check_output_dir(args.out, "--out")
+    rows, summary = mod.RUN(spec)
+    out = Path(args.out)
+    write_csv_atomic(out / mod.CSV_NAME, mod.COLUMNS, rows.tolist())
+    summary["scenario"] = data
+    write_json_atomic(out / "summary.json", summary)
+    print(mod.report(out, path.name, spec, rows, summary))
+    return 0
+
+
 def run_main(args) -> int:
     """`mjtire run SCENARIO.toml --out DIR [--set k=v ...] [--rrd FILE]`."""
     from .io import check_output_dir, check_output_file, write_csv_atomic, write_json_atomic
 
     path = Path(args.scenario)
     data = read_scenario(path, list(getattr(args, "overrides", []) or []))
-    if data.get("kind") == "parking":
-        from .parking import parking_main
-
-        return parking_main(args, data)
-    if data.get("kind") == "transient":
-        from .transient import transient_main
-
-        return transient_main(args, data)
+    if data.get("kind") in ("parking", "transient"):
+        return _rig_run(args, data, path)
     is_car = data.get("kind") == "car"
     # A bad key, value or output path exits before anything runs.
     if is_car:
