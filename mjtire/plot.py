@@ -268,7 +268,8 @@ def plot_mz(w: _Writer, by_slip, by_angle) -> None:
         ax.axhline(0, color="k", lw=0.5)
         ax.set(xlabel=xlabel, ylabel=r"self-aligning moment $M_z$ (N m)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize="small")
+        # Below the panel: two panels side by side leave no room inside for labels this long.
+        ax.legend(fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.14))
     fig.suptitle("self-aligning moment")
     w.save(fig, "mz.png")
 
