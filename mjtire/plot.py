@@ -378,10 +378,18 @@ def plot_car(w: _Writer, d: ResultDir) -> None:
     v0 = f", from {ts['v_mps'][0]:.1f} m/s" if "v_mps" in ts and len(t) else ""
     a.set(xlabel="x (m)", ylabel="y (m)", title=f"path: {d.label}{v0}", aspect="equal", adjustable="datalim")
     a = axes[0, 1]
-    a.plot(t, ts["yaw_rate_radps"], color="C0", label="yaw rate (rad/s)")
-    a.plot(t, ts["ay_mps2"] / 9.81, color="C1", label=r"$a_y$ (g)")
+    r_max, ay_max = float(np.max(np.abs(ts["yaw_rate_radps"]))), float(np.max(np.abs(ts["ay_mps2"])))
+    if r_max < 1e-9 and ay_max < 1e-6:  # straight and symmetric: round-off, not a signal
+        a.text(0.5, 0.5, f"no yaw, no lateral acceleration\n(round-off: max |r| {r_max:.0e} rad/s)", ha="center",
+               va="center", transform=a.transAxes, fontsize="small")
+        a.set_xticks([])
+        a.set_yticks([])
+        w.skipped.append(f"{name}: yaw rate and a_y (zero to round-off)")
+    else:
+        a.plot(t, ts["yaw_rate_radps"], color="C0", label="yaw rate (rad/s)")
+        a.plot(t, ts["ay_mps2"] / 9.81, color="C1", label=r"$a_y$ (g)")
+        a.legend(fontsize="x-small", loc="upper left")
     a.set(xlabel="time t (s)", ylabel="rad/s; g", title=r"yaw rate and $a_y$")
-    a.legend(fontsize="x-small", loc="upper left")
     a = axes[1, 0]
     if np.max(np.abs(ts["steer_deg"])) == 0.0:  # not steered: say so instead of plotting a line at 0
         a.text(0.5, 0.5, "no steering in this run\n(road-wheel steer 0 throughout)", ha="center", va="center",

@@ -218,7 +218,9 @@ def test_unsteered_car_says_so_instead_of_a_line_at_zero(tmp_path, capsys):
     run = tmp_path / "straight"
     write_csv_atomic(run / "timeseries.csv", cols, np.column_stack([data[c] for c in cols]).tolist())
     assert run_plot([run], tmp_path / "figs") == 0
-    assert "skipped car_straight.png: steer against a_y (the steer is 0 throughout)" in capsys.readouterr().out
+    said = capsys.readouterr().out
+    assert "skipped car_straight.png: steer against a_y (the steer is 0 throughout)" in said
+    assert "skipped car_straight.png: yaw rate and a_y (zero to round-off)" in said
     assert (tmp_path / "figs" / "car_straight.png").is_file()
 
 
