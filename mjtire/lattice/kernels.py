@@ -314,14 +314,17 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
                 ia = sid * n_p + ip
                 ib = ia + 1
                 r0 = (1.0 - wp) * r0s[ia] + wp * r0s[ib]
-            # Cold weight at the step's end, slid distance predicted with the
-            # previous step's speed (the error is second order in the step).
-            cw = math.exp(-(r[jt, k] + h * nu0) / r0)
             # Guess: nu extrapolated linearly in ln nu from the last two steps.
             nu1 = nu_prev2[jt, k]
             guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
             if not (0.25 * nu0 < guess < 4.0 * nu0):
                 guess = nu0
+            # Cold weight at the step's end: the slid distance's trapezoidal
+            # step with the guessed speed.  (Predicting it with the previous
+            # step's speed alone, r + h nu0, cost the tread step its order
+            # where columns break loose: mu_max moved 0.67 % per halving
+            # against 0.06 % with this; bench/convergence.py.)
+            cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
             if n_p == 1:
                 nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], guess)
             else:
