@@ -286,7 +286,9 @@ class TireParams(_Params):
     friction: FrictionParams = field(default_factory=FrictionParams)
     footprint: FootprintParams = field(default_factory=FootprintParams)
     dt_s: float = 1.0e-4
-    """Halving it changes mu_max by 0.96 % (backward Euler in the tread is first order)."""
+    """The tread step (BDF2 for the columns, trapezoidal for the slid distance): halving it
+    moves mu_max by 0.29 % (bench/convergence.py; 0.06 % in means over 1.2 s of the
+    peak's oscillation, tests/test_convergence.py)."""
     body_substeps: int = 5
     """Body step 5e-4 s: mu changes by < 0.3 % against 1e-4 s.  The tread's
     reaction reaches the body one body step late, which is stable while the
@@ -552,11 +554,14 @@ def light_truck_tire(**sections) -> TireParams:
 
 def fast_tire(params: TireParams | None = None) -> TireParams:
     """The same tire at lower fidelity, for many cars or many runs: 5 tread
-    slices instead of 10 and 2 tread columns per body block instead of 4
-    (about 2x faster; its deviation from the full tire is measured by
-    bench/convergence.py and stated in the README)."""
+    slices instead of 10, 2 tread columns per body block instead of 4 and 4
+    tread rows instead of 6 (about 3x faster).  Its deviation from the full
+    tire is measured by bench/convergence.py and stated in the README; the
+    rows matter only where the load or the slip varies across the width
+    (camber, turn slip: their aligning moments move most)."""
     p = params or passenger_tire()
-    return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=2))
+    return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=2),
+                     lattice=dataclasses.replace(p.lattice, ny_tread=min(p.lattice.ny_tread, 4)))
 
 
 FIDELITIES = {"full": lambda p: p, "fast": fast_tire}

@@ -249,8 +249,10 @@ def test_straight_braking_on_a_symmetric_road_keeps_its_heading(braking_pair):
 
 
 # Figures of the quarter-car scenarios from the runner before it ran every vehicle through one loop
-# (main at 08642af): the reshaped runner must give the same physics.
-QUARTER_CAR_BEFORE = {"abs_known_slip": (2.134, 39.504, 0.8127), "locked_wheel": (3.461, 63.513, 0.5010)}
+# (main at 08642af): the reshaped runner must give the same physics.  The ABS stop's are from the
+# tread scheme since 4339661 (the cold weight predicted with the guessed speed: 2.134 s, 39.504 m,
+# 0.8127 before it; the locked wheel slides at a constant speed and did not move).
+QUARTER_CAR_BEFORE = {"abs_known_slip": (2.120, 39.291, 0.8178), "locked_wheel": (3.461, 63.513, 0.5010)}
 
 
 @pytest.mark.parametrize("name", sorted(QUARTER_CAR_BEFORE))
