@@ -10,9 +10,11 @@ reference evaluates the law from the law's table with numpy (not the
 kernel's lookup), and the tire takes one tread step per body step, so that
 two consecutive snapshots hold each column's state before and after one
 friction solve.  The kernel (BDF2, `mjtire.lattice.kernels.tread_run`)
-evaluates the cold weight at the step's end, the slid distance predicted
-with the previous step's speed, r_prev + h nu_prev, and integrates r with
-the trapezoidal rule; the reference does the same.  A column entering the
+evaluates the cold weight at the step's end, the slid distance's
+trapezoidal step with a guessed speed, r_prev + h (nu_prev + g) / 2 (g the
+speed extrapolated linearly in ln nu from the last two steps, held within
+a factor 4 of nu_prev), and integrates r with the trapezoidal rule; the
+reference does the same.  A column entering the
 footprint takes a backward-Euler step instead (its own speed in both), so
 these checks leave the entering columns to the test that they start cold.
 """
@@ -42,18 +44,26 @@ def law_mu(law, v, r_mid):
 
 
 def two_snapshots(tire, wheel, t_settle=0.15):
-    """Snapshots before and after one tread step, and the columns' previous state."""
+    """The snapshot after one tread step, the columns' slid distance and speed before it, the
+    speed the kernel guessed for it (see the module doc), and which columns have just entered."""
     tire.reset()
     tire.synchronize(0.0, wheel)
     tire.advance(t_settle)
-    before = tire.tread_snapshot()
-    tire.advance(tire.params.dt_s)
-    after = tire.tread_snapshot()
-    prev = {(j, k): (r, nu) for j, k, r, nu in zip(before["row"], before["column"], before["slid_m"],
-                                                   before["sliding_speed_mps"])}
+    snaps = [tire.tread_snapshot()]
+    for _ in range(2):
+        tire.advance(tire.params.dt_s)
+        snaps.append(tire.tread_snapshot())
+    after = snaps[-1]
+    earlier, before = ({(j, k): (r, nu) for j, k, r, nu in zip(s["row"], s["column"], s["slid_m"],
+                                                               s["sliding_speed_mps"])} for s in snaps[:2])
+    keys = list(zip(after["row"], after["column"]))
     # A column not in contact before has just entered: r and the previous speed start at 0.
-    r_prev, nu_prev = np.array([prev.get((j, k), (0.0, 0.0)) for j, k in zip(after["row"], after["column"])]).T
-    entered = np.array([(j, k) not in prev for j, k in zip(after["row"], after["column"])])
+    r_prev, nu_prev = np.array([before[key] if key in before else (0.0, 0.0) for key in keys]).T
+    nu_prev2 = np.array([earlier[key][1] if key in before and key in earlier else 0.0 for key in keys])
+    guess = np.where(nu_prev2 > 0.0, nu_prev ** 2 / np.where(nu_prev2 > 0.0, nu_prev2, 1.0), nu_prev)
+    guess = np.where((guess > 0.25 * nu_prev) & (guess < 4.0 * nu_prev), guess, nu_prev)
+    after["guess_mps"] = guess
+    entered = np.array([key not in before for key in keys])
     return after, r_prev, nu_prev, entered
 
 
@@ -67,7 +77,8 @@ def test_every_column_carries_the_law_at_its_speed_and_slid_distance(tire, slip,
     mu = np.hypot(after["stress_x_Pa"], after["stress_y_Pa"]) / p
     sliding = (nu > 1e-3) & (nu_prev > 0.0)  # sliding, and in contact the step before too
     assert sliding.mean() > 0.3  # the comparison is about sliding rubber, not only stuck columns
-    ref = np.where(sliding, law_mu(tire.friction, np.maximum(nu, 1e-300), r_prev + h * nu_prev), 0.0)
+    ref = np.where(sliding, law_mu(tire.friction, np.maximum(nu, 1e-300),
+                                 r_prev + 0.5 * h * (nu_prev + after["guess_mps"])), 0.0)
     # The implicit solve stops at |residual| <= SLIDING_TOL * trial speed; in mu that is
     # SLIDING_TOL (nu / c + mu) with c = beta g N the column's friction-to-speed factor (BDF2's beta = 1.5 / h).
     c = tire.tread.beta[0] * tire.tread.green[0, -1] * p * tire.tread.area_m2
@@ -88,7 +99,11 @@ def test_braking_friction_opposes_the_forward_sliding_of_the_tread(tire):
 
 def test_a_block_entering_the_footprint_starts_cold(tire):
     """After two revolutions every block reaching the leading edge has slid only this step (r = nu h)."""
-    after, r_prev, _, entered = two_snapshots(tire, wheel_state(27.0, 0.1, 0.0, 2000.0, tire.rolling_radius_m))
+    wheel = wheel_state(27.0, 0.1, 0.0, 2000.0, tire.rolling_radius_m)
+    for t_settle in (0.15, 0.1501):  # a column enters every other step or so: one of two phases sees a row's
+        after, r_prev, _, entered = two_snapshots(tire, wheel, t_settle)
+        if entered.sum() >= tire.params.lattice.ny_tread:
+            break
     assert tire.t > 2 * tire.params.lattice.circumference_m / 27.0 and entered.sum() >= tire.params.lattice.ny_tread
     h = tire.params.dt_s
     assert np.allclose(after["slid_m"][entered], h * after["sliding_speed_mps"][entered], rtol=1e-12, atol=1e-15)

@@ -22,11 +22,13 @@ R = TireParams().lattice.radius_m
 # numba's code generation order the sums differently from one compile to the next (two fresh
 # compiles of main at 6e5e23e differed by 4e-10 N in fx and 5e-4 N m in the parking Mz), so the
 # pins hold to 1e-6 (1 mN on forces that vanish by symmetry) and the bit-for-bit checks compare
-# two runs of one build below.
+# two runs of one build below.  "corner" and "spin" are retaken at 4339661, whose tread step
+# predicts the cold weight with the guessed speed (fy -0.55 %, mz -1.9 % in this 60 ms transient);
+# the stuck "brake" and "park" did not move.
 BEFORE = {
     "brake": ("-0x1.04caf5b87c161p+15", "0x0.0p+0", "-0x1.1e45ec0000001p-43", "-0x1.c736b9dcc22f7p+14"),
-    "corner": ("0x0.0p+0", "-0x1.305fa30145aa2p+17", "0x1.92329613d1047p+10", "0x0.0p+0"),
-    "spin": ("-0x1.f09a90bb28ffap+14", "-0x1.76ea553ae0558p+16", "0x1.24b9bf96b193ap+10", "-0x1.f41c89d4ecd1ap+14"),
+    "corner": ("0x0.0p+0", "-0x1.2eb06f9eefd51p+17", "0x1.8ac0cb00da2ecp+10", "0x0.0p+0"),
+    "spin": ("-0x1.f0928aab37627p+14", "-0x1.76e3c97cbf397p+16", "0x1.244dd5ef9df23p+10", "-0x1.f40e8bd981c37p+14"),
     "park": ("-0x1.5bbce03ec92c3p-18", "-0x1.5a8e138f9c46ap-7", "-0x1.668600539c34dp+12", "0x1.69d6eae826666p-20"),
 }
 CASES = {
