@@ -265,6 +265,7 @@ def placeholder_branches() -> Branches:
 COMPOUNDS = {
     "passenger": "theory/passenger_asphalt.csv",  # derived by mjtire.theory (docs/theory.md)
     "passenger_p": "theory/passenger_asphalt_p.csv",  # the same over nominal pressure 0.05-1 MPa
+    "passenger_wide": "theory/passenger_wide_asphalt.csv",  # WLF from T_g, -10..140 C: the heat model's default
     "placeholder": "placeholder.csv",  # the published shape, before the theory (PLACEHOLDER)
 }
 

@@ -95,7 +95,8 @@ from .drivers import (
 from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
-from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
+from .thermal_setup import (DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup,
+                            thermal_tire_params)
 from .vehicle import (
     _ABS_KEYS,
     G,
@@ -356,7 +357,7 @@ class Car:
         m = model
         self.columns = car_columns()
         tires_tbl = scenario.get("tires") or {}
-        params = {w: wheel_tire_params(tires_tbl, w, base_dir) for w in WHEELS}
+        params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir), setup.thermal) for w in WHEELS}
         surfaces = scenario_surfaces(scenario, base_dir)
         try:
             self.tires = attach(model, data, [Wheel(setup.wheel_bodies[w], params=params[w], name=w) for w in WHEELS],

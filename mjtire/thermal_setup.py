@@ -1,27 +1,33 @@
-"""The scenario's `[thermal]` table: the tire's heat (mjtire.thermal) in vehicle and car runs.
+"""The scenario's `[thermal]` table: the tire's heat (mjtire.thermal) in vehicle, car and transient runs.
 
     [thermal]
-    enabled = true          # default false (DEFAULT_ENABLED, see below)
-    initial_C = 80.0        # every node's start (default: the tire's friction.temperature_C)
-    air_C = 80.0            # ambient air (default: initial_C)
-    road_C = 80.0           # road surface (default: initial_C)
+    enabled = true          # default true in vehicle, car and transient runs (DEFAULT_ENABLED)
+    initial_C = 20.0        # every node's start, the tread's T0 at t = 0 (default DEFAULT_INITIAL_C)
+    air_C = 20.0            # ambient air (default: initial_C)
+    road_C = 20.0           # road surface (default: initial_C)
+    compound = "passenger_wide"  # what a tire on the default compound runs on with the heat on
     step_s = 0.01           # the thermal step (s)
     surface_thickness_m = 1e-3   # ... and any other ThermalParams field
 
 With the heat on, each tread column's friction law follows the surface
 temperature of its ring cell (`TireHeat.couple`), and summary.json gives
 each wheel's initial and final surface, bulk, carcass and gas temperatures
-and the heat ledger.
+and the heat ledger.  The tire's own `temperature_C` is then replaced by
+initial_C (it is only the heat-off T0).  Steady sweeps keep a fixed T0.
 
-Air and road default to the tire's own temperature: with no work done the
-tread then stays at today's fixed T0.  The default compound is only
-tabulated (and only meaningful: its Arrhenius shift makes it glassy below
-~50 C) at 60-100 C, and the tire refuses to leave that range rather than
-extrapolate (`ThermalRangeError`, exit 3): 20 C air would cool a long run's
-tread out of it, and a locked wheel heats its flat spot past 100 C within a
-second (scenarios/locked_wheel.toml with the heat on stops with it within 1 s).  That is why the
-heat is off by default in vehicle and car runs too (DEFAULT_ENABLED): on by
-default, the shipped locked-wheel runs would fail.  Sweeps keep a fixed T0.
+Why 20 C: a car that has stood outside starts with its tires at the air's
+temperature; the paper's 80 C is a tire already at operating temperature
+(set initial_C = 80 for that).
+
+The compound.  The isothermal default `compound = "passenger"` is tabulated,
+and meaningful, at 60-100 C only (its Arrhenius shift makes it glassy below
+~50 C), so with the heat on a tire on it runs on `thermal.compound`
+(default "passenger_wide": WLF from T_g = -45 C, tabulated at -10..140 C,
+the same mu_max at 80 C on the rectangle sweep; docs/theory.md).  A tire
+given another compound or a branches_csv keeps it.  A start, air or road
+temperature outside the branches' range exits 2 naming the key; a tread
+that heats or cools out of it stops the run with `ThermalRangeError`
+(exit 3) rather than extrapolate.
 """
 
 from __future__ import annotations
@@ -34,24 +40,36 @@ from .limits import ScenarioError
 from .scenario import check_keys, number
 from .thermal import ThermalError, ThermalParams, TireHeat
 
-DEFAULT_ENABLED = False
-"""Vehicle and car runs: heat off unless `[thermal] enabled = true` (module docstring)."""
+DEFAULT_ENABLED = True
+"""Vehicle and car runs: heat on unless `[thermal] enabled = false` (module docstring)."""
+DEFAULT_INITIAL_C = 20.0
+"""The start of every node (C) when `[thermal] initial_C` is not given (module docstring)."""
+DEFAULT_COMPOUND = "passenger_wide"
+"""With the heat on, a tire on ISOTHERMAL_COMPOUND runs on this compound (module docstring)."""
+ISOTHERMAL_COMPOUND = "passenger"
 
 _PARAM_FIELDS = {f.name: f for f in dataclasses.fields(ThermalParams)}
-_KEYS = {"enabled", "initial_C", "air_C", "road_C", "step_s"} | set(_PARAM_FIELDS)
+_KEYS = {"enabled", "initial_C", "air_C", "road_C", "step_s", "compound"} | set(_PARAM_FIELDS)
 
 
 @dataclass(frozen=True)
 class ThermalSetup:
-    """enabled; initial_C, air_C, road_C (C; None: the tire's temperature_C, then initial_C);
-    step_s (s); params: the ThermalParams."""
+    """enabled; initial_C (C); air_C, road_C (C; None: initial_C); step_s (s); compound: what a
+    tire on ISOTHERMAL_COMPOUND runs on; params: the ThermalParams."""
 
     enabled: bool
-    initial_C: float | None = None
+    initial_C: float = DEFAULT_INITIAL_C
     air_C: float | None = None
     road_C: float | None = None
     step_s: float = 0.01
     params: ThermalParams = ThermalParams()
+    compound: str = DEFAULT_COMPOUND
+
+    @property
+    def start_C(self) -> dict[str, float]:
+        """{'initial_C', 'air_C', 'road_C'}: the three temperatures (C) the run starts from."""
+        return {"initial_C": self.initial_C, "air_C": self.initial_C if self.air_C is None else self.air_C,
+                "road_C": self.initial_C if self.road_C is None else self.road_C}
 
 
 def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
@@ -68,6 +86,11 @@ def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
                 raise ScenarioError(f"thermal.{key}", f"must lie above absolute zero (-273.15 C), got {tbl[key]!r}")
             temps[key] = v
     step = number(tbl.get("step_s", 0.01), "thermal.step_s", 1e-4, 1.0)
+    compound = tbl.get("compound", DEFAULT_COMPOUND)
+    from .friction import COMPOUNDS
+
+    if compound not in COMPOUNDS:
+        raise ScenarioError("thermal.compound", f"unknown compound {compound!r} (known: {', '.join(COMPOUNDS)})")
     kw = {}
     for key, f in _PARAM_FIELDS.items():
         if key not in tbl:
@@ -87,45 +110,60 @@ def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
     except ThermalError as exc:
         field, _, problem = str(exc).partition(" ")
         raise ScenarioError(field, problem) from None
-    return ThermalSetup(enabled, temps.get("initial_C"), temps.get("air_C"), temps.get("road_C"), step, params)
+    return ThermalSetup(enabled, temps.get("initial_C", DEFAULT_INITIAL_C), temps.get("air_C"), temps.get("road_C"),
+                        step, params, compound)
 
 
-def check_start(setup: ThermalSetup, friction_params, field: str = "thermal.initial_C") -> None:
-    """With the heat on, the start (initial_C, default the tire's temperature_C) must lie
-    within the branches' temperatures of the tire's compound (ScenarioError on `field`)."""
+def thermal_tire_params(params, setup: ThermalSetup):
+    """The TireParams a run uses: with the heat on, T0 = initial_C and, on the isothermal
+    default compound, `setup.compound` instead (module docstring); unchanged with the heat off."""
+    if not setup.enabled:
+        return params
+    fp = params.friction
+    changes = {"temperature_C": float(setup.initial_C)}
+    if not fp.branches_csv and fp.compound == ISOTHERMAL_COMPOUND:
+        changes["compound"] = setup.compound
+    return dataclasses.replace(params, friction=dataclasses.replace(fp, **changes))
+
+
+def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal") -> None:
+    """With the heat on, the start, air and road temperatures must lie within the branches'
+    temperatures of the compound the tire will run on (`thermal_tire_params`; ScenarioError
+    on `prefix`.initial_C, .air_C or .road_C, naming the temperature and the range)."""
     if not setup.enabled:
         return
     from .friction import compound_path, load_branches
 
     fp = friction_params
+    if not fp.branches_csv and fp.compound == ISOTHERMAL_COMPOUND:
+        fp = dataclasses.replace(fp, compound=setup.compound)
     branches = load_branches(fp.branches_csv) if fp.branches_csv else load_branches(compound_path(fp.compound))
     T = branches.temperatures_C
-    t0 = fp.temperature_C if setup.initial_C is None else setup.initial_C
     if len(T) < 2:
-        raise ScenarioError("thermal.enabled", "the friction branches must tabulate two or more temperatures (the "
+        raise ScenarioError(f"{prefix}.enabled", "the friction branches must tabulate two or more temperatures (the "
                             "thermal model does not extrapolate a single table with WLF)")
-    if not T[0] <= t0 <= T[-1]:
-        raise ScenarioError(field, f"{t0:g} C lies outside the friction branches' range {T[0]:g}..{T[-1]:g} C "
-                            f"(the tire does not extrapolate them)")
+    _check_range(setup, float(T[0]), float(T[-1]), prefix)
+
+
+def _check_range(setup: ThermalSetup, lo: float, hi: float, prefix: str = "thermal") -> None:
+    for key, t in setup.start_C.items():
+        if not lo <= t <= hi:
+            raise ScenarioError(f"{prefix}.{key}", f"{t:g} C lies outside the friction branches' range {lo:g}..{hi:g} C "
+                                f"(the tire does not extrapolate them)")
 
 
 def make_heat(tire, setup: ThermalSetup) -> TireHeat | None:
-    """A TireHeat on `tire`, coupled to its friction (None when disabled).  initial_C
-    defaults to the tire's T0, air and road to initial_C.  A start outside the
-    friction branches' range is a ScenarioError on thermal.initial_C."""
+    """A TireHeat on `tire` (built from `thermal_tire_params`), coupled to its friction (None
+    when disabled).  A start, air or road temperature outside the friction branches' range
+    of every road surface is a ScenarioError naming the key."""
     if not setup.enabled:
         return None
-    t0 = tire.params.friction.temperature_C if setup.initial_C is None else setup.initial_C
-    air = t0 if setup.air_C is None else setup.air_C
-    road = t0 if setup.road_C is None else setup.road_C
-    heat = TireHeat.for_tire(tire, setup.params, t0, air, road, setup.step_s)
+    st = setup.start_C
+    heat = TireHeat.for_tire(tire, setup.params, st["initial_C"], st["air_C"], st["road_C"], setup.step_s)
     try:
         ranges = [law.temperature_range_C() for law in tire.surfaces]
         if all(r is not None for r in ranges):
-            lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
-            if not lo <= t0 <= hi:
-                raise ScenarioError("thermal.initial_C", f"{t0:g} C lies outside the friction branches' range "
-                                    f"{lo:g}..{hi:g} C (the tire does not extrapolate them)")
+            _check_range(setup, max(r[0] for r in ranges), min(r[1] for r in ranges))
         heat.couple(tire)
     except ThermalError as exc:
         field, _, problem = str(exc).partition(": ")

@@ -38,7 +38,7 @@ import numpy as np
 
 from .params import TireParams
 from .scenario import ScenarioError, check_keys, number, number_list, tire_params
-from .thermal_setup import ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
+from .thermal_setup import ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
 
 COLUMNS = ["t_s", "slip", "slip_angle_deg", "mu_x", "mu_y", "Fz_N", "surface_C", "surface_max_C", "bulk_C",
            "carcass_C"]
@@ -79,9 +79,10 @@ def spec_from_dict(data: dict[str, Any], base_dir: Path) -> TransientSpec:
     slip = _nodes(tr.get("slip", 0.0), "transient.slip", len(times), -1.0, 1.0)
     ang = _nodes(tr.get("slip_angle_deg", 0.0), "transient.slip_angle_deg", len(times), -80.0, 80.0)
     odt = number(tr.get("output_dt_s", 1e-3), "transient.output_dt_s", 1e-4, 0.1)
-    params = tire_params(data, base_dir)
     thermal = thermal_setup(data, default_enabled=True)
+    params = tire_params(data, base_dir)
     check_start(thermal, params.friction)
+    params = thermal_tire_params(params, thermal)
     return TransientSpec(params, v, load, times, slip, tuple(math.radians(a) for a in ang), odt, thermal,
                          str(data.get("name", "")))
 

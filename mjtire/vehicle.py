@@ -89,7 +89,8 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
-from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
+from .thermal_setup import (DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup,
+                            thermal_tire_params)
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -600,7 +601,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         return result
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
-    params = tire_params(scenario, base_dir)
+    params = thermal_tire_params(tire_params(scenario, base_dir), setup.thermal)
     surfaces = scenario_surfaces(scenario, base_dir)
     wall0 = time.perf_counter()
     model, data = load_model(setup.mjcf, setup.timestep_s)
