@@ -34,6 +34,10 @@ What is drawn depends on what each result directory holds:
   friction stress magnitude when the tread columns are there.
 - ``block_history.csv`` (t_s, x_m, stress_x_Pa, stress_y_Pa, ...):
   ``block_<label>.png``, one tread block's stress against time.
+- a transient heat run's ``timeseries.csv`` (mjtire.transient; `mjtire.plot_heat`):
+  ``hysteresis.png``, mu_x against slip up and down of every run whose slip
+  rises and falls, and ``heat_<label>.png``, its temperatures and friction
+  against time.
 
 Figures are `FIGSIZE_IN` at `DPI` (ABS traces `ABS_FIGSIZE_IN`), written
 atomically (temporary file, then os.replace) with matplotlib's Agg canvas
@@ -551,8 +555,18 @@ def make_figures(dirs: list[ResultDir], out: Path, notes: list[str] | None = Non
     mz_angle = [d for d in by_angle if "Mz_Nm" in d.curve and d not in noise]
     if mz_slip or mz_angle:
         plot_mz(w, mz_slip, mz_angle)
+    from .plot_heat import is_loop, is_transient_run, plot_heat_traces, plot_hysteresis
+
+    transient = [d for d in dirs if is_transient_run(d.timeseries)]
+    loops = [d for d in transient if is_loop(d.timeseries)]
+    if loops:
+        plot_hysteresis(w, loops)
+    for d in transient:
+        plot_heat_traces(w, d, _slug(d.label))
     for d in dirs:
-        if d.timeseries is not None and is_car_run(d.timeseries):
+        if d in transient:
+            pass
+        elif d.timeseries is not None and is_car_run(d.timeseries):
             plot_car(w, d)
         elif d.timeseries is not None and "t_s" in d.timeseries:
             plot_abs(w, d)

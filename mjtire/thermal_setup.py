@@ -177,7 +177,8 @@ def heat_summary(heat: TireHeat | None, initial: dict[str, float] | None, tire=N
     tire's (friction_J, body_damping_J) then), which the ledger's inputs must add up to."""
     if heat is None:
         return {"enabled": False}
-    out = {"enabled": True, "initial": initial, "final": heat.temperatures_C(), "ledger_J": heat.ring.balance_J(),
+    out = {"enabled": True, "compound": (tire.params.friction.branches_csv or tire.params.friction.compound)
+           if tire is not None else None, "initial": initial, "final": heat.temperatures_C(), "ledger_J": heat.ring.balance_J(),
            "air_C": heat.ring.air_C, "road_C": heat.ring.road_C, "step_s": heat.step_s,
            "temperature_range_C": list(heat.temperature_range_C)}
     if tire is not None and work0 is not None:

@@ -109,6 +109,21 @@ def test_leaving_the_branches_range_is_refused_naming_temperature_row_and_range(
         tire_at().enable_temperature_field(np.arange(40.0, 100.5, 1.0))
 
 
+@pytest.mark.parametrize("T_C", [-10.5, 300.5])
+def test_the_wide_compound_is_refused_just_outside_its_table(T_C):
+    """passenger_wide tabulates -10..300 C: a surface half a degree beyond either end stops the
+    tire with the temperature and the range; at the ends themselves it runs."""
+    tire = Tire(TireParams(friction=FrictionParams(compound="passenger_wide", temperature_C=20.0)))
+    heat = TireHeat.for_tire(tire, initial_C=20.0, air_C=20.0, road_C=20.0)
+    heat.couple(tire)
+    assert heat.temperature_range_C == (-10.0, 300.0)
+    heat.ring.surface_C[1] = math.copysign(1.0, T_C) * (abs(T_C) - 0.5)
+    heat.update_friction(tire)
+    heat.ring.surface_C[1] = T_C
+    with pytest.raises(ThermalRangeError, match=rf"{T_C:.1f} C in tread row 1 .*-10\.\.300 C"):
+        heat.update_friction(tire)
+
+
 def test_a_single_temperature_table_cannot_be_coupled(tmp_path):
     csv = tmp_path / "one.csv"
     csv.write_text("# D_m = 0.01\nT_C,v_mps,mu_cold,mu_hot\n80,1e-6,0.5,0.5\n80,1e-3,0.9,0.8\n80,1,1.2,0.6\n")
@@ -142,46 +157,54 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     data["vehicle"]["pre_roll_s"] = 0.05
     data["stop"] = {"speed_mps": 24.0, "time_s": 1.0}
     data["abs"]["target_slip"] = 0.03  # skip the auto sweep
-    data["thermal"] = {"enabled": True}
-    th = run_vehicle(data, SCEN).summary["thermal"]
+    th = run_vehicle(data, SCEN).summary["thermal"]  # the heat on by default, from 20 C
     L, work = th["ledger_J"], th["tire_work_J"]
     heat_in = L["friction_to_rubber_J"] + L["friction_to_road_J"] + L["damping_J"]
     assert work["friction_J"] > 100.0
     assert heat_in == pytest.approx(work["friction_J"] + work["body_damping_J"], rel=0.01)
     out = L["stored_change_J"] + L["to_air_J"] + L["to_road_J"] + L["to_rim_J"]
     assert out == pytest.approx(L["friction_to_rubber_J"] + L["damping_J"], rel=0.01)
-    assert th["initial"]["surface_C"] == 80.0 and th["final"]["surface_C"] > 80.0
+    assert th["initial"]["surface_C"] == 20.0 and th["final"]["surface_C"] > 20.0
+    assert th["compound"] == "passenger_wide"  # the scenario's "passenger" is tabulated at 60-100 C only
     assert set(th["final"]) >= {"surface_C", "bulk_C", "carcass_C", "gas_C"}
 
 
-@pytest.mark.slow
-def test_the_hysteresis_loop_shifts_the_way_the_branches_give_at_the_heated_tread():
-    """Slip 0 -> 1 -> 0 at 27 m/s from 60 C (scenarios/hysteresis.toml, shortened to 2 s).  The
-    mechanism: the friction heat of the rising half warms the tread's surface, and the falling
-    half slides on the hotter rubber.  At a slip s the footprint slides at ~s v, so the heat's share
-    of the loop (heat on minus heat off, falling half) has the sign of mu_hot(s v, T_hot) -
-    mu_hot(s v, 60 C) in the branches file: a descending branch below the ascending one where a
-    hotter tread grips less, above it where it grips more (this compound at 60-80 C and metres per
-    second is still on the glassy side: it grips more).  The rising half at small slip, before
-    any heat has built up, is the same with and without the heat."""
-    from mjtire.scenario import load_toml
-    from mjtire.transient import run_transient, spec_from_dict
+def _tilted_compound(path, per_K):
+    """A branches CSV: passenger_wide's 80 C branches at every temperature, times 1 + per_K (T - 80 C),
+    so that a hotter tread grips less (per_K < 0) or more (> 0) at every sliding speed."""
+    from mjtire.friction import Branches
 
-    data = load_toml(SCEN / "hysteresis.toml")
-    data["transient"]["times_s"] = [0.0, 1.0, 2.0]
-    on, _ = run_transient(spec_from_dict(data, SCEN))
-    data["thermal"]["enabled"] = False
-    off, _ = run_transient(spec_from_dict(data, SCEN))
-    branches = load_branches(compound_path("passenger"))
-    k = int(np.argmax(on[:, 1]))
-    rising = (np.abs(on[:k, 1] - 0.03) < 0.01)
-    assert np.mean(on[:k, 3][rising]) == pytest.approx(np.mean(off[:k, 3][rising]), rel=2e-3)
-    for s in (0.2, 0.5):
-        down = np.nonzero(np.abs(on[k:, 1] - s) < 0.01)[0] + k
-        T_hot = float(np.mean(on[down, 7]))  # the ring's hottest surface: the footprint's material
-        assert T_hot > 65.0
-        x = math.log10(s * 27.0)
-        branch = float(np.interp(x, branches.log10_v, branches.at(T_hot)[1]) -
-                       np.interp(x, branches.log10_v, branches.at(60.0)[1]))
-        gap = float(np.mean(on[down, 3]) - np.mean(off[down, 3]))
-        assert abs(gap) > 0.005 and np.sign(gap) == np.sign(branch), (s, T_hot, gap, branch)
+    b = load_branches(compound_path("passenger_wide"))
+    cold, hot = b.at(80.0)
+    T = np.array([0.0, 80.0, 160.0, 240.0, 300.0])
+    f = 1.0 + per_K * (T - 80.0)
+    Branches(T, b.log10_v, cold[None] * f[:, None], hot[None] * f[:, None], D_m=b.D_m, source="test").to_csv(path)
+    return str(path)
+
+
+@pytest.mark.slow
+def test_the_hysteresis_loops_falling_half_lies_below_the_rising_one_when_heat_lowers_grip(tmp_path):
+    """The mechanism of the indoor mu-slip hysteresis: the rising half's friction work heats the
+    tread's surface, and the falling half slides on the hotter rubber.  Slip 0 -> 1 -> 0 in 1 s at
+    27 m/s from 80 C, on a compound that grips less when hotter at every speed: the falling half lies
+    below the rising one by more than it does with the heat off (the loop's own transient), and on
+    the mirror compound (hotter grips more) above it.  Nothing here is tuned: only the sign of
+    d mu / dT is given."""
+    from mjtire.scenario import load_toml
+    from mjtire.transient import loop_figures, run_transient, spec_from_dict
+
+    def loop_gap(per_K, heat):
+        data = load_toml(SCEN / "hysteresis.toml")
+        data["transient"]["times_s"] = [0.0, 0.5, 1.0]
+        data["friction"] = {"branches_csv": _tilted_compound(tmp_path / f"c{per_K:+g}.csv", per_K)}
+        data["thermal"] = {"enabled": heat, "initial_C": 80.0}
+        rows, summary = run_transient(spec_from_dict(data, SCEN))
+        if heat:
+            assert summary["thermal"]["final"]["surface_max_C"] > 100.0  # the footprint's material heated
+        return loop_figures(rows)["mean_down_minus_up"]
+
+    off = loop_gap(-0.004, False)
+    assert loop_gap(-0.004, False) == off  # the same run twice (the comparison below is not noise)
+    less, more = loop_gap(-0.004, True), loop_gap(+0.004, True)
+    assert less < off - 0.01 and less < 0.0
+    assert more > off + 0.01

@@ -18,7 +18,10 @@ SHIPPED = ["abs_known_slip", "abs_gradient", "abs_wheel_decel", "locked_wheel", 
 
 
 def scenario(**over):
+    """abs_known_slip with `table__key=value` overrides, the heat off: these tests check the quarter
+    car's mechanics and balances against the branches at a fixed T0 (80 C)."""
     data = load_toml(SCEN / "abs_known_slip.toml")
+    data["thermal"] = {"enabled": False}
     for key, value in over.items():
         table, _, name = key.partition("__")
         data.setdefault(table, {})[name] = value
@@ -101,6 +104,7 @@ def test_locked_wheel_decelerates_the_car_at_mu_hot():
     data = load_toml(SCEN / "locked_wheel.toml")
     data["vehicle"]["pre_roll_s"] = 0.05
     data["stop"] = {"time_s": 0.8}
+    data["thermal"] = {"enabled": False}  # T0 fixed: the branches at the scenario's temperature_C
     res = run_vehicle(data, SCEN)
     lat = res.element.tire.params.lattice
     mass = res.summary["car_mass_kg"] + lat.mass_tread_kg + lat.mass_sidewall_kg
