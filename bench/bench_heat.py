@@ -4,8 +4,10 @@
 
 Each repeat runs the tire alone (`advance` in 1 ms steps) and the same tire with a coupled
 `TireHeat` (`after_advance` after each step, the ring on its 10 ms step), alternately, and
-reports the process CPU time per simulated second of each (min over repeats) and the ratio.
-The heat's own share: the ring step, the friction re-binning after it, and the bookkeeping.
+reports the process CPU time per simulated second of each (min over repeats) and, of the heated
+run, the time inside `after_advance` (the ring step, the friction re-binning after it, the
+bookkeeping): the heat's own cost.  The totals also differ because the heated tread's friction
+(hence the friction solve's work) differs.
 """
 
 from __future__ import annotations
@@ -21,7 +23,8 @@ from mjtire.tire import Tire, WheelState
 V, LOAD, SLIP, DT = 27.0, 3500.0, 0.05, 1e-3
 
 
-def run(sim_s: float, heat_on: bool) -> float:
+def run(sim_s: float, heat_on: bool) -> tuple[float, float]:
+    """(CPU s per simulated s in all, of which in the heat's after_advance)."""
     tire = Tire(TireParams(friction=FrictionParams(compound="passenger_wide", temperature_C=20.0)))
     heat = None
     if heat_on:
@@ -34,12 +37,15 @@ def run(sim_s: float, heat_on: bool) -> float:
         if heat is not None:
             heat.after_advance(tire, DT)
     t0 = time.process_time()
+    in_heat = 0.0
     for _ in range(int(round(sim_s / DT))):
         tire.synchronize(tire.t, w)
         tire.advance(DT)
         if heat is not None:
+            h0 = time.process_time()
             heat.after_advance(tire, DT)
-    return (time.process_time() - t0) / sim_s
+            in_heat += time.process_time() - h0
+    return (time.process_time() - t0) / sim_s, in_heat / sim_s
 
 
 def main() -> None:
@@ -51,8 +57,11 @@ def main() -> None:
     for _ in range(a.repeats):
         off.append(run(a.sim_s, False))
         on.append(run(a.sim_s, True))
-    out = {"cpu_s_per_sim_s_heat_off": min(off), "cpu_s_per_sim_s_heat_on": min(on),
-           "ratio_on_over_off": min(on) / min(off), "sim_s": a.sim_s, "repeats": a.repeats}
+    best_off, best_on = min(off), min(on)
+    out = {"cpu_s_per_sim_s_heat_off": best_off[0], "cpu_s_per_sim_s_heat_on": best_on[0],
+           "of_which_in_the_heat": best_on[1], "heat_share_of_heat_off_run": best_on[1] / best_off[0],
+           "sim_s": a.sim_s, "repeats": a.repeats,
+           "note": "the heated tire's friction differs, so the two totals differ by more than the heat's own cost"}
     print(json.dumps(out, indent=1))
 
 
