@@ -49,6 +49,11 @@ Entities of a vehicle recording (time line ``sim_time``, a duration):
   as images at the footprint's real aspect (viridis, scales as for the
   lattice); ``footprint/shear/sliding``: white dots on the sliding columns;
   ``footprint/pressure_Pa``, ``footprint/stress_Pa``: their largest values.
+- ``thermal/ring``, ``thermal/footprint`` (with the heat on): the tread ring's
+  surface temperature (C) unrolled around the circumference, footprint at 0,
+  and below it the T0 each tread row's friction law takes at each surface
+  probe, on one colour scale per snapshot (`mjtire.recording_heat`);
+  ``thermal/<surface_max_C|surface_C|bulk_C|carcass_C>`` at the snapshots.
 - ``tread_block/<key>``: one tread column's ``Tire.column_state`` at every
   step (x_m, stress_x_Pa, stress_y_Pa, slid_m, in_contact), the column
   chosen at the first step (`Tire.column_ahead`: middle tread row, the next
@@ -116,6 +121,9 @@ _CURVE_VIEWS = (("friction coefficient", ("mu_x", "mu_y")), ("forces (N)", ("Fx_
 LATTICE_VIEW = "lattice unrolled around the tire: body displacement u_x (top), u_y (mm); footprint boxed"
 FOOTPRINT_VIEW = "footprint: pressure p, friction stress |sigma| (kPa), columns sliding (orange) or gripping"
 WHEEL_VIEW = "wheel (red: tire force at the contact point)"
+HEAT_VIEW = "tread surface temperature (C): the ring around the tire (top), the friction's T0 in the footprint"
+HEAT_SERIES_VIEW = "tread temperatures (C)"
+_HEAT_SERIES = ("surface_max_C", "surface_C", "bulk_C", "carcass_C")
 _INPUTS = ("slip", "slip_angle_deg", "speed_mps", "load_N")
 _LABEL = [60, 60, 60]  # label boxes: dark, so that the light text reads on the white view
 
@@ -386,6 +394,9 @@ class RerunRecorder:
                     self._next_snapshot_t = t
                 if t >= self._next_snapshot_t - 1e-12:
                     self.log_snapshot(t, tire)
+                    heat = getattr(element, "heat", None)
+                    if heat is not None and getattr(tire, "temperature_grid_C", None) is not None:
+                        self._log_heat(heat, tire)
                     self._next_snapshot_t += self.snapshot_dt * max(1, math.floor((t - self._next_snapshot_t)
                                                                                   / self.snapshot_dt) + 1)
         self._step_done(t)
@@ -474,6 +485,20 @@ class RerunRecorder:
         row_y = getattr(getattr(tire, "footprint", None), "row_y_m", None)
         self.log_snapshot_arrays(t, pos[0], pos[1], u[0], u[1], tire.tread_snapshot(), point=point, pitch_m=pitch,
                                  dy_row_m=dy, row_y_m=row_y)
+
+    def _log_heat(self, heat, tire) -> None:
+        """The ring's surface strip, the footprint's T0 and the mean temperatures at the current
+        snapshot's times (`mjtire.recording_heat`)."""
+        from .recording_heat import footprint_temperature_picture, footprint_temperatures_C, ring_picture, temperature_scale
+
+        lo, hi = temperature_scale(heat.ring.surface_C, footprint_temperatures_C(tire))
+        ring = ring_picture(heat, tire, lo, hi)
+        for pic in (ring, footprint_temperature_picture(tire, ring, lo, hi)):
+            self._log_picture("thermal", pic)
+        for k, v in heat.temperatures_C().items():
+            if k in _HEAT_SERIES:
+                self._scalar(f"thermal/{k}", float(v))
+        self._has.add("thermal")
 
     def log_snapshot_file(self, path: str | os.PathLike, point: int | None = None, t: float | None = None) -> None:
         """A snapshot saved as an npz (x0, y0, ux, uy; optionally the tread columns x_m, y_m, row,
@@ -682,6 +707,9 @@ class RerunRecorder:
         if "footprint" in self._has:
             out.append((FOOTPRINT_VIEW, "2d", ["footprint/pressure/image", "footprint/shear/image",
                                                "footprint/sliding/image"]))
+        if "thermal" in self._has:
+            out.append((HEAT_SERIES_VIEW, "series", [f"thermal/{k}" for k in _HEAT_SERIES]))
+            out.append((HEAT_VIEW, "2d", ["thermal/ring/image", "thermal/footprint/image"]))
         return out
 
     def _series_view(self, name: str, ents: list[str], corner: str | None = None, legend: bool = True):
@@ -720,6 +748,8 @@ class RerunRecorder:
         tb = "one tread block: shear stress (Pa)"
         if tb in views:
             rows.append(self._series_view(tb, views[tb][1], "RightBottom"))
+        if HEAT_SERIES_VIEW in views:
+            rows.append(self._series_view(HEAT_SERIES_VIEW, views[HEAT_SERIES_VIEW][1], "RightBottom"))
         right = []
         if WHEEL_VIEW in views:
             right.append(self._wheel_view())

@@ -449,6 +449,10 @@ class QuarterCar(Plant):
         # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
         self.heat = make_heat(self.tire, setup.thermal)
         self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
+        if self.heat is not None:  # the recorder draws the ring and the footprint's temperatures
+            from .recording_heat import WithHeat
+
+            self.recorded_element = WithHeat(element, self.heat)
 
     def initial_state(self) -> None:
         m, d, s = self.model, self.data, self.setup
