@@ -48,7 +48,8 @@ def test_quarter_car_recording_shows_what_it_holds(quarter_car):
     views, timeline, n = blueprint_views(quarter_car)
     assert n == 1 and timeline == "sim_time"
     kinds = [v.kind for v in views]
-    assert kinds.count("3D") == 1 and kinds.count("2D") == 2 and kinds.count("TimeSeries") >= 5
+    # 2D: lattice, footprint and (the heat on by default) the tread ring's temperatures.
+    assert kinds.count("3D") == 1 and kinds.count("2D") == 3 and kinds.count("TimeSeries") >= 6
     # Pure braking: Mz and Fy are zero to round-off, so no view shows them; Fx and Fz are shown.
     peaks = scalar_max_abs(quarter_car)
     assert peaks["/timeseries/Mz_Nm"] < 1e-6 * peaks["/timeseries/Fz_N"]
@@ -62,6 +63,10 @@ def test_quarter_car_recording_shows_what_it_holds(quarter_car):
     assert "/lattice/u_y/image" not in c  # no lateral displacement under pure braking
     assert "Arrows3D:vectors" in c["/world/force"].components
     assert "Cylinders3D:radii" in c["/world/wheel/spin/rim"].components
+    # The heat: the ring's strip and the footprint's T0 as images, the temperatures as series.
+    for e in ("/thermal/ring/image", "/thermal/footprint/image"):
+        assert "Image:buffer" in c[e].components, e
+    assert {"/thermal/surface_C", "/thermal/surface_max_C", "/thermal/bulk_C", "/thermal/carcass_C"} <= shown
 
 
 @pytest.fixture(scope="module")
