@@ -95,8 +95,7 @@ from .drivers import (
 from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
-from .thermal_setup import (DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup,
-                            thermal_tire_params)
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
 from .vehicle import (
     _ABS_KEYS,
     G,

@@ -307,11 +307,6 @@ class Tire:
         return np.clip(k, 0, len(g) - 1)
 
     @property
-    def temperature_grid_C(self) -> np.ndarray | None:
-        """The T0 field's grid (C; None while the field is off)."""
-        return None if self._T_grid is None else self._T_grid.copy()
-
-    @property
     def temperature_bins(self) -> np.ndarray:
         """The T0 node under each probe of each tread row, (ny_tread, N_SURFACE_PROBES) (a copy)."""
         return self._T_bin.copy()

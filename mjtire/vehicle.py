@@ -89,8 +89,7 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
-from .thermal_setup import (DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup,
-                            thermal_tire_params)
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
 from .tire import Tire, TireError
 
 G = 9.80665
