@@ -19,6 +19,10 @@ every output step and `close()` at the end (the loop does).  What it logs
   sections of a double lane change.
 - ``footprint/<w>/pressure``, ``footprint/<w>/shear`` (kPa) as images per
   wheel, as in `mjtire.recording`, every `snapshot_dt` (default 50 ms).
+- with the heat on: ``thermal/ring_<w>``, each wheel's tread ring surface
+  temperature (C) unrolled around its circumference, footprint at x = 0, the
+  four strips fl, fr, rl, rr from the top on one colour scale per snapshot
+  (`mjtire.recording_heat`); ``thermal/<w>_surface_C`` (the ring's mean).
 
 The blueprint (built at close from the contents): the 3D view following
 the car, the four footprints, and the plots (speeds, yaw rate,
@@ -45,6 +49,7 @@ from .recording_images import is_roundoff
 __all__ = ["CarRecorder", "CAR_VIEWS", "WHEEL_COLORS"]
 
 WHEELS = ("fl", "fr", "rl", "rr")
+CAR_HEAT_VIEW = "tread surface temperature (C) around each ring: fl, fr, rl, rr from the top; footprints at 0"
 WHEEL_COLORS = {"fl": [31, 119, 180], "fr": [255, 127, 14], "rl": [44, 160, 44], "rr": [214, 39, 40]}
 
 #: Plots of a car run: (name, columns; "w_" stands for each wheel), in rows of two.
@@ -183,7 +188,28 @@ class CarRecorder(RerunRecorder):
             snap = tire.tread_snapshot()
             if len(snap["x_m"]):
                 self._log_footprint(f"footprint/{w}", snap, float(tire.tread.pitch_m), tire.footprint.row_y_m)
+        heat = {w: h for w, h in (getattr(self.car, "heat", None) or {}).items() if h is not None}
+        if heat:
+            self._log_rings(heat)
         self.rec.reset_time()
+
+    def _log_rings(self, heat: dict) -> None:
+        """The four rings' surface strips, stacked, on one colour scale (at the snapshot's time)."""
+        import dataclasses
+
+        from .recording_heat import ring_picture, temperature_scale
+
+        lo, hi = temperature_scale(*[h.ring.surface_C for h in heat.values()])
+        y = 0.0
+        for w in WHEELS:
+            if w not in heat:
+                continue
+            pic = ring_picture(heat[w], self.car.tires[w].tire, lo, hi)
+            pic = dataclasses.replace(pic, name=f"ring_{w}", origin_m=(pic.origin_m[0], pic.origin_m[1] + y))
+            y += 3.0 * pic.size_m[1]  # room for each strip's colour-bar labels (the wheel's name)
+            self._log_picture("thermal", pic)
+            self._scalar(f"thermal/{w}_surface_C", float(heat[w].ring.surface_C.mean()))
+        self._has.add("thermal")
 
     def _flush_more(self) -> None:
         rr, rec = self._rr, self.rec
@@ -247,6 +273,11 @@ class CarRecorder(RerunRecorder):
                 out.append((f"footprint {w}: p, |sigma|, sliding (orange)", "2d",
                             [f"footprint/{w}/pressure/image", f"footprint/{w}/shear/image",
                              f"footprint/{w}/sliding/image"]))
+        if "thermal" in self._has:
+            out.append((CAR_HEAT_VIEW, "2d", [f"thermal/ring_{w}/image" for w in WHEELS
+                                             if f"thermal/ring_{w}_labels" in self._has]))
+            out.append(("tread surface temperature (C), ring mean, per wheel", "series",
+                        [f"thermal/{w}_surface_C" for w in WHEELS if f"thermal/ring_{w}_labels" in self._has]))
         for name, cols in CAR_VIEWS:
             ents = []
             for c in _columns(cols):

@@ -121,8 +121,11 @@ def test_car_recording_shows_the_car_and_four_footprints(tmp_path):
     views, timeline, _ = blueprint_views(rrd)
     by = _names(views)
     assert sum(v.kind == "3D" for v in views) == 1
+    from mjtire.recording_car import CAR_HEAT_VIEW
+
+    # The four footprints and (the heat on by default) the four tread rings' surface temperatures.
     assert sorted(n for n, v in by.items() if v.kind == "2D") == [f"footprint {w}: p, |sigma|, sliding (orange)"
-                                                                 for w in ("fl", "fr", "rl", "rr")]
+                                                                 for w in ("fl", "fr", "rl", "rr")] + [CAR_HEAT_VIEW]
     c = entity_contents(rrd)
     for e in ("/world/car", "/world/wheels/fl", "/world/wheels/rr"):
         assert "Transform3D:quaternion" in c[e].components, e
@@ -131,6 +134,9 @@ def test_car_recording_shows_the_car_and_four_footprints(tmp_path):
     # Straight braking without drive: the drive torques are zero, so no plot of them.
     assert not any("drive_torque" in q for q in shown)
     assert {f"/timeseries/{w}_Fz_N" for w in ("fl", "fr", "rl", "rr")} <= shown
+    assert {f"/thermal/{w}_surface_C" for w in ("fl", "fr", "rl", "rr")} <= shown
+    for w in ("fl", "fr", "rl", "rr"):
+        assert "Image:buffer" in c[f"/thermal/ring_{w}/image"].components, w
 
 
 def test_check_finds_empty_views_and_noise(tmp_path):
