@@ -306,6 +306,11 @@ class Tire:
         k = np.rint((np.asarray(temperature_C, dtype=float) - g[0]) / (g[1] - g[0])).astype(np.int64)
         return np.clip(k, 0, len(g) - 1)
 
+    @property
+    def temperature_bins(self) -> np.ndarray:
+        """The T0 node under each probe of each tread row, (ny_tread, N_SURFACE_PROBES) (a copy)."""
+        return self._T_bin.copy()
+
     def set_temperature_bins(self, bins) -> None:
         """T0 node (index into `temperature_grid_C`) under each probe of each tread row,
         (ny_tread, N_SURFACE_PROBES), for the coming advances."""

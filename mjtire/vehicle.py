@@ -89,7 +89,7 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
-from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
+from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
 from .tire import Tire, TireError
 
 G = 9.80665
@@ -448,6 +448,10 @@ class QuarterCar(Plant):
         # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
         self.heat = make_heat(self.tire, setup.thermal)
         self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
+        if self.heat is not None:  # the recorder draws the ring and the footprint's temperatures
+            from .recording_heat import WithHeat
+
+            self.recorded_element = WithHeat(element, self.heat)
 
     def initial_state(self) -> None:
         m, d, s = self.model, self.data, self.setup
@@ -600,7 +604,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         return result
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
-    params = tire_params(scenario, base_dir)
+    params = thermal_tire_params(tire_params(scenario, base_dir), setup.thermal)
     surfaces = scenario_surfaces(scenario, base_dir)
     wall0 = time.perf_counter()
     model, data = load_model(setup.mjcf, setup.timestep_s)
