@@ -1,7 +1,7 @@
 """The scenario's `[thermal]` table: the tire's heat (mjtire.thermal) in vehicle, car and transient runs.
 
     [thermal]
-    enabled = true          # default true in vehicle, car and transient runs (DEFAULT_ENABLED)
+    enabled = true          # default false (DEFAULT_ENABLED; the module doc says why)
     initial_C = 20.0        # every node's start, the tread's T0 at t = 0 (default DEFAULT_INITIAL_C)
     air_C = 20.0            # ambient air (default: initial_C)
     road_C = 20.0           # road surface (default: initial_C)
@@ -40,8 +40,11 @@ from .limits import ScenarioError
 from .scenario import check_keys, number
 from .thermal import ThermalError, ThermalParams, TireHeat
 
-DEFAULT_ENABLED = True
-"""Vehicle and car runs: heat on unless `[thermal] enabled = false` (module docstring)."""
+DEFAULT_ENABLED = False
+"""Vehicle, car and transient runs: heat off unless `[thermal] enabled = true`.  On by default it
+would run every shipped stop on `passenger_wide`, whose flat-topped curve (s* 0.16 against 0.05 at
+80 C) and flat spot that grips more as it heats past 200 C make a locked stop shorter than an ABS
+one (README, Known limits); the default stays the isothermal, paper-calibrated `passenger`."""
 DEFAULT_INITIAL_C = 20.0
 """The start of every node (C) when `[thermal] initial_C` is not given (module docstring)."""
 DEFAULT_COMPOUND = "passenger_wide"

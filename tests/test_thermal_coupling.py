@@ -157,7 +157,8 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     data["vehicle"]["pre_roll_s"] = 0.05
     data["stop"] = {"speed_mps": 24.0, "time_s": 1.0}
     data["abs"]["target_slip"] = 0.03  # skip the auto sweep
-    th = run_vehicle(data, SCEN).summary["thermal"]  # the heat on by default, from 20 C
+    data["thermal"]["enabled"] = True  # from the scenario's 20 C
+    th = run_vehicle(data, SCEN).summary["thermal"]
     L, work = th["ledger_J"], th["tire_work_J"]
     heat_in = L["friction_to_rubber_J"] + L["friction_to_road_J"] + L["damping_J"]
     assert work["friction_J"] > 100.0
