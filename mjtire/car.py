@@ -37,7 +37,6 @@ from __future__ import annotations
 
 import fnmatch
 from collections.abc import Mapping
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import mujoco
@@ -46,6 +45,7 @@ import numpy as np
 from ._hooks import Installable
 from .brakes import BRAKE_XML, Brake, find_brake, find_motor
 from .mujoco_element import TIRE_FIELDS, TireElement, TireElementError, find_spin_hinge, wheel_geometry_radius
+from .parallel import KernelPool
 from .params import PRESETS, ParameterError, TireParams, tire_from_size
 from .tire import Slip, Tire, TireForce
 
@@ -254,7 +254,7 @@ class Tires(Installable):
                 obj.uninstall()
             raise
         if self.threads > 1 and len(self.names) > 1:
-            self._pool = ThreadPoolExecutor(self.threads, thread_name_prefix="mjtire")
+            self._pool = KernelPool(self.threads)  # the stepping thread and threads - 1 workers
             for el in self.elements.values():
                 el.executor = self._pool
         self._installed = True

@@ -92,6 +92,7 @@ import numpy as np
 
 from ._hooks import Hook, Installable
 from .lattice import kernels as K
+from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
@@ -185,13 +186,13 @@ def _passive_factory(hook: Hook):
 
 def _advance_together(elements, m, d, pool) -> None:
     """Advance the elements of one MjData that are due, their tires' kernels
-    concurrently on `pool` (threads: the kernels release the GIL); the rest
-    (kinematics, wrench) stays serial, so the result is bit-identical."""
+    concurrently on `pool` (a `mjtire.parallel.KernelPool` or an executor: the
+    calling thread and the workers take the kernels in turn; they release the
+    GIL); the rest (kinematics, wrench) stays serial, so the result is
+    bit-identical to advancing them one by one."""
     t = float(d.time)
     begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
-    futures = [pool.submit(K.advance, *args) for _, (_, args) in begun if args is not None]
-    for f in futures:
-        f.result()
+    run_calls(K.advance, [args for _, (_, args) in begun if args is not None], pool)
     for el, (kin, args) in begun:
         el._finish(d, t, kin, args is not None)
 
@@ -272,8 +273,9 @@ class TireElement(Installable):
         self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
         self.contact: RoadContact | None = None
         self.executor = None
-        """A concurrent.futures executor (threads) on which this MjData's tires advance
-        together (`mjtire.attach(..., threads=N)` sets it); None: one after the other."""
+        """A `mjtire.parallel.KernelPool` (or a concurrent.futures executor of threads) on
+        which this MjData's tires advance together (`mjtire.attach(..., threads=N)` sets
+        it); None: one after the other."""
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance

@@ -559,17 +559,18 @@ def _check_temperature_grid(laws, grid: np.ndarray) -> None:
 
 def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce]:
     """Advance independent tires by dt each (`Tire.advance`), their kernels
-    concurrently on `executor` (e.g. a ThreadPoolExecutor: the kernels release
-    the GIL) or one after the other without it.  The tires share nothing, so
+    concurrently on `executor` (a `mjtire.parallel.KernelPool`, or e.g. a
+    ThreadPoolExecutor, whose workers the calling thread joins: the kernels
+    release the GIL) or one after the other without it.  The tires share nothing, so
     the results are bit-identical to advancing them one by one, whatever the
     number of threads."""
     spins = [None] * len(tires) if spins is None else list(spins)
     if executor is None or len(tires) < 2:
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
+    from .parallel import run_calls  # the caller and the executor's workers take the kernels in turn
+
     calls = [(t, t._kernel_args(dt, s)) for t, s in zip(tires, spins)]
-    futures = [executor.submit(K.advance, *args) for _, args in calls if args is not None]
-    for f in futures:
-        f.result()
+    run_calls(K.advance, [args for _, args in calls if args is not None], executor)
     for t, args in calls:
         if args is not None:
             t._take_kernel_output()
