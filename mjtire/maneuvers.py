@@ -95,6 +95,7 @@ from .drivers import (
 from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
+from .slip_target import optimum_slips
 from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup
 from .vehicle import (
     _ABS_KEYS,
@@ -104,7 +105,6 @@ from .vehicle import (
     make_controller,
     run_loop,
     scenario_surfaces,
-    set_auto_target,
 )
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -539,11 +539,15 @@ class Car:
             while d.time < 0.3 - 1e-9:
                 mujoco.mj_step(m, d)
         self.static_loads_N = {w: float(self.tires[w].last.force.fz_N) for w in WHEELS}
-        # target_slip = "auto": each wheel's s* at its static load (memoized: one sweep per load).
+        # target_slip = "auto": each wheel's s* at its static load (one sweep per distinct tire and
+        # load, those concurrently on the car's threads; cached, mjtire.slip_target).
         self.auto_target_slip = {}
-        for w, c in self.abs.items():
-            s = set_auto_target(c, self.tires[w].tire.params, self.static_loads_N[w], self.setup.initial_speed_mps)
-            if s is not None:
+        auto = [w for w, c in self.abs.items() if getattr(c, "target_slip", 0.0) is None]
+        if auto:
+            found = optimum_slips([(self.tires[w].tire.params, self.static_loads_N[w]) for w in auto],
+                                  max(self.setup.initial_speed_mps, 1.0), threads=self.setup.threads)
+            for w, s in zip(auto, found):
+                self.abs[w].set_target(s)
                 self.auto_target_slip[w] = s
         com = d.subtree_com[self.body]
         road_z = float(np.mean([self.tires[w].last.kinematics.contact_m[2] for w in WHEELS]))

@@ -1,6 +1,7 @@
 """Shared tire builders for the physics tests (each call builds a fresh Tire: no state is shared)."""
 
 import dataclasses as dc
+import os
 
 import numpy as np
 import pytest
@@ -9,6 +10,19 @@ from mjtire import Tire, TireParams
 from mjtire.friction import Branches
 
 BRUSH_MU = 0.9
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _own_cache_dir(tmp_path_factory):
+    """The tests (and the CLI runs they start) keep mjtire's disk cache (mjtire.slip_target)
+    in a directory of their own, never in the user's."""
+    old = os.environ.get("MJTIRE_CACHE_DIR")
+    os.environ["MJTIRE_CACHE_DIR"] = str(tmp_path_factory.mktemp("mjtire_cache"))
+    yield
+    if old is None:
+        os.environ.pop("MJTIRE_CACHE_DIR", None)
+    else:
+        os.environ["MJTIRE_CACHE_DIR"] = old
 
 
 @pytest.fixture(scope="session")
