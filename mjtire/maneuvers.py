@@ -374,6 +374,7 @@ class Car:
         self.qadr, self.vadr = int(m.jnt_qposadr[free[0]]), int(m.jnt_dofadr[free[0]])
         self.body = int(m.jnt_bodyid[free[0]])
         self.ipos = m.body_ipos[self.body].copy()
+        self._state_key, self._state = None, None  # state()'s last answer and what it came from
         self.dt = float(m.opt.timestep)
         # Per wheel: spin dof, brake and motor actuators, steer actuator (front wheels with a steer hinge).
         self.spin_dof, self.brake_act, self.motor_act, self.motor_gear, self.steer_act = {}, {}, {}, {}, {}
@@ -507,6 +508,18 @@ class Car:
 
     # -- state -----------------------------------------------------------------
     def state(self) -> tuple[CarState, np.ndarray]:
+        """The CG's state and world velocity, from the free joint's qpos and qvel.  The loop asks
+        for it three times a step at one state (control, the stop test, the row): computed once
+        per distinct (qpos, qvel) of the free joint (about 25 us each)."""
+        d = self.data
+        key = (*d.qpos[self.qadr:self.qadr + 7].tolist(), *d.qvel[self.vadr:self.vadr + 6].tolist())
+        if key != self._state_key:
+            self._state = self._compute_state()
+            self._state_key = key
+        st, v = self._state
+        return st, v.copy()
+
+    def _compute_state(self) -> tuple[CarState, np.ndarray]:
         d = self.data
         q = d.qpos[self.qadr + 3:self.qadr + 7]
         R = np.empty(9)

@@ -499,13 +499,18 @@ class TireElement(Installable):
             f = TireForce()
         self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
         fx, fy, fz, mz = float(f.fx_N), float(f.fy_N), float(f.fz_N), float(f.mz_Nm)
-        force = tuple(fx * h + fy * l + fz * n for h, l, n in zip(kin.heading, kin.left, kin.normal))
-        torque = tuple(mz * n for n in kin.normal)
+        # Written out in floats (a third of the cost of the generator expressions), in the same
+        # order of operations: the same bits.
+        (hx, hy, hz), (lx, ly, lz), (nx, ny, nz) = kin.heading, kin.left, kin.normal
+        force = (fx * hx + fy * lx + fz * nx, fx * hy + fy * ly + fz * ny, fx * hz + fy * lz + fz * nz)
+        torque = (mz * nx, mz * ny, mz * nz)
         # w: towards the centre from the contact, in the wheel plane (n less its part along the axis).
-        na = sum(n * a for n, a in zip(kin.normal, kin.axis))
-        w = [n - na * a for n, a in zip(kin.normal, kin.axis)]
-        scale = tire.rolling_radius_m / max(math.sqrt(sum(x * x for x in w)), 1e-12)
-        point = tuple(c - scale * x for c, x in zip(kin.centre_m, w))
+        ax, ay, az = kin.axis
+        na = 0.0 + nx * ax + ny * ay + nz * az
+        w0, w1, w2 = nx - na * ax, ny - na * ay, nz - na * az
+        scale = tire.rolling_radius_m / max(math.sqrt(0.0 + w0 * w0 + w1 * w1 + w2 * w2), 1e-12)
+        cx, cy, cz = kin.centre_m
+        point = (cx - scale * w0, cy - scale * w1, cz - scale * w2)
         self._wrench = (np.array(force), np.array(torque), np.array(point))
         self._t_seen = t
         self.advances += 1

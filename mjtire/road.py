@@ -131,6 +131,12 @@ class SceneRoad:
         self.plane_geom = -1
         if self.plane_height_m is None and len(roads) == 1 and m_is_static_plane(model, int(roads[0])):
             self.plane_geom = int(roads[0])
+        # The plane's half extents, None for an infinite one (size 0 0: no extent test per query).
+        self._plane_size = None
+        if self.plane_geom >= 0:
+            size = model.geom_size[self.plane_geom]
+            self._plane_size = size if size[0] > 0 or size[1] > 0 else None  # a view: follows the model
+            self._plane_body = int(model.geom_bodyid[self.plane_geom])
         self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
         fan = np.radians(np.asarray(fan_deg, dtype=float))
         self._fan = np.concatenate([[0.0], fan, -fan])
@@ -159,7 +165,8 @@ class SceneRoad:
         if self.mode == "plane":
             g = self.plane_geom
             xmat = d.geom_xmat[g].reshape(3, 3)
-            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self.model.geom_size[g]))
+            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self._plane_size)
+                               if self._plane_size is not None else None)
         return self._rays(d, centre, axis)
 
     def _airborne(self, rays: int = 0) -> RoadContact:
@@ -182,8 +189,8 @@ class SceneRoad:
             if (size[0] > 0 and abs(local[0]) > size[0]) or (size[1] > 0 and abs(local[1]) > size[1]):
                 return self._airborne()
         self._up = n.copy()
-        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, int(self.model.geom_bodyid[self.plane_geom])
-                           if self.plane_geom >= 0 else 0, 0)
+        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, self._plane_body if self.plane_geom >= 0 else 0,
+                           0)
 
     def _cast(self, d, c, a, up):
         """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""
