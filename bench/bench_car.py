@@ -1,33 +1,157 @@
 """Car benchmark: real-time factor of the sedan on four tires, one thread and more.
 
     python bench/bench_car.py [--out bench/results/car.json] [--seconds 1.5] [--set k=v ...]
+                              [--no-breakdown] [--cold-cache]
 
 Runs `scenarios/car_abs_100kmh.toml` and `scenarios/car_sine_dwell.toml`
 through `mjtire.vehicle.run_vehicle` (2 ms steps), each cut to --seconds of
 simulated time after its pre-roll, with the tires' kernels on 1 thread and
-on as many as there are cores (at most 4; `[model] threads`), and reports
-simulated seconds per wall second from the run's summary (settling and
-pre-roll included).  The two thread counts give the same bits; only the
-time differs.  Timings are for information: the tests never assert them.
+on as many as there are cores (at most 4; `[model] threads`).  For each it
+reports simulated seconds per wall second three ways: the whole run, the
+stepping alone (pre-roll and run: what a longer run approaches) and the
+one-off start apart (model, tires, the kernels compiled or loaded from
+numba's cache, 0.3 s of static loads, the ABS target sweeps of
+`target_slip = "auto"`, `mjtire.slip_target`, from its disk cache unless
+--cold-cache gives it an empty one).  The two thread counts give the same
+bits; only the time differs.
+
+Then (unless --no-breakdown) one more run per scenario and thread count
+with timers around the parts of a step (a few us of overhead per call):
+the tire kernels (the wall time of the section that runs them), the
+element's glue (kinematics, road, synchronize, the kernel's arguments and
+output, wrench), the rest of the passive callback, the brakes' actuator
+callback, MuJoCo's own step, and the car's Python (drivers, ABS, stop test,
+logging), in microseconds per 2 ms step and as shares of the step.
+
+The machine's 1-minute load average is recorded with each figure: on a
+shared machine compare figures of one run with each other.  Timings are
+for information: the tests never assert them.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import functools
 import os
 import platform
 import sys
+import tempfile
 import time
+import types
+from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
+import mujoco  # noqa: E402
+
+from mjtire import brakes, maneuvers, mujoco_element, vehicle  # noqa: E402
 from mjtire.io import write_json_atomic  # noqa: E402
 from mjtire.scenario import apply_overrides, load_toml  # noqa: E402
 from mjtire.vehicle import run_vehicle  # noqa: E402
 
 SCENARIOS = ("car_abs_100kmh", "car_sine_dwell")
+PARTS = ("kernels", "element_glue", "callback_rest", "brakes", "mujoco", "car_python", "loop_rest")
+
+
+def scenario(name: str, seconds: float, threads: int, overrides) -> tuple[dict, Path]:
+    path = ROOT / "scenarios" / f"{name}.toml"
+    return apply_overrides(load_toml(path), [f"stop.time_s={seconds}", f"model.threads={threads}", *overrides]), path
+
+
+def timed_run(name: str, seconds: float, threads: int, overrides) -> dict:
+    data, path = scenario(name, seconds, threads, overrides)
+    t0 = time.perf_counter()
+    s = run_vehicle(data, path.parent).summary
+    wall = time.perf_counter() - t0
+    sim = s["sim_time_s"]
+    return {"scenario": name, "threads": threads, "sim_time_s": sim, "wall_s": wall, "real_time_factor": sim / wall,
+            "setup_s": s["wall_setup_s"], "abs_target_s": s["wall_abs_target_s"], "stepping_s": s["wall_stepping_s"],
+            "stepping_real_time_factor": s["stepping_real_time_factor"], "steps": s["physics_steps"],
+            "load_1min": os.getloadavg()[0]}
+
+
+@contextlib.contextmanager
+def instrumented():
+    """Timers around the parts of a step (module docstring); yields the totals (s) and call counts."""
+    total, calls = defaultdict(float), defaultdict(int)
+    saved = []
+    clock = time.perf_counter
+
+    section = [False]  # inside the threaded kernel section: its calls are timed as a whole
+
+    def wrap(owner, attr, key, start=False, outside_section=False, marks_section=False):
+        fn = getattr(owner, attr)
+        saved.append((owner, attr, fn))
+
+        @functools.wraps(fn)
+        def timed(*a, **k):
+            if outside_section and section[0]:
+                return fn(*a, **k)
+            if start:  # the loop: count from here (not the static loads' steps before it)
+                total.clear()
+                calls.clear()
+            section[0] = section[0] or marks_section
+            t0 = clock()
+            try:
+                return fn(*a, **k)
+            finally:
+                total[key] += clock() - t0
+                calls[key] += 1
+                if marks_section:
+                    section[0] = False
+        setattr(owner, attr, timed)
+
+    # The kernels: the serial call (through a copy of the kernels module that the element sees)
+    # and the threaded section.
+    kernels = types.ModuleType("kernels_timed")
+    kernels.__dict__.update(mujoco_element.K.__dict__)
+    saved.append((mujoco_element, "K", mujoco_element.K))
+    mujoco_element.K = kernels
+    wrap(kernels, "advance", "kernels", outside_section=True)
+    wrap(mujoco_element, "run_calls", "kernels", marks_section=True)
+    wrap(mujoco_element.TireElement, "_begin", "element_glue")
+    wrap(mujoco_element.TireElement, "_finish", "element_glue")
+    wrap(mujoco_element._PASSIVE, "dispatch", "passive_callback")
+    wrap(brakes.Brake, "evaluate", "brakes")
+    for attr in ("control", "after_step", "speed_mps", "row"):
+        wrap(maneuvers.Car, attr, "car_python")
+    wrap(maneuvers, "run_loop", "loop", start=True)
+    mj = types.ModuleType("mujoco_timed")
+    mj.__dict__.update(mujoco.__dict__)
+    saved.append((vehicle, "mujoco", vehicle.mujoco))
+    vehicle.mujoco = mj
+    wrap(mj, "mj_step", "mj_step")
+    try:
+        yield total, calls
+    finally:
+        for owner, attr, fn in reversed(saved):
+            setattr(owner, attr, fn)
+
+
+def breakdown(name: str, seconds: float, threads: int, overrides) -> dict:
+    data, path = scenario(name, seconds, threads, overrides)
+    with instrumented() as (total, calls):
+        run_vehicle(data, path.parent)
+    n = calls["mj_step"]
+    # The kernels run inside the passive callback, the element's glue too; the brakes inside mj_step.
+    kernel_calls = calls["kernels"]
+    parts = {
+        "kernels": total["kernels"],
+        "element_glue": total["element_glue"],
+        "callback_rest": total["passive_callback"] - total["kernels"] - total["element_glue"],
+        "brakes": total["brakes"],
+        "mujoco": total["mj_step"] - total["passive_callback"] - total["brakes"],
+        "car_python": total["car_python"],
+        "loop_rest": total["loop"] - total["mj_step"] - total["car_python"],
+    }
+    step_us = {k: 1e6 * v / n for k, v in parts.items()}
+    whole = sum(parts.values())
+    return {"scenario": name, "threads": threads, "steps": n, "kernel_calls": kernel_calls,
+            "us_per_step": step_us, "share": {k: v / whole for k, v in parts.items()},
+            "loop_wall_s": total["loop"], "load_1min": os.getloadavg()[0]}
 
 
 def main(argv=None) -> int:
@@ -35,22 +159,33 @@ def main(argv=None) -> int:
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "car.json"))
     ap.add_argument("--seconds", type=float, default=1.5, help="simulated time after the pre-roll")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
+    ap.add_argument("--no-breakdown", action="store_true", help="skip the instrumented runs")
+    ap.add_argument("--cold-cache", action="store_true", help="ABS targets swept afresh (an empty disk cache)")
     args = ap.parse_args(argv)
+    if args.cold_cache:
+        os.environ["MJTIRE_CACHE_DIR"] = tempfile.mkdtemp(prefix="mjtire_bench_cache_")
     cores = min(os.cpu_count() or 1, 4)
-    rows = []
+    rows, parts = [], []
     for name in SCENARIOS:
-        path = ROOT / "scenarios" / f"{name}.toml"
         for threads in sorted({1, cores}):
-            data = apply_overrides(load_toml(path), [f"stop.time_s={args.seconds}", f"model.threads={threads}",
-                                                     *args.overrides])
-            t0 = time.perf_counter()
-            s = run_vehicle(data, path.parent).summary
-            wall = time.perf_counter() - t0
-            rows.append({"scenario": name, "threads": threads, "sim_time_s": s["sim_time_s"], "wall_s": wall,
-                         "real_time_factor": s["sim_time_s"] / wall})
-            print(f"{name:<20} threads {threads}: {s['sim_time_s']:.2f} s simulated in {wall:.1f} s wall, "
-                  f"real-time factor {s['sim_time_s'] / wall:.2f}")
-    write_json_atomic(args.out, {"rows": rows, "date": time.strftime("%Y-%m-%d %H:%M:%S"),
+            r = timed_run(name, args.seconds, threads, args.overrides)
+            rows.append(r)
+            print(f"{name:<15} threads {threads}: {r['sim_time_s']:.2f} s simulated in {r['wall_s']:.1f} s wall, "
+                  f"real-time factor {r['real_time_factor']:.2f}; start {r['setup_s']:.1f} s (ABS targets "
+                  f"{r['abs_target_s']:.1f} s), stepping {r['stepping_s']:.1f} s: {r['stepping_real_time_factor']:.2f}x"
+                  f"  (load {r['load_1min']:.2f})", flush=True)
+    if not args.no_breakdown:
+        print(f"per 2 ms step, us ({', '.join(PARTS)}):")
+        for name in SCENARIOS:
+            for threads in sorted({1, cores}):
+                b = breakdown(name, args.seconds, threads, args.overrides)
+                parts.append(b)
+                print(f"{name:<15} threads {threads}: " + ", ".join(
+                    f"{k} {b['us_per_step'][k]:.0f} ({100 * b['share'][k]:.0f} %)" for k in PARTS)
+                    + f"  (load {b['load_1min']:.2f})", flush=True)
+    write_json_atomic(args.out, {"rows": rows, "breakdown": parts, "seconds": args.seconds,
+                                 "overrides": args.overrides, "cold_cache": args.cold_cache,
+                                 "date": time.strftime("%Y-%m-%d %H:%M:%S"),
                                  "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(),
                                              "python": platform.python_version()}})
     print(f"wrote {args.out}")

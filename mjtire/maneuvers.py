@@ -58,7 +58,10 @@ w_brake_torque_Nm, w_drive_torque_Nm, w_omega_radps; positions of the CG;
 accelerations the mean over each output interval, in the heading frame) and
 `summary.json` (stop_distance_m, stop_time_s, mean_decel_mps2 from the
 brake start, max_lateral_accel_mps2, yaw_rate_steady_radps, the maneuver's
-figures under `maneuver`, sim_time_s, wall_time_s, real_time_factor, and
+figures under `maneuver`, sim_time_s, wall_time_s, real_time_factor,
+wall_setup_s (the one-off start: model, tires, kernels compiled or loaded,
+static loads, wall_abs_target_s of ABS target sweeps), wall_stepping_s and
+stepping_real_time_factor (the pre-roll and run alone), and
 `car`: mass_kg, wheelbase_m, track_m, cg_height_m, yaw_inertia_kgm2,
 static_wheel_loads_N).
 """
@@ -375,6 +378,7 @@ class Car:
         self.body = int(m.jnt_bodyid[free[0]])
         self.ipos = m.body_ipos[self.body].copy()
         self._state_key, self._state = None, None  # state()'s last answer and what it came from
+        self.wall_setup_s = self.wall_abs_target_s = 0.0  # wall time of the start, set by run_car
         self.dt = float(m.opt.timestep)
         # Per wheel: spin dof, brake and motor actuators, steer actuator (front wheels with a steer hinge).
         self.spin_dof, self.brake_act, self.motor_act, self.motor_gear, self.steer_act = {}, {}, {}, {}, {}
@@ -555,6 +559,7 @@ class Car:
         # target_slip = "auto": each wheel's s* at its static load (one sweep per distinct tire and
         # load, those concurrently on the car's threads; cached, mjtire.slip_target).
         self.auto_target_slip = {}
+        t_target = time.perf_counter()
         auto = [w for w, c in self.abs.items() if getattr(c, "target_slip", 0.0) is None]
         if auto:
             found = optimum_slips([(self.tires[w].tire.params, self.static_loads_N[w]) for w in auto],
@@ -562,6 +567,7 @@ class Car:
             for w, s in zip(auto, found):
                 self.abs[w].set_target(s)
                 self.auto_target_slip[w] = s
+        self.wall_abs_target_s = time.perf_counter() - t_target
         com = d.subtree_com[self.body]
         road_z = float(np.mean([self.tires[w].last.kinematics.contact_m[2] for w in WHEELS]))
         self.cg_height_m = float(com[2] - road_z)
@@ -726,7 +732,13 @@ class Car:
         out["yaw_rate_steady_radps"] = float(np.mean(col["yaw_rate_radps"][late])) if np.any(late) else 0.0
         out["maneuver"] = maneuver_figures(self, col, scenario)
         sim = float(self.setup.pre_roll_s + t_end)
+        # The one-off start (model, tires, kernels compiled or loaded, static loads, ABS targets) apart
+        # from the stepping (pre-roll and run), whose real-time factor is what a longer run approaches.
+        setup_s = getattr(self, "wall_setup_s", 0.0)
+        stepping = wall - setup_s
         out.update({"sim_time_s": sim, "wall_time_s": wall, "real_time_factor": sim / wall if wall > 0 else None,
+                    "wall_setup_s": setup_s, "wall_abs_target_s": self.wall_abs_target_s, "wall_stepping_s": stepping,
+                    "stepping_real_time_factor": sim / stepping if stepping > 0 else None,
                     "physics_steps": info["steps"], "timestep_s": self.dt})
         out["car"] = {"mass_kg": self.mass_kg, "wheelbase_m": self.wheelbase_m, "track_m": self.track_m,
                       "cg_height_m": self.cg_height_m, "yaw_inertia_kgm2": self.yaw_inertia,
@@ -890,6 +902,7 @@ def run_car(scenario: dict[str, Any], base_dir: Path, recorder=None, progress=No
     model, data = load_model(setup.mjcf, setup.timestep_s)
     car = Car(model, data, setup, scenario, base_dir)
     car.initial_state()
+    car.wall_setup_s = time.perf_counter() - wall0
     est = setup.stop_time_s if setup.stop_time_s is not None else setup.initial_speed_mps / (0.8 * G) + 1.0
     if recorder is not None and hasattr(recorder, "bind"):
         recorder.bind(car)  # a CarRecorder logs the car's bodies and four tires

@@ -179,13 +179,21 @@ def _walk(d: dict, prefix: str = ""):
             yield f"{prefix}{k}", v
 
 
+# What a rig sweep runs: the tire and its parts, the rig, the friction theory and data behind
+# the compounds (a change in any of them sweeps afresh; the car, MuJoCo glue and CLI do not count).
+_SOURCES = ("_jit.py", "io.py", "params.py", "tire.py", "rig.py", "friction.py", "footprint.py", "slip_target.py", "lattice",
+            "theory", "data")
+
+
 @functools.lru_cache(maxsize=1)
 def _source_digest() -> str:
-    """A digest of mjtire's source files and data (any change of the code sweeps afresh)."""
+    """A digest of the source files and data that a sweep's answer depends on (_SOURCES)."""
     root = Path(__file__).resolve().parent
     h = hashlib.sha256()
-    for p in sorted(root.rglob("*")):
-        if p.is_file() and p.suffix in (".py", ".csv", ".toml", ".json") and "__pycache__" not in p.parts:
-            h.update(str(p.relative_to(root)).encode())
-            h.update(p.read_bytes())
+    for name in _SOURCES:
+        top = root / name
+        for p in sorted(top.rglob("*")) if top.is_dir() else [top]:
+            if p.is_file() and p.suffix in (".py", ".csv", ".toml", ".json", ".npz") and "__pycache__" not in p.parts:
+                h.update(str(p.relative_to(root)).encode())
+                h.update(p.read_bytes())
     return h.hexdigest()
