@@ -92,7 +92,7 @@ import numpy as np
 
 from ._hooks import Hook, Installable
 from .lattice import kernels as K
-from .parallel import KernelPool, run_calls
+from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
@@ -191,20 +191,8 @@ def _advance_together(elements, m, d, pool) -> None:
     GIL); the rest (kinematics, wrench) stays serial, so the result is
     bit-identical to advancing them one by one."""
     t = float(d.time)
-    if isinstance(pool, KernelPool):  # a worker starts on each kernel while the next tire is prepared
-        batch = pool.batch(K.advance)
-        begun = []
-        try:
-            for el in elements:
-                if el._due(m, t):
-                    begun.append((el, el._begin(m, d, t)))
-                    if begun[-1][1][1] is not None:
-                        batch.put(begun[-1][1][1])
-        finally:
-            batch.finish()
-    else:
-        begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
-        run_calls(K.advance, [args for _, (_, args) in begun if args is not None], pool)
+    begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
+    run_calls(K.advance, [args for _, (_, args) in begun if args is not None], pool)
     for el, (kin, args) in begun:
         el._finish(d, t, kin, args is not None)
 

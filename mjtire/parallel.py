@@ -10,11 +10,6 @@ each, a slow tire does not hold back a fast one, and the caller, which
 would otherwise only wait, does a share of the work (one fewer thread to
 wake per step).
 
-`KernelPool.batch` overlaps the preparation of the calls with the calls: a
-worker starts on the first tire's kernel while the calling thread computes
-the next tire's kinematics (MuJoCo's functions release the GIL, so a worker
-waiting for it gets it within tens of microseconds).
-
 Which runner takes which call varies from step to step; the calls share
 nothing (one tire's arrays each), so the results are bit-identical to
 running them one by one, whatever the number of threads.
@@ -23,10 +18,7 @@ running them one by one, whatever the number of threads.
 from __future__ import annotations
 
 import itertools
-import queue
 from concurrent.futures import Executor, ThreadPoolExecutor
-
-_STOP = object()
 
 
 class KernelPool:
@@ -46,12 +38,6 @@ class KernelPool:
         """fn(*args) for every args in calls, concurrently; returns when all are done
         (re-raises the first exception of a call, after the others have finished)."""
         run_calls(fn, calls, self._pool, self.threads - 1)
-
-    def batch(self, fn) -> Batch:
-        """A batch to fill call by call (`put(args)`): the workers start on each call as it
-        is put, while the caller prepares the next; `finish()` runs what is left on the
-        calling thread too and waits for all."""
-        return Batch(fn, self._pool, self.threads - 1)
 
     def shutdown(self) -> None:
         if self._pool is not None:
@@ -103,40 +89,3 @@ def _drain_until(counter, n: int, fn, calls) -> None:
         if i >= n:
             return
         fn(*calls[i])
-
-
-class Batch:
-    """Calls put one by one, run by `helpers` workers of `executor` as they come and by the
-    calling thread in `finish()` (see `KernelPool.batch`)."""
-
-    def __init__(self, fn, executor: Executor | None, helpers: int):
-        self.fn = fn
-        self._queue: queue.SimpleQueue = queue.SimpleQueue()
-        self._futures = [executor.submit(self._work) for _ in range(helpers)] if executor is not None else []
-
-    def put(self, args) -> None:
-        self._queue.put(args)
-
-    def _work(self) -> None:
-        while True:
-            args = self._queue.get()
-            if args is _STOP:
-                return
-            self.fn(*args)
-
-    def finish(self) -> None:
-        """Run the calls not yet taken here, then wait for the workers' (re-raises the
-        first exception of a call, after every call has finished)."""
-        try:
-            while True:
-                try:
-                    args = self._queue.get_nowait()
-                except queue.Empty:
-                    break
-                self.fn(*args)
-        finally:
-            for _ in self._futures:  # every call is taken: the workers stop after their current one
-                self._queue.put(_STOP)
-            errors = [e for e in (f.exception() for f in self._futures) if e is not None]
-        if errors:
-            raise errors[0]
