@@ -23,8 +23,11 @@ output, wrench), the rest of the passive callback, the brakes' actuator
 callback, MuJoCo's own step, and the car's Python (drivers, ABS, stop test,
 logging), in microseconds per 2 ms step and as shares of the step.
 
-The machine's 1-minute load average is recorded with each figure: on a
-shared machine compare figures of one run with each other.  Timings are
+First it measures how much faster a GIL-free compute loop runs on the
+threads than on one (best of alternated repeats, 3 s): the most that the
+tires' threads can gain on the machine as it is loaded now.  The machine's
+1-minute load average is recorded with each figure: on a shared machine
+compare figures of one run with each other.  Timings are
 for information: the tests never assert them.
 """
 
@@ -154,6 +157,37 @@ def breakdown(name: str, seconds: float, threads: int, overrides) -> dict:
             "loop_wall_s": total["loop"], "load_1min": os.getloadavg()[0]}
 
 
+def free_cores(threads: int, seconds: float = 3.0) -> float:
+    """How many cores this process gets now: a compute loop that releases the GIL (numba
+    `nogil`), `threads` copies at once against one, alternated for `seconds`, best of each
+    (on a shared machine the threads can go no faster than this; 1.0 = none free)."""
+    import numba
+
+    from mjtire.parallel import KernelPool
+
+    @numba.njit(nogil=True)
+    def spin(n):
+        x = 0.0
+        for i in range(n):
+            x += (i % 7) * 1e-9
+        return x
+
+    spin(10)
+    n = 1_000_000
+    best1 = bestn = float("inf")
+    with KernelPool(threads) as pool:
+        end = time.perf_counter() + seconds
+        while time.perf_counter() < end:
+            t0 = time.perf_counter()
+            for _ in range(threads):
+                spin(n)
+            t1 = time.perf_counter()
+            pool.run(spin, [(n,)] * threads)
+            t2 = time.perf_counter()
+            best1, bestn = min(best1, t1 - t0), min(bestn, t2 - t1)
+    return best1 / bestn
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "car.json"))
@@ -166,6 +200,9 @@ def main(argv=None) -> int:
         os.environ["MJTIRE_CACHE_DIR"] = tempfile.mkdtemp(prefix="mjtire_bench_cache_")
     cores = min(os.cpu_count() or 1, 4)
     rows, parts = [], []
+    spare = free_cores(cores) if cores > 1 else 1.0
+    print(f"cores {os.cpu_count()}; a GIL-free compute loop on {cores} threads runs {spare:.2f} times as fast as on one "
+          f"now (load {os.getloadavg()[0]:.2f})", flush=True)
     for name in SCENARIOS:
         for threads in sorted({1, cores}):
             r = timed_run(name, args.seconds, threads, args.overrides)
@@ -184,6 +221,7 @@ def main(argv=None) -> int:
                     f"{k} {b['us_per_step'][k]:.0f} ({100 * b['share'][k]:.0f} %)" for k in PARTS)
                     + f"  (load {b['load_1min']:.2f})", flush=True)
     write_json_atomic(args.out, {"rows": rows, "breakdown": parts, "seconds": args.seconds,
+                                 "compute_loop_speedup_on_threads": spare,
                                  "overrides": args.overrides, "cold_cache": args.cold_cache,
                                  "date": time.strftime("%Y-%m-%d %H:%M:%S"),
                                  "machine": {"platform": platform.platform(), "cpu_count": os.cpu_count(),
