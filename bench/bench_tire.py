@@ -71,14 +71,14 @@ def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = 
 
 def four_tires(sim_s: float, threads: int) -> dict:
     """Real-time factor of four tires advanced together in 2 ms steps."""
-    from concurrent.futures import ThreadPoolExecutor
+    from mjtire.parallel import KernelPool
 
     tires = [Tire(TireParams()) for _ in range(4)]
     for t in tires:
         t.synchronize(0.0, rig.wheel_state(SPEED, SLIP, 0.0, LOAD, t.rolling_radius_m))
         t.advance(0.05)
     n = int(round(sim_s / 2e-3))
-    with ThreadPoolExecutor(threads) if threads > 1 else _NoPool() as pool:
+    with KernelPool(threads) if threads > 1 else _NoPool() as pool:  # the calling thread and threads - 1 workers
         t0 = time.perf_counter()
         for _ in range(n):
             advance_tires(tires, 2e-3, executor=pool)
