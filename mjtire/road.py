@@ -50,6 +50,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .plane_contact import plane_contact
+
 _Z = np.array([0.0, 0.0, 1.0])
 _RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
 _MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
@@ -148,6 +150,7 @@ class SceneRoad:
         self._nrm = np.zeros(3 * n)
         self._one_gid = np.zeros(1, np.int32)
         self._one_nrm = np.zeros(3)
+        self._plane_out = np.zeros(5)  # plane_contact's answer
         self.reset()
 
     def reset(self) -> None:
@@ -173,16 +176,10 @@ class SceneRoad:
         return RoadContact(False, np.full(3, np.nan), self._up.copy(), 0.0, math.inf, -1, -1, rays)
 
     def _plane(self, c, a, n, p, extent) -> RoadContact:
-        R = self.radius_m
-        h = float((c - p) @ n)
-        w = n - float(n @ a) * a
-        nw = float(norm(w))
-        if nw < 1e-9 or h < 0.0:
+        out = self._plane_out
+        if not plane_contact(c, a, n, p, self.radius_m, out):  # compiled, the same bits as numpy's
             return self._airborne()
-        depth = R * nw - h
-        if depth <= 0.0:
-            return self._airborne()
-        q = c - (R / nw) * w + depth * n
+        q, depth, h = out[:3].copy(), float(out[3]), float(out[4])
         if extent is not None:
             xmat, size = extent
             local = (q - p) @ xmat
