@@ -92,6 +92,7 @@ import numpy as np
 
 from ._hooks import Hook, Installable
 from .lattice import kernels as K
+from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
@@ -185,13 +186,13 @@ def _passive_factory(hook: Hook):
 
 def _advance_together(elements, m, d, pool) -> None:
     """Advance the elements of one MjData that are due, their tires' kernels
-    concurrently on `pool` (threads: the kernels release the GIL); the rest
-    (kinematics, wrench) stays serial, so the result is bit-identical."""
+    concurrently on `pool` (a `mjtire.parallel.KernelPool` or an executor: the
+    calling thread and the workers take the kernels in turn; they release the
+    GIL); the rest (kinematics, wrench) stays serial, so the result is
+    bit-identical to advancing them one by one."""
     t = float(d.time)
     begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
-    futures = [pool.submit(K.advance, *args) for _, (_, args) in begun if args is not None]
-    for f in futures:
-        f.result()
+    run_calls(K.advance, [args for _, (_, args) in begun if args is not None], pool)
     for el, (kin, args) in begun:
         el._finish(d, t, kin, args is not None)
 
@@ -272,8 +273,9 @@ class TireElement(Installable):
         self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
         self.contact: RoadContact | None = None
         self.executor = None
-        """A concurrent.futures executor (threads) on which this MjData's tires advance
-        together (`mjtire.attach(..., threads=N)` sets it); None: one after the other."""
+        """A `mjtire.parallel.KernelPool` (or a concurrent.futures executor of threads) on
+        which this MjData's tires advance together (`mjtire.attach(..., threads=N)` sets
+        it); None: one after the other."""
         self._t_seen: float | None = None
         self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
         self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance
@@ -497,13 +499,18 @@ class TireElement(Installable):
             f = TireForce()
         self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
         fx, fy, fz, mz = float(f.fx_N), float(f.fy_N), float(f.fz_N), float(f.mz_Nm)
-        force = tuple(fx * h + fy * l + fz * n for h, l, n in zip(kin.heading, kin.left, kin.normal))
-        torque = tuple(mz * n for n in kin.normal)
+        # Written out in floats (a third of the cost of the generator expressions), in the same
+        # order of operations: the same bits.
+        (hx, hy, hz), (lx, ly, lz), (nx, ny, nz) = kin.heading, kin.left, kin.normal
+        force = (fx * hx + fy * lx + fz * nx, fx * hy + fy * ly + fz * ny, fx * hz + fy * lz + fz * nz)
+        torque = (mz * nx, mz * ny, mz * nz)
         # w: towards the centre from the contact, in the wheel plane (n less its part along the axis).
-        na = sum(n * a for n, a in zip(kin.normal, kin.axis))
-        w = [n - na * a for n, a in zip(kin.normal, kin.axis)]
-        scale = tire.rolling_radius_m / max(math.sqrt(sum(x * x for x in w)), 1e-12)
-        point = tuple(c - scale * x for c, x in zip(kin.centre_m, w))
+        ax, ay, az = kin.axis
+        na = 0.0 + nx * ax + ny * ay + nz * az
+        w0, w1, w2 = nx - na * ax, ny - na * ay, nz - na * az
+        scale = tire.rolling_radius_m / max(math.sqrt(0.0 + w0 * w0 + w1 * w1 + w2 * w2), 1e-12)
+        cx, cy, cz = kin.centre_m
+        point = (cx - scale * w0, cy - scale * w1, cz - scale * w2)
         self._wrench = (np.array(force), np.array(torque), np.array(point))
         self._t_seen = t
         self.advances += 1

@@ -50,6 +50,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from .plane_contact import plane_contact
+
 _Z = np.array([0.0, 0.0, 1.0])
 _RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
 _MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
@@ -131,6 +133,12 @@ class SceneRoad:
         self.plane_geom = -1
         if self.plane_height_m is None and len(roads) == 1 and m_is_static_plane(model, int(roads[0])):
             self.plane_geom = int(roads[0])
+        # The plane's half extents, None for an infinite one (size 0 0: no extent test per query).
+        self._plane_size = None
+        if self.plane_geom >= 0:
+            size = model.geom_size[self.plane_geom]
+            self._plane_size = size if size[0] > 0 or size[1] > 0 else None  # a view: follows the model
+            self._plane_body = int(model.geom_bodyid[self.plane_geom])
         self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
         fan = np.radians(np.asarray(fan_deg, dtype=float))
         self._fan = np.concatenate([[0.0], fan, -fan])
@@ -142,6 +150,7 @@ class SceneRoad:
         self._nrm = np.zeros(3 * n)
         self._one_gid = np.zeros(1, np.int32)
         self._one_nrm = np.zeros(3)
+        self._plane_out = np.zeros(5)  # plane_contact's answer
         self.reset()
 
     def reset(self) -> None:
@@ -159,31 +168,26 @@ class SceneRoad:
         if self.mode == "plane":
             g = self.plane_geom
             xmat = d.geom_xmat[g].reshape(3, 3)
-            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self.model.geom_size[g]))
+            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self._plane_size)
+                               if self._plane_size is not None else None)
         return self._rays(d, centre, axis)
 
     def _airborne(self, rays: int = 0) -> RoadContact:
         return RoadContact(False, np.full(3, np.nan), self._up.copy(), 0.0, math.inf, -1, -1, rays)
 
     def _plane(self, c, a, n, p, extent) -> RoadContact:
-        R = self.radius_m
-        h = float((c - p) @ n)
-        w = n - float(n @ a) * a
-        nw = float(norm(w))
-        if nw < 1e-9 or h < 0.0:
+        out = self._plane_out
+        if not plane_contact(c, a, n, p, self.radius_m, out):  # compiled, the same bits as numpy's
             return self._airborne()
-        depth = R * nw - h
-        if depth <= 0.0:
-            return self._airborne()
-        q = c - (R / nw) * w + depth * n
+        q, depth, h = out[:3].copy(), float(out[3]), float(out[4])
         if extent is not None:
             xmat, size = extent
             local = (q - p) @ xmat
             if (size[0] > 0 and abs(local[0]) > size[0]) or (size[1] > 0 and abs(local[1]) > size[1]):
                 return self._airborne()
         self._up = n.copy()
-        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, int(self.model.geom_bodyid[self.plane_geom])
-                           if self.plane_geom >= 0 else 0, 0)
+        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, self._plane_body if self.plane_geom >= 0 else 0,
+                           0)
 
     def _cast(self, d, c, a, up):
         """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""
