@@ -5,7 +5,10 @@
 
 Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
 - scenario: simulated s per wall s of the whole run (settling, pre-roll,
-  braking), at the scenario's own step and at MuJoCo's default 2 ms.
+  braking), at the scenario's own step and at MuJoCo's default 2 ms, after
+  a short first run that leaves the ABS "auto" target in mjtire's disk
+  cache (its wall time, sweeps included on a cold cache, is reported
+  apart as first_run_wall_s).
 - per step: wall time of a bare mj_step on the quarter car, of mj_step with an
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
   brake 1000 N m), each the median of 5 repeats of --steps steps; the tire's
@@ -65,6 +68,9 @@ def main(argv=None) -> int:
     path = Path(args.scenario)
     data = apply_overrides(load_toml(path), args.overrides)
     t0 = time.perf_counter()
+    run_vehicle(apply_overrides(data, ["stop.time_s=0.01"]), path.parent)
+    first_wall = time.perf_counter() - t0
+    t0 = time.perf_counter()
     res = run_vehicle(data, path.parent)
     wall = time.perf_counter() - t0
     s = res.summary
@@ -117,6 +123,7 @@ def main(argv=None) -> int:
         "sim_time_s": s["sim_time_s"],
         "wall_time_s": wall,
         "real_time_factor": s["sim_time_s"] / wall,
+        "first_run_wall_s": first_wall,
         "stop_time_s": s["stop_time_s"],
         "mu_eff": s["mu_eff"],
         "real_time_factor_2ms": s2["sim_time_s"] / wall2,

@@ -48,25 +48,25 @@ from mjtire.tire import Tire, advance_tires  # noqa: E402
 SPEED, SLIP, LOAD = 27.0, 0.05, 2000.0
 
 
-def _drive(tire: Tire, sim_s: float, dt: float = 1e-3) -> float:
-    """Advance sim_s at the fixed kinematics; returns the wall time (s)."""
+def _drive(tire: Tire, sim_s: float, dt: float = 1e-3) -> tuple[float, float]:
+    """Advance sim_s at the fixed kinematics; returns the wall time (s) and the mean mu_x
+    (at s = 0.05 the belt's torsional oscillation swings mu by about 0.1: one step's says little)."""
     tire.synchronize(tire.t, rig.wheel_state(SPEED, SLIP, 0.0, LOAD, tire.rolling_radius_m))
-    n = int(round(sim_s / dt))
+    n = max(int(round(sim_s / dt)), 1)
+    mu = 0.0
     t0 = time.perf_counter()
     for _ in range(n):
-        tire.advance(dt)
-    return time.perf_counter() - t0
+        mu += tire.advance(dt).mu_x
+    return time.perf_counter() - t0, mu / n
 
 
 def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = None) -> dict:
     tire = Tire(params or TireParams())
-    t0 = time.perf_counter()
-    _drive(tire, 0.001)
-    first_call = time.perf_counter() - t0
+    first_call, _ = _drive(tire, 0.001)
     _drive(tire, warmup_s)
-    wall = _drive(tire, sim_s)
+    wall, mu = _drive(tire, sim_s)
     return {"speed_mps": SPEED, "slip": SLIP, "load_N": LOAD, "simulated_s": sim_s, "wall_s": wall,
-            "real_time_factor": sim_s / wall, "first_call_s": first_call, "mu_x": tire.force.mu_x}
+            "real_time_factor": sim_s / wall, "first_call_s": first_call, "mu_x": mu}
 
 
 def four_tires(sim_s: float, threads: int) -> dict:
@@ -105,9 +105,9 @@ def mesh_cost(sim_s: float, warmup_s: float) -> list[dict]:
         params = base.replace(**{section: sub})
         tire = Tire(params)
         _drive(tire, warmup_s)
-        wall = _drive(tire, sim_s)
+        wall, mu = _drive(tire, sim_s)
         rows.append({"parameter": f"{section}.{name}", "value": value, "us_per_sim_ms": wall / (sim_s * 1e3) * 1e6,
-                     "real_time_factor": sim_s / wall, "mu_x": tire.force.mu_x})
+                     "real_time_factor": sim_s / wall, "mu_x": mu})
     return rows
 
 
@@ -155,7 +155,7 @@ def pressure_lookup(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
         _drive(t, warmup_s)
     for _ in range(repeats):
         for name, t in tires.items():
-            best[name] = min(best[name], _drive(t, sim_s) / sim_s)
+            best[name] = min(best[name], _drive(t, sim_s)[0] / sim_s)
     return {"wall_per_sim_s": best, "real_time_factor": {k: 1.0 / v for k, v in best.items()},
             "lookup_overhead": best["passenger_blended"] / best["passenger"] - 1.0,
             "passenger_p_overhead": best["passenger_p"] / best["passenger"] - 1.0,
