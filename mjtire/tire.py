@@ -28,6 +28,7 @@ from .friction import FrictionLaw
 from .lattice import kernels as K
 from .lattice.layout import body_layout, body_operator, column_attachment, tread_layout
 from .lattice.modes import lowest_mode
+from .parallel import run_calls
 from .params import TireParams
 
 
@@ -572,8 +573,6 @@ def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce
     spins = [None] * len(tires) if spins is None else list(spins)
     if executor is None or len(tires) < 2:
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
-    from .parallel import run_calls  # the caller and the executor's workers take the kernels in turn
-
     calls = [(t, t._kernel_args(dt, s)) for t, s in zip(tires, spins)]
     run_calls(K.advance, [args for _, args in calls if args is not None], executor)
     for t, args in calls:
