@@ -8,7 +8,7 @@ velocity).  The rim's acceleration appears as the inertial force -m a_slip.
 
 One call of `advance` makes `n_body` body steps of length
 dt * body_substeps; within each, the tread columns near the footprint make
-`body_substeps` backward-Euler steps of length dt against the body's
+`body_substeps` BDF2 steps of length dt against the body's
 motion extrapolated from the start of the body step, and the body then
 makes one trapezoidal step under the tread's mean reaction (a staggered,
 multi-rate scheme: the stiff parts are implicit, so accuracy alone sets dt).
@@ -322,8 +322,8 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
             # Cold weight at the step's end: the slid distance's trapezoidal
             # step with the guessed speed.  (Predicting it with the previous
             # step's speed alone, r + h nu0, cost the tread step its order
-            # where columns break loose: mu_max moved 0.67 % per halving
-            # against 0.06 % with this; bench/convergence.py.)
+            # where columns break loose: the peak's mean mu moved 0.67 % per
+            # halving against 0.06 % with this; tests/test_convergence.py.)
             cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
             if n_p == 1:
                 nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], guess)
