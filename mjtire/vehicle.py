@@ -54,7 +54,7 @@ freely to t = 0 where braking starts.  v0 in the summary is v_c at t = 0.
 Outputs: `DIR/timeseries.csv` (t_s, v_c_mps, v_R_mps, slip, brake_torque_Nm,
 Fx_N, Fy_N, Fz_N, Mz_Nm (forces on the rim), mu_eff = -road_Fx_N / Fz (the
 road's friction force summed over the footprint), then omega_radps, x_m,
-brake_command_Nm, road_Fx_N; rewritten atomically every CHECKPOINT_S of wall
+brake_command_Nm, road_Fx_N, and with the heat on HEAT_COLUMNS; rewritten atomically every CHECKPOINT_S of wall
 time, so that a killed run keeps its rows up to there) and `DIR/summary.json` (stop_time_s, stop_distance_m,
 mu_eff = (v0 - v1) / (g t), mean_slip, wheel_lockups = times the slip rose
 above 0.5, sim_time_s, wall_time_s, energies and the resolved scenario).
@@ -95,6 +95,8 @@ from .tire import Tire, TireError
 G = 9.80665
 COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "mu_eff",
            "omega_radps", "x_m", "brake_command_Nm", "road_Fx_N"]
+HEAT_COLUMNS = ["surface_C", "surface_max_C", "bulk_C", "carcass_C"]
+"""Appended to COLUMNS with the heat on: the tread ring's mean and hottest surface, its mean bulk, the carcass (C)."""
 LOCKUP_SLIP = 0.5
 CHECKPOINT_S = 2.0
 """Wall-clock seconds between the timeseries checkpoints of `mjtire run`."""
@@ -108,7 +110,7 @@ _ABS_KEYS = {"algorithm", "torque_step_Nm", "period_s", "target_slip", "initial_
 
 @dataclass
 class VehicleResult:
-    """A finished run: the timeseries (columns as COLUMNS) and the summary dict."""
+    """A finished run: the timeseries (columns as `columns`) and the summary dict."""
 
     columns: list[str]
     rows: np.ndarray
@@ -448,6 +450,8 @@ class QuarterCar(Plant):
         # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
         self.heat = make_heat(self.tire, setup.thermal)
         self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
+        if self.heat is not None:
+            self.columns = COLUMNS + HEAT_COLUMNS
         if self.heat is not None:  # the recorder draws the ring and the footprint's temperatures
             from .recording_heat import WithHeat
 
@@ -537,7 +541,12 @@ class QuarterCar(Plant):
         road = float(f.road_fx_N)
         return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
                 float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
-                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road)
+                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road,
+                *(self._temperatures() if self.heat is not None else ()))
+
+    def _temperatures(self) -> tuple:
+        T = self.heat.temperatures_C()
+        return tuple(T[k] for k in HEAT_COLUMNS)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
         m, d, setup, tire = self.model, self.data, self.setup, self.tire
@@ -630,11 +639,11 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
     est_total = (setup.initial_speed_mps - (v_stop or 0.0)) / (0.9 * G) if v_stop is not None else t_limit
     est_total = min(est_total, t_limit if t_limit is not None else math.inf)
     arr, info = run_loop(model, data, plant, v_stop, t_limit, setup.output_dt_s, est_total, recorder, progress,
-                         None if checkpoint is None else (lambda rows: checkpoint(COLUMNS, rows)))
+                         None if checkpoint is None else (lambda rows: checkpoint(plant.columns, rows)))
     summary = plant.summary(arr, info, time.perf_counter() - wall0, scenario)
     if plant.auto_target_slip is not None:
         summary["abs_target_slip"] = plant.auto_target_slip
-    return VehicleResult(COLUMNS, arr, summary, element)
+    return VehicleResult(plant.columns, arr, summary, element)
 
 
 def _kinetic(m: mujoco.MjModel, d: mujoco.MjData) -> float:

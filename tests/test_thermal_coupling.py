@@ -158,7 +158,8 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     data["stop"] = {"speed_mps": 24.0, "time_s": 1.0}
     data["abs"]["target_slip"] = 0.03  # skip the auto sweep
     data["thermal"]["enabled"] = True  # from the scenario's 20 C
-    th = run_vehicle(data, SCEN).summary["thermal"]
+    res = run_vehicle(data, SCEN)
+    th = res.summary["thermal"]
     L, work = th["ledger_J"], th["tire_work_J"]
     heat_in = L["friction_to_rubber_J"] + L["friction_to_road_J"] + L["damping_J"]
     assert work["friction_J"] > 100.0
@@ -168,6 +169,11 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     assert th["initial"]["surface_C"] == 20.0 and th["final"]["surface_C"] > 20.0
     assert th["compound"] == "passenger_wide"  # the scenario's "passenger" is tabulated at 60-100 C only
     assert set(th["final"]) >= {"surface_C", "bulk_C", "carcass_C", "gas_C"}
+    # The timeseries carries the temperatures: the surface warms from 20 C, its hottest cell leads it.
+    col = {n: res.rows[:, i] for i, n in enumerate(res.columns)}
+    assert col["surface_C"][0] == pytest.approx(20.0, abs=0.5) and col["surface_C"][-1] > col["surface_C"][0]
+    assert np.all(col["surface_max_C"] >= col["surface_C"])
+    assert col["surface_C"][-1] == pytest.approx(th["final"]["surface_C"], abs=0.5)
 
 
 def _tilted_compound(path, per_K):
