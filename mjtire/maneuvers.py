@@ -99,7 +99,17 @@ from .limits import check_scenario
 from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
 from .slip_target import optimum_slips
-from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
+from .thermal_setup import (
+    DEFAULT_ENABLED,
+    HEAT_COLUMNS,
+    ThermalSetup,
+    check_start,
+    heat_columns,
+    heat_summary,
+    make_heat,
+    thermal_setup,
+    thermal_tire_params,
+)
 from .vehicle import (
     _ABS_KEYS,
     G,
@@ -422,6 +432,8 @@ class Car:
         # Each wheel's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows its tread's surface.
         self.heat = {w: make_heat(self.tires[w].tire, setup.thermal) for w in WHEELS}
         self.heat_initial = {w: h.temperatures_C() if h is not None else None for w, h in self.heat.items()}
+        if setup.thermal.enabled:
+            self.columns = car_columns() + [f"{w}_{c}" for w in WHEELS for c in HEAT_COLUMNS]
 
     # -- drivers ---------------------------------------------------------------
     def _build_drivers(self) -> None:
@@ -710,6 +722,9 @@ class Car:
             b = self.tires.brakes[w]
             out += [sl.slip_ratio, math.degrees(sl.slip_angle_rad), f.fx_N, f.fy_N, f.fz_N, f.mz_Nm, b.torque_Nm,
                     self.drive[w], float(d.qvel[self.spin_dof[w]])]
+        for w in WHEELS:
+            if self.heat[w] is not None:
+                out += heat_columns(self.heat[w])
         return tuple(float(x) for x in out)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:

@@ -51,6 +51,10 @@ DEFAULT_COMPOUND = "passenger_wide"
 """With the heat on, a tire on ISOTHERMAL_COMPOUND runs on this compound (module docstring)."""
 ISOTHERMAL_COMPOUND = "passenger"
 
+HEAT_COLUMNS = ["surface_C", "surface_max_C", "bulk_C", "carcass_C"]
+"""A run's timeseries columns with the heat on (per wheel on a car): the tread ring's mean and hottest
+surface, its mean bulk, the carcass (C)."""
+
 _PARAM_FIELDS = {f.name: f for f in dataclasses.fields(ThermalParams)}
 _KEYS = {"enabled", "initial_C", "air_C", "road_C", "step_s", "compound"} | set(_PARAM_FIELDS)
 
@@ -188,3 +192,9 @@ def heat_summary(heat: TireHeat | None, initial: dict[str, float] | None, tire=N
         out["tire_work_J"] = {"friction_J": tire.energy.friction_J - work0[0],
                               "body_damping_J": tire.energy.body_damping_J - work0[1]}
     return out
+
+
+def heat_columns(heat: TireHeat) -> tuple[float, ...]:
+    """The HEAT_COLUMNS of a tire's heat now (C)."""
+    T = heat.temperatures_C()
+    return tuple(T[k] for k in HEAT_COLUMNS)

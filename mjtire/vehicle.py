@@ -89,14 +89,22 @@ from .scenario import (
     tire_params,
 )
 from .surfaces import Surface
-from .thermal_setup import DEFAULT_ENABLED, ThermalSetup, check_start, heat_summary, make_heat, thermal_setup, thermal_tire_params
+from .thermal_setup import (
+    DEFAULT_ENABLED,
+    HEAT_COLUMNS,
+    ThermalSetup,
+    check_start,
+    heat_columns,
+    heat_summary,
+    make_heat,
+    thermal_setup,
+    thermal_tire_params,
+)
 from .tire import Tire, TireError
 
 G = 9.80665
 COLUMNS = ["t_s", "v_c_mps", "v_R_mps", "slip", "brake_torque_Nm", "Fx_N", "Fy_N", "Fz_N", "Mz_Nm", "mu_eff",
            "omega_radps", "x_m", "brake_command_Nm", "road_Fx_N"]
-HEAT_COLUMNS = ["surface_C", "surface_max_C", "bulk_C", "carcass_C"]
-"""Appended to COLUMNS with the heat on: the tread ring's mean and hottest surface, its mean bulk, the carcass (C)."""
 LOCKUP_SLIP = 0.5
 CHECKPOINT_S = 2.0
 """Wall-clock seconds between the timeseries checkpoints of `mjtire run`."""
@@ -545,8 +553,7 @@ class QuarterCar(Plant):
                 *(self._temperatures() if self.heat is not None else ()))
 
     def _temperatures(self) -> tuple:
-        T = self.heat.temperatures_C()
-        return tuple(T[k] for k in HEAT_COLUMNS)
+        return heat_columns(self.heat)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
         m, d, setup, tire = self.model, self.data, self.setup, self.tire

@@ -268,3 +268,15 @@ def test_quarter_car_results_unchanged_by_the_common_runner(name):
     assert s["stop_time_s"] == pytest.approx(t, rel=0.005)
     assert s["stop_distance_m"] == pytest.approx(x, rel=0.005)
     assert s["mu_eff"] == pytest.approx(mu, rel=0.005)
+
+
+def test_a_car_with_the_heat_on_logs_each_wheels_tread_temperatures():
+    res, col = run("car_abs_100kmh", "thermal.enabled=true", "stop.time_s=0.4", "car.pre_roll_s=0.1",
+                   'abs.target_slip=0.03')
+    th = res.summary["thermal"]
+    for w in ("fl", "fr", "rl", "rr"):
+        surface = col[f"{w}_surface_C"]
+        assert surface[0] == pytest.approx(20.0, abs=0.5)
+        assert surface[-1] == pytest.approx(th[w]["final"]["surface_C"], abs=0.5)
+        assert np.all(col[f"{w}_surface_max_C"] >= surface)
+    assert col["fl_surface_max_C"][-1] > 20.0  # braking warms the front tread
