@@ -595,8 +595,9 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
     """`sliding_speed` against the blend (1 - wp) ta + wp tb of two tables (a
     column's pressure between two of the law's), with kinks ka, kb (the
     blend's kink is at most (1 - wp) ka + wp kb).  The kernels call
-    `sliding_speed` itself for a law independent of pressure (the blend
-    costs a second table's reads).
+    `sliding_speed` itself for a law independent of pressure: the blend
+    costs a second table's reads, and one routine branching on wp inside
+    its Newton loop measured 30 % slower per solve on that path.
     """
     if not (math.isfinite(w_trial) and math.isfinite(c)):
         return -1.0

@@ -126,11 +126,15 @@ def thermal_tire_params(params, setup: ThermalSetup):
     default compound, `setup.compound` instead (module docstring); unchanged with the heat off."""
     if not setup.enabled:
         return params
-    fp = params.friction
+    return dataclasses.replace(params, friction=_heated_friction(params.friction, setup))
+
+
+def _heated_friction(fp, setup: ThermalSetup):
+    """The FrictionParams a tire runs on with the heat on (`thermal_tire_params`)."""
     changes = {"temperature_C": float(setup.initial_C)}
     if not fp.branches_csv and fp.compound == ISOTHERMAL_COMPOUND:
         changes["compound"] = setup.compound
-    return dataclasses.replace(params, friction=dataclasses.replace(fp, **changes))
+    return dataclasses.replace(fp, **changes)
 
 
 def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal") -> None:
@@ -141,9 +145,7 @@ def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal") -
         return
     from .friction import compound_path, load_branches
 
-    fp = friction_params
-    if not fp.branches_csv and fp.compound == ISOTHERMAL_COMPOUND:
-        fp = dataclasses.replace(fp, compound=setup.compound)
+    fp = _heated_friction(friction_params, setup)
     branches = load_branches(fp.branches_csv) if fp.branches_csv else load_branches(compound_path(fp.compound))
     T = branches.temperatures_C
     if len(T) < 2:

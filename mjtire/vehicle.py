@@ -550,10 +550,7 @@ class QuarterCar(Plant):
         return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
                 float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
                 self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road,
-                *(self._temperatures() if self.heat is not None else ()))
-
-    def _temperatures(self) -> tuple:
-        return heat_columns(self.heat)
+                *(heat_columns(self.heat) if self.heat is not None else ()))
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
         m, d, setup, tire = self.model, self.data, self.setup, self.tire
