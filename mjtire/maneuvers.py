@@ -54,7 +54,8 @@ beta = atan2(v_y, v_x) at the CG; a wheel's slip > 0 braking, slip angle >
 Outputs: `timeseries.csv` (`car_columns()`: t_s, x_m, y_m, yaw_rad, v_mps,
 vx_mps, vy_mps, yaw_rate_radps, ax_mps2, ay_mps2, sideslip_deg, steer_deg,
 then per wheel w_slip, w_slip_angle_deg, w_Fx_N, w_Fy_N, w_Fz_N, w_Mz_Nm,
-w_brake_torque_Nm, w_drive_torque_Nm, w_omega_radps; positions of the CG;
+w_brake_torque_Nm, w_drive_torque_Nm, w_omega_radps, and with the heat on
+w_surface_C, w_surface_max_C, w_bulk_C, w_carcass_C; positions of the CG;
 accelerations the mean over each output interval, in the heading frame) and
 `summary.json` (stop_distance_m, stop_time_s, mean_decel_mps2 from the
 brake start, max_lateral_accel_mps2, yaw_rate_steady_radps, the maneuver's
@@ -100,7 +101,6 @@ from .mujoco_element import TireElementError
 from .scenario import MODELS_DIR, ScenarioError, check_keys, number, resolve_path, tire_params
 from .slip_target import optimum_slips
 from .thermal_setup import (
-    DEFAULT_ENABLED,
     HEAT_COLUMNS,
     ThermalSetup,
     check_start,
@@ -147,8 +147,10 @@ def _custom_numeric(model: mujoco.MjModel, name: str, default: float) -> float:
     return float(model.numeric_data[model.numeric_adr[i]]) if i >= 0 else default
 
 
-def car_columns() -> list[str]:
-    return BODY_COLUMNS + [f"{w}_{c}" for w in WHEELS for c in WHEEL_COLUMNS]
+def car_columns(heat: bool = False) -> list[str]:
+    """The car's timeseries columns; with the heat on, each wheel's HEAT_COLUMNS after them."""
+    cols = BODY_COLUMNS + [f"{w}_{c}" for w in WHEELS for c in WHEEL_COLUMNS]
+    return cols + [f"{w}_{c}" for w in WHEELS for c in HEAT_COLUMNS] if heat else cols
 
 
 def _unknown_wheel(where: str, key: str) -> ScenarioError:
@@ -196,7 +198,7 @@ class CarSetup:
     brake: dict
     abs: dict
     threads: int = 1
-    thermal: ThermalSetup = ThermalSetup(enabled=False)
+    thermal: ThermalSetup = ThermalSetup()
 
 
 def _check_number_keys(table: dict, where: str, keys, minimum=None) -> None:
@@ -289,7 +291,7 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
                 raise _unknown_wheel("abs", k) if isinstance(v, dict) else ScenarioError(
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
             check_keys(v, _ABS_KEYS - {"algorithm", "sampling"}, f"abs.{k}")
-    thermal = thermal_setup(data, default_enabled=DEFAULT_ENABLED)
+    thermal = thermal_setup(data)
     for w in WHEELS if thermal.enabled else ():
         check_start(thermal, wheel_tire_params(data.get("tires") or {}, w, base_dir).friction)
     return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads, thermal)
@@ -367,7 +369,7 @@ class Car:
     def __init__(self, model, data, setup: CarSetup, scenario: dict, base_dir: Path):
         self.model, self.data, self.setup = model, data, setup
         m = model
-        self.columns = car_columns()
+        self.columns = car_columns(heat=setup.thermal.enabled)
         tires_tbl = scenario.get("tires") or {}
         params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir), setup.thermal) for w in WHEELS}
         surfaces = scenario_surfaces(scenario, base_dir)
@@ -432,8 +434,6 @@ class Car:
         # Each wheel's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows its tread's surface.
         self.heat = {w: make_heat(self.tires[w].tire, setup.thermal) for w in WHEELS}
         self.heat_initial = {w: h.temperatures_C() if h is not None else None for w, h in self.heat.items()}
-        if setup.thermal.enabled:
-            self.columns = car_columns() + [f"{w}_{c}" for w in WHEELS for c in HEAT_COLUMNS]
 
     # -- drivers ---------------------------------------------------------------
     def _build_drivers(self) -> None:

@@ -1,8 +1,8 @@
 """The scenario's `[thermal]` table: the tire's heat (mjtire.thermal) in vehicle, car and transient runs.
 
     [thermal]
-    enabled = true          # default false (DEFAULT_ENABLED; the module doc says why)
-    initial_C = 20.0        # every node's start, the tread's T0 at t = 0 (default DEFAULT_INITIAL_C)
+    enabled = true          # the default (DEFAULT_ENABLED); false: the isothermal tire at its T0
+    initial_C = 20.0        # every node's start, the tread's T0 at t = 0 (default: the tire's T0)
     air_C = 20.0            # ambient air (default: initial_C)
     road_C = 20.0           # road surface (default: initial_C)
     compound = "passenger_wide"  # what a tire on the default compound runs on with the heat on
@@ -12,18 +12,19 @@
 With the heat on, each tread column's friction law follows the surface
 temperature of its ring cell (`TireHeat.couple`), and summary.json gives
 each wheel's initial and final surface, bulk, carcass and gas temperatures
-and the heat ledger.  The tire's own `temperature_C` is then replaced by
-initial_C (it is only the heat-off T0).  Steady sweeps keep a fixed T0.
-
-Why 20 C: a car that has stood outside starts with its tires at the air's
-temperature; the paper's 80 C is a tire already at operating temperature
-(set initial_C = 80 for that).
+and the heat ledger.  The start defaults to the tire's own T0
+(`[tire] temperature_C`, default 80 C: the paper's tire at operating
+temperature), with air and road at the same temperature, so that a run
+changes the tread's temperature only by the work the tire does; set
+initial_C = 20 for a car that has stood outside, and air_C and road_C for
+the weather.  Steady sweeps keep a fixed T0.
 
 The compound.  The isothermal default `compound = "passenger"` is tabulated,
 and meaningful, at 60-100 C only (its Arrhenius shift makes it glassy below
 ~50 C), so with the heat on a tire on it runs on `thermal.compound`
-(default "passenger_wide": WLF from T_g = -45 C, tabulated at -10..140 C,
-the same mu_max at 80 C on the rectangle sweep; docs/theory.md).  A tire
+(default "passenger_wide": WLF about T_g = -36 C and Arrhenius above
+T_g + 100 K, tabulated at -10..300 C, fitted to the default's 80 C
+branches; docs/theory.md).  A tire
 given another compound or a branches_csv keeps it.  A start, air or road
 temperature outside the branches' range exits 2 naming the key; a tread
 that heats or cools out of it stops the run with `ThermalRangeError`
@@ -40,13 +41,8 @@ from .limits import ScenarioError
 from .scenario import check_keys, number
 from .thermal import ThermalError, ThermalParams, TireHeat
 
-DEFAULT_ENABLED = False
-"""Vehicle, car and transient runs: heat off unless `[thermal] enabled = true`.  On by default it
-would run every shipped stop on `passenger_wide`, whose flat-topped curve (s* 0.16 against 0.05 at
-80 C) and flat spot that grips more as it heats past 200 C make a locked stop shorter than an ABS
-one (README, Known limits); the default stays the isothermal, paper-calibrated `passenger`."""
-DEFAULT_INITIAL_C = 20.0
-"""The start of every node (C) when `[thermal] initial_C` is not given (module docstring)."""
+DEFAULT_ENABLED = True
+"""Vehicle, car and transient runs: the heat on unless `[thermal] enabled = false`."""
 DEFAULT_COMPOUND = "passenger_wide"
 """With the heat on, a tire on ISOTHERMAL_COMPOUND runs on this compound (module docstring)."""
 ISOTHERMAL_COMPOUND = "passenger"
@@ -61,28 +57,29 @@ _KEYS = {"enabled", "initial_C", "air_C", "road_C", "step_s", "compound"} | set(
 
 @dataclass(frozen=True)
 class ThermalSetup:
-    """enabled; initial_C (C); air_C, road_C (C; None: initial_C); step_s (s); compound: what a
-    tire on ISOTHERMAL_COMPOUND runs on; params: the ThermalParams."""
+    """enabled; initial_C (C; None: the tire's T0); air_C, road_C (C; None: the start); step_s (s);
+    compound: what a tire on ISOTHERMAL_COMPOUND runs on; params: the ThermalParams."""
 
-    enabled: bool
-    initial_C: float = DEFAULT_INITIAL_C
+    enabled: bool = DEFAULT_ENABLED
+    initial_C: float | None = None
     air_C: float | None = None
     road_C: float | None = None
     step_s: float = 0.01
     params: ThermalParams = ThermalParams()
     compound: str = DEFAULT_COMPOUND
 
-    @property
-    def start_C(self) -> dict[str, float]:
-        """{'initial_C', 'air_C', 'road_C'}: the three temperatures (C) the run starts from."""
-        return {"initial_C": self.initial_C, "air_C": self.initial_C if self.air_C is None else self.air_C,
-                "road_C": self.initial_C if self.road_C is None else self.road_C}
+    def start_C(self, tire_T0_C: float) -> dict[str, float]:
+        """{'initial_C', 'air_C', 'road_C'}: the three temperatures (C) a tire whose isothermal T0
+        is tire_T0_C starts from."""
+        t0 = tire_T0_C if self.initial_C is None else self.initial_C
+        return {"initial_C": t0, "air_C": t0 if self.air_C is None else self.air_C,
+                "road_C": t0 if self.road_C is None else self.road_C}
 
 
-def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
+def thermal_setup(data: dict[str, Any]) -> ThermalSetup:
     """The `[thermal]` table of a scenario (ScenarioError naming the key on bad input)."""
     tbl = check_keys(data.get("thermal"), _KEYS, "thermal")
-    enabled = tbl.get("enabled", default_enabled)
+    enabled = tbl.get("enabled", DEFAULT_ENABLED)
     if not isinstance(enabled, bool):
         raise ScenarioError("thermal.enabled", f"must be true or false, got {enabled!r}")
     temps = {}
@@ -117,12 +114,12 @@ def thermal_setup(data: dict[str, Any], default_enabled: bool) -> ThermalSetup:
     except ThermalError as exc:
         field, _, problem = str(exc).partition(" ")
         raise ScenarioError(field, problem) from None
-    return ThermalSetup(enabled, temps.get("initial_C", DEFAULT_INITIAL_C), temps.get("air_C"), temps.get("road_C"),
+    return ThermalSetup(enabled, temps.get("initial_C"), temps.get("air_C"), temps.get("road_C"),
                         step, params, compound)
 
 
 def thermal_tire_params(params, setup: ThermalSetup):
-    """The TireParams a run uses: with the heat on, T0 = initial_C and, on the isothermal
+    """The TireParams a run uses: with the heat on, T0 = the start and, on the isothermal
     default compound, `setup.compound` instead (module docstring); unchanged with the heat off."""
     if not setup.enabled:
         return params
@@ -131,7 +128,7 @@ def thermal_tire_params(params, setup: ThermalSetup):
 
 def _heated_friction(fp, setup: ThermalSetup):
     """The FrictionParams a tire runs on with the heat on (`thermal_tire_params`)."""
-    changes = {"temperature_C": float(setup.initial_C)}
+    changes = {"temperature_C": float(setup.start_C(fp.temperature_C)["initial_C"])}
     if not fp.branches_csv and fp.compound == ISOTHERMAL_COMPOUND:
         changes["compound"] = setup.compound
     return dataclasses.replace(fp, **changes)
@@ -151,11 +148,11 @@ def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal") -
     if len(T) < 2:
         raise ScenarioError(f"{prefix}.enabled", "the friction branches must tabulate two or more temperatures (the "
                             "thermal model does not extrapolate a single table with WLF)")
-    _check_range(setup, float(T[0]), float(T[-1]), prefix)
+    _check_range(setup.start_C(fp.temperature_C), float(T[0]), float(T[-1]), prefix)
 
 
-def _check_range(setup: ThermalSetup, lo: float, hi: float, prefix: str = "thermal") -> None:
-    for key, t in setup.start_C.items():
+def _check_range(start_C: dict[str, float], lo: float, hi: float, prefix: str = "thermal") -> None:
+    for key, t in start_C.items():
         if not lo <= t <= hi:
             raise ScenarioError(f"{prefix}.{key}", f"{t:g} C lies outside the friction branches' range {lo:g}..{hi:g} C "
                                 f"(the tire does not extrapolate them)")
@@ -167,12 +164,12 @@ def make_heat(tire, setup: ThermalSetup) -> TireHeat | None:
     of every road surface is a ScenarioError naming the key."""
     if not setup.enabled:
         return None
-    st = setup.start_C
+    st = setup.start_C(tire.params.friction.temperature_C)
     heat = TireHeat.for_tire(tire, setup.params, st["initial_C"], st["air_C"], st["road_C"], setup.step_s)
     try:
         ranges = [law.temperature_range_C() for law in tire.surfaces]
         if all(r is not None for r in ranges):
-            _check_range(setup, max(r[0] for r in ranges), min(r[1] for r in ranges))
+            _check_range(st, max(r[0] for r in ranges), min(r[1] for r in ranges))
         heat.couple(tire)
     except ThermalError as exc:
         field, _, problem = str(exc).partition(": ")

@@ -79,7 +79,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: Path) -> TransientSpec:
     slip = _nodes(tr.get("slip", 0.0), "transient.slip", len(times), -1.0, 1.0)
     ang = _nodes(tr.get("slip_angle_deg", 0.0), "transient.slip_angle_deg", len(times), -80.0, 80.0)
     odt = number(tr.get("output_dt_s", 1e-3), "transient.output_dt_s", 1e-4, 0.1)
-    thermal = thermal_setup(data, default_enabled=True)
+    thermal = thermal_setup(data)
     params = tire_params(data, base_dir)
     check_start(thermal, params.friction)
     params = thermal_tire_params(params, thermal)

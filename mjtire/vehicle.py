@@ -90,7 +90,6 @@ from .scenario import (
 )
 from .surfaces import Surface
 from .thermal_setup import (
-    DEFAULT_ENABLED,
     HEAT_COLUMNS,
     ThermalSetup,
     check_start,
@@ -147,7 +146,7 @@ class VehicleSetup:
     lock_torque_Nm: float
     abs: dict
     brake_mechanism: str = "actuator"
-    thermal: ThermalSetup = ThermalSetup(enabled=False)
+    thermal: ThermalSetup = ThermalSetup()
 
 
 def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
@@ -204,7 +203,7 @@ def resolve(data: dict[str, Any], base_dir: Path) -> VehicleSetup:
     if st is None and sv is None:
         raise ScenarioError("stop", "give speed_mps and/or time_s")
     return VehicleSetup(mjcf, body, hinge, ts, v0, pre, odt, sv, st, mode, bt, lt, ab, mech,
-                        thermal_setup(data, default_enabled=DEFAULT_ENABLED))
+                        thermal_setup(data))
 
 
 def scenario_surfaces(data: dict[str, Any], base_dir: Path) -> dict[str, Surface]:

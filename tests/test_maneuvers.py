@@ -193,7 +193,7 @@ def step_pair():
 
 def test_steady_cornering_ay_is_v_times_yaw_rate_and_loads_carry_the_weight(step_pair):
     (res, c), _ = step_pair
-    assert res.columns == car_columns()
+    assert res.columns == car_columns(heat=True)  # the heat is on by default
     late = c["t_s"] > 2.0
     ay, v, r = c["ay_mps2"][late].mean(), c["vx_mps"][late].mean(), c["yaw_rate_radps"][late].mean()
     assert ay > 1.0 and r > 0  # a left turn: positive yaw rate, lateral acceleration to the left
@@ -222,24 +222,29 @@ def braking_pair():
 
 @pytest.mark.slow
 def test_abs_stop_beats_the_locked_stop_and_not_the_friction_limit():
-    """From 100 km/h (the shipped stops, fast tires).  From 12 m/s the two stops come out equal: the
-    ABS ramps up from zero torque by 200 N m per 30 ms (about 2 m lost) and the locked tire's friction
-    rises as the sliding slows."""
+    """From 100 km/h (the shipped stops, fast tires, the heat on as by default: the locked flat
+    spot heats past 200 C and loses grip).  From 12 m/s the two stops come out equal: the ABS
+    ramps up from zero torque by 200 N m per 30 ms (about 2 m lost) and the locked tire's
+    friction rises as the sliding slows."""
     from mjtire.rig import steady_state
     from mjtire.scenario import tire_params
     from mjtire.tire import Tire
 
-    # The heat off (T0 fixed at 80 C): with it on, the locked flat spot heats to ~260 C, where this
-    # model's friction rises (README, Known limits), and the locked stop comes out shorter.
-    (abs_, _), (lock, _) = run("car_abs_100kmh", "thermal.enabled=false"), run("car_locked_100kmh", "thermal.enabled=false")
+    (abs_, _), (lock, _) = run("car_abs_100kmh"), run("car_locked_100kmh")
     d_abs, d_lock = abs_.summary["stop_distance_m"], lock.summary["stop_distance_m"]
     assert abs_.summary["stop_reason"] == lock.summary["stop_reason"] == "speed"
+    assert abs_.summary["thermal"]["fl"]["compound"] == "passenger_wide"
+    assert lock.summary["thermal"]["fl"]["final"]["surface_max_C"] > 200.0
     assert d_abs < d_lock
-    # No car stops shorter than its tires' best friction allows: mu_max on the rig at the static loads.
-    tire = Tire(tire_params({"tire": {"preset": "passenger", "temperature_C": 80.0, "fidelity": "fast"}}, SCEN))
+    # No car stops shorter than its tires' best friction allows: mu_max on the rig at the static
+    # loads, on the compound the heated tires run on, at their start (the hottest tread stays below
+    # 90 C in the ABS stop, and this compound grips less above 80 C).
+    assert max(abs_.summary["thermal"][w]["final"]["surface_max_C"] for w in WHEELS) < 90.0
+    tire = Tire(tire_params({"tire": {"preset": "passenger", "temperature_C": 80.0, "fidelity": "fast"},
+                             "friction": {"compound": "passenger_wide"}}, SCEN))
     loads = abs_.summary["car"]["static_wheel_loads_N"]
     mu_max = max(steady_state(tire, 10.0, s, 0.0, load, fresh=True).mu_x
-                 for load in (loads["fl"], loads["rl"]) for s in (0.02, 0.025, 0.03, 0.04, 0.06))
+                 for load in (loads["fl"], loads["rl"]) for s in (0.02, 0.03, 0.04, 0.06, 0.08, 0.1, 0.13))
     v0 = abs_.summary["brake_start_speed_mps"]
     assert d_abs >= v0 ** 2 / (2 * mu_max * G)
 
@@ -271,7 +276,7 @@ def test_quarter_car_results_unchanged_by_the_common_runner(name):
 
 
 def test_a_car_with_the_heat_on_logs_each_wheels_tread_temperatures():
-    res, col = run("car_abs_100kmh", "thermal.enabled=true", "stop.time_s=0.4", "car.pre_roll_s=0.1",
+    res, col = run("car_abs_100kmh", "thermal.initial_C=20", "stop.time_s=0.4", "car.pre_roll_s=0.1",
                    'abs.target_slip=0.03')
     th = res.summary["thermal"]
     for w in ("fl", "fr", "rl", "rr"):

@@ -157,7 +157,7 @@ def test_quarter_car_heat_balances_the_tires_work_and_reports_its_temperatures()
     data["vehicle"]["pre_roll_s"] = 0.05
     data["stop"] = {"speed_mps": 24.0, "time_s": 1.0}
     data["abs"]["target_slip"] = 0.03  # skip the auto sweep
-    data["thermal"]["enabled"] = True  # from the scenario's 20 C
+    data["thermal"]["initial_C"] = 20.0  # the heat is on by default; from 20 C
     res = run_vehicle(data, SCEN)
     th = res.summary["thermal"]
     L, work = th["ledger_J"], th["tire_work_J"]

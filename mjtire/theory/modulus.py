@@ -28,6 +28,7 @@ from ..io import read_numeric_columns
 __all__ = [
     "WLFShift",
     "ArrheniusShift",
+    "WLFArrheniusShift",
     "PronyModulus",
     "TabulatedModulus",
     "ModulusTable",
@@ -79,6 +80,42 @@ class ArrheniusShift:
 
 
 @dataclass(frozen=True)
+class WLFArrheniusShift:
+    """WLF about ``T_ref_C`` (the glass transition) up to ``T_cross_C``, Arrhenius above.
+
+    WLF holds from T_g to roughly T_g + 50..100 K (Ferry, Viscoelastic Properties of
+    Polymers, 3rd ed., ch. 11); far above it WLF flattens towards ``log10 a_T = -C1``,
+    while a filled rubber's shift goes on with an apparent activation energy.  Above
+    ``T_cross_C`` the shift is Arrhenius with the activation energy that keeps it and
+    its slope continuous there: ``Ea / (R ln 10) = C1 C2 T_x^2 / (C2 + T_x - T_ref)^2``
+    (T_x in K).  ``C1`` dimensionless, ``C2_K`` in K.
+    """
+
+    T_ref_C: float
+    T_cross_C: float
+    C1: float = 17.44
+    C2_K: float = 51.6
+
+    def validate(self) -> None:
+        WLFShift(self.T_ref_C, self.C1, self.C2_K).validate()
+        if not (self.T_cross_C > self.T_ref_C):
+            raise ValueError("T_cross_C: must lie above T_ref_C (the glass transition)")
+
+    @property
+    def Ea_J_per_mol(self) -> float:
+        """The activation energy above T_cross_C (J/mol)."""
+        dx, TxK = self.T_cross_C - self.T_ref_C, self.T_cross_C + 273.15
+        return float(self.C1 * self.C2_K * TxK ** 2 / (self.C2_K + dx) ** 2 * R_GAS * np.log(10.0))
+
+    def log10_aT(self, T_C) -> np.ndarray:
+        T = np.asarray(T_C, float)
+        wlf = WLFShift(self.T_ref_C, self.C1, self.C2_K)
+        TxK = self.T_cross_C + 273.15
+        hot = wlf.log10_aT(self.T_cross_C) + self.Ea_J_per_mol / (R_GAS * np.log(10.0)) * (1.0 / (T + 273.15) - 1.0 / TxK)
+        return np.where(T <= self.T_cross_C, wlf.log10_aT(T), hot)
+
+
+@dataclass(frozen=True)
 class ModulusTable:
     """E' and E'' (Pa) at ``T_ref`` on a uniform log10(omega) grid:
     ``log10 omega_k = lw0 + k * dlw``, omega in rad/s."""
@@ -116,7 +153,7 @@ class PronyModulus(_MasterCurve):
     E_inf_Pa: float
     E_i_Pa: tuple
     tau_i_s: tuple
-    shift: WLFShift | ArrheniusShift
+    shift: WLFShift | ArrheniusShift | WLFArrheniusShift
 
     def validate(self) -> None:
         if not (self.E_inf_Pa >= 0):
@@ -154,7 +191,7 @@ class TabulatedModulus(_MasterCurve):
     omega_rad_s: tuple
     E_storage_Pa: tuple
     E_loss_Pa: tuple
-    shift: WLFShift | ArrheniusShift
+    shift: WLFShift | ArrheniusShift | WLFArrheniusShift
 
     def validate(self) -> None:
         w = np.asarray(self.omega_rad_s, float)

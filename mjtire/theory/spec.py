@@ -8,6 +8,7 @@ Sections (SI units; temperatures in C)::
                   alpha_glass, alpha_tail, log10_tau_max) | "prony" (E_inf_Pa, E_i_Pa, tau_i_s)
                   | "dma" (path: omega [rad/s], E' [Pa], E'' [Pa] at T_ref)
     [compound.shift]    kind = "wlf" (T_ref_C, C1, C2_K) | "arrhenius" (T_ref_C, Ea_J_per_mol)
+                        | "wlf_arrhenius" (T_ref_C, T_cross_C, C1, C2_K)
     [compound.thermal]  rho_kg_m3, cv_J_kgK, Dth_m2_s (optional)
     [conditions]  temperatures_C (list), pressure_Pa, [pressures_Pa (list: branches over
                   the nominal pressure, written with a p_Pa column)], v_min_mps, v_max_mps, n_v, [nu]
@@ -150,8 +151,13 @@ def parse_spec(data: dict, base_dir: str = ".") -> BranchSpec:
     elif skind == "arrhenius":
         shift = _wrap("compound.shift", lambda: _mod.ArrheniusShift(_num(sh, "T_ref_C", "compound.shift"),
                                                                     _num(sh, "Ea_J_per_mol", "compound.shift")))
+    elif skind == "wlf_arrhenius":
+        shift = _wrap("compound.shift", lambda: _mod.WLFArrheniusShift(_num(sh, "T_ref_C", "compound.shift"),
+                                                                       _num(sh, "T_cross_C", "compound.shift"),
+                                                                       _num(sh, "C1", "compound.shift", 17.44),
+                                                                       _num(sh, "C2_K", "compound.shift", 51.6)))
     else:
-        raise SpecError("compound.shift.kind", f"unknown kind {skind!r} (wlf, arrhenius)")
+        raise SpecError("compound.shift.kind", f"unknown kind {skind!r} (wlf, arrhenius, wlf_arrhenius)")
     ckind = comp.get("kind", "prony_spectrum")
     w = "compound"
     if ckind == "prony_spectrum":
