@@ -235,3 +235,44 @@ def test_shipped_csv_matches_contract():
     assert 0.01 < v[np.argmax(hot)] < 0.1 and 1.0 < hot.max() < 1.2  # MODEL.md: ~1.1 near 0.03 m/s
     low = v < 1e-3
     assert np.allclose(hot[low], cold[low], rtol=0.02)
+
+
+def test_wlf_arrhenius_shift_is_wlf_below_the_crossover_and_smooth_across_it():
+    """WLFArrheniusShift: WLF up to T_cross, then Arrhenius with the activation energy that keeps
+    value and slope continuous (one-sided differences agree to the step's order), steeper there
+    than WLF, which flattens towards -C1."""
+    from mjtire.theory.modulus import WLFArrheniusShift
+
+    s, wlf = WLFArrheniusShift(-36.4, 63.6), WLFShift(-36.4)
+    T = np.array([-30.0, 0.0, 63.6])
+    assert np.allclose(s.log10_aT(T), wlf.log10_aT(T), rtol=0, atol=1e-12)
+    h, x = 1e-3, 63.6
+    left = (s.log10_aT(x) - s.log10_aT(x - h)) / h
+    right = (s.log10_aT(x + h) - s.log10_aT(x)) / h
+    assert right == pytest.approx(left, rel=1e-3)
+    assert s.log10_aT(x + 1e-6) == pytest.approx(s.log10_aT(x), abs=1e-6)
+    # Arrhenius: ln a_T linear in 1/T above the crossover, with Ea / R as its slope
+    TK = np.array([100.0, 200.0, 300.0]) + 273.15
+    slope = np.diff(s.log10_aT(TK - 273.15) * math.log(10.0)) / np.diff(1.0 / TK)
+    assert np.allclose(slope, s.Ea_J_per_mol / 8.314462618, rtol=1e-9)
+    assert s.log10_aT(250.0) < wlf.log10_aT(250.0) - 1.0  # WLF nearly stops shifting there (-C1 = -17.44)
+    with pytest.raises(ValueError, match="T_cross_C"):
+        WLFArrheniusShift(20.0, 10.0).validate()
+
+
+def test_the_heat_models_compound_grips_less_as_its_tread_overheats():
+    """passenger_wide (the heat model's compound, WLF-Arrhenius): at the sliding speeds of a
+    locked wheel its hot branch falls as the tread heats past the tire's 80 C, so a flat spot
+    at 250 C grips less than the tire did cold; below 80 C the rubber nears its glass
+    transition at those frequencies."""
+    from mjtire.friction import compound_path
+
+    b = load_branches(compound_path("passenger_wide"))
+    assert b.temperatures_C[0] == -10.0 and b.temperatures_C[-1] == 300.0
+    lv = np.log10([1.0, 3.0, 10.0])
+
+    def hot(T):
+        k = int(np.argmin(abs(b.temperatures_C - T)))
+        return np.interp(lv, b.log10_v, b.mu_hot[k])
+    assert np.all(np.diff([hot(T) for T in (80.0, 140.0, 200.0, 250.0, 300.0)], axis=0)[1:] < 0)
+    assert np.all(hot(250.0) < 0.8 * hot(80.0))
