@@ -276,3 +276,27 @@ def test_the_heat_models_compound_grips_less_as_its_tread_overheats():
         return np.interp(lv, b.log10_v, b.mu_hot[k])
     assert np.all(np.diff([hot(T) for T in (80.0, 140.0, 200.0, 250.0, 300.0)], axis=0)[1:] < 0)
     assert np.all(hot(250.0) < 0.8 * hot(80.0))
+
+
+def test_passenger_wide_is_what_its_spec_gives(tmp_path):
+    """The shipped heat-model compound comes from scenarios/theory_passenger_wide.toml (its
+    "wlf_arrhenius" shift): two of its temperatures recomputed with the spec's own numerics."""
+    from mjtire.friction import compound_path
+
+    spec = open(os.path.join(ROOT, "scenarios", "theory_passenger_wide.toml")).read()
+    start = spec.index("temperatures_C = [")
+    spec = spec[:start] + "temperatures_C = [20.0, 250.0]" + spec[spec.index("]", start) + 1:]
+    p, out = tmp_path / "s.toml", tmp_path / "b.csv"
+    p.write_text(spec)
+    assert branches_main(str(p), str(out)) == 0
+    mine, shipped = _rows(load_branches(out)), _rows(load_branches(compound_path("passenger_wide")))
+    shipped = shipped[np.isin(shipped[:, 0], (20.0, 250.0))]
+    assert np.allclose(mine, shipped, rtol=1e-6, atol=1e-9)
+
+
+def test_branches_cli_refuses_a_crossover_below_the_glass_transition(tmp_path, capsys):
+    spec = open(os.path.join(ROOT, "scenarios", "theory_passenger_wide.toml")).read()
+    p = tmp_path / "bad.toml"
+    p.write_text(spec.replace("T_cross_C = 63.6", "T_cross_C = -40.0"))
+    assert branches_main(str(p), str(tmp_path / "b.csv")) == 2
+    assert capsys.readouterr().err.startswith("error: compound.shift.T_cross_C: must lie above")
