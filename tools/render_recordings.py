@@ -32,10 +32,10 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 SHOT = Path(os.environ.get("RERUN_SHOT", REPO.parent / "shared" / "tools" / "rerun-shot" / "shoot.sh"))
 
-#: name -> (verb, scenario, extra arguments).  The quarter car's ABS shot runs with the heat on
-#: (off by default) so that it shows the tread-temperature views too.
+#: name -> (verb, scenario, extra arguments).  Vehicle runs have the heat on (the default), so
+#: their shots show the tread-temperature views too.
 RECORDINGS = {
-    "abs": ("run", "abs_known_slip.toml", ["--set", "thermal.enabled=true"]),
+    "abs": ("run", "abs_known_slip.toml", []),
     "sweep": ("sweep", "shape_rectangle.toml", ["--jobs", "1"]),
     "sweep_snapshots": ("sweep", "snapshots.toml", ["--jobs", "1"]),
     "car_abs": ("run", "car_abs_100kmh.toml", []),
