@@ -19,7 +19,9 @@ one or more background temperatures T0, loaded from a CSV file:
   column means friction independent of pressure, exactly as before.
 
 At a temperature between blocks the branches are interpolated linearly in T
-(at fixed log10 v); outside them, or with a single block, they are shifted
+(at fixed log10 v); outside them the law refuses (ParameterError on
+friction.temperature_C: several blocks carry their compound's own shift, and a
+generic one beyond them would invent friction).  A single block is shifted
 with WLF, log10 a_T = -C1 (T - T_ref) / (C2 + T - T_ref), so mu(v, T) =
 mu(v a_T, T_ref).  Below the table's lowest speed mu falls linearly to zero
 at v = 0 (rubber friction is viscous there), above it it is held constant.
@@ -86,7 +88,7 @@ class Branches:
     D_m: float | None = None
     T_ref_C: float | None = None
     wlf_C1: float | None = None
-    """WLF constants for temperatures outside the tables (None: the placeholder's)."""
+    """WLF constants that shift a one-temperature table to others (None: the placeholder's)."""
     wlf_C2: float | None = None
     source: str = ""
     pressures_Pa: np.ndarray | None = None
@@ -96,7 +98,13 @@ class Branches:
         """(mu_cold, mu_hot) on `log10_v` at background temperature T_C: (nv,),
         or (nP, nv) with pressures."""
         T = self.temperatures_C
-        if len(T) > 1 and T[0] <= T_C <= T[-1]:
+        if len(T) > 1 and not T[0] <= T_C <= T[-1]:
+            # Tables over temperature carry their own shift; a generic one beyond them would
+            # invent friction (the default compound at 20 C by WLF: glassy by its own shift).
+            raise ParameterError("friction.temperature_C", f"{T_C:g} C lies outside the friction branches' "
+                                 f"range {T[0]:g}..{T[-1]:g} C (the tire does not extrapolate them; compound "
+                                 f"passenger_wide is tabulated at -10..300 C)")
+        if len(T) > 1:
             k = min(int(np.searchsorted(T, T_C, side="right")) - 1, len(T) - 2)
             w = (T_C - T[k]) / (T[k + 1] - T[k])
             return ((1 - w) * self.mu_cold[k] + w * self.mu_cold[k + 1],

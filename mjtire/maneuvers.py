@@ -164,8 +164,9 @@ def _deep_merge(a: dict, b: dict) -> dict:
     return out
 
 
-def wheel_tire_params(tires: dict, wheel: str, base_dir: Path):
-    """TireParams of one wheel: [tires] merged with [tires.<wheel>] (errors name the scenario key)."""
+def wheel_tire_params(tires: dict, wheel: str, base_dir: Path, check_temperature: bool = True):
+    """TireParams of one wheel: [tires] merged with [tires.<wheel>] (errors name the scenario key;
+    check_temperature as in `scenario.tire_params`)."""
     base = {k: v for k, v in tires.items() if k not in WHEELS}
     merged = _deep_merge(base, tires.get(wheel) or {})
     prefix = f"tires.{wheel}." if wheel in tires else "tires."
@@ -174,7 +175,7 @@ def wheel_tire_params(tires: dict, wheel: str, base_dir: Path):
         if k in merged:
             sc[k] = merged[k]
     try:
-        return tire_params(sc, base_dir)
+        return tire_params(sc, base_dir, check_temperature)
     except ScenarioError as exc:
         f = exc.field
         f = f[len("tire."):] if f.startswith("tire.") else f
@@ -292,8 +293,10 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
                     f"abs.{k}", f"unknown key (known: {', '.join(sorted(_ABS_KEYS))})")
             check_keys(v, _ABS_KEYS - {"algorithm", "sampling"}, f"abs.{k}")
     thermal = thermal_setup(data)
-    for w in WHEELS if thermal.enabled else ():
-        check_start(thermal, wheel_tire_params(data.get("tires") or {}, w, base_dir).friction)
+    tires = data.get("tires") or {}
+    for w in WHEELS:
+        check_start(thermal, wheel_tire_params(tires, w, base_dir, check_temperature=False).friction,
+                    temperature_key=f"tires.{w}.temperature_C" if w in tires else "tires.temperature_C")
     return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads, thermal)
 
 
@@ -371,7 +374,8 @@ class Car:
         m = model
         self.columns = car_columns(heat=setup.thermal.enabled)
         tires_tbl = scenario.get("tires") or {}
-        params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir), setup.thermal) for w in WHEELS}
+        params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir, check_temperature=False),
+                                         setup.thermal) for w in WHEELS}
         surfaces = scenario_surfaces(scenario, base_dir)
         try:
             self.tires = attach(model, data, [Wheel(setup.wheel_bodies[w], params=params[w], name=w) for w in WHEELS],

@@ -114,8 +114,10 @@ def resolve_path(value: str, base_dir: Path, field: str, search: Path | None = N
     raise ScenarioError(field, f"no such file: {value}")
 
 
-def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
-    """TireParams from the scenario's [tire], [footprint] and [friction] tables."""
+def tire_params(data: dict[str, Any], base_dir: Path, check_temperature: bool = True) -> TireParams:
+    """TireParams from the scenario's [tire], [footprint] and [friction] tables.  A T0 outside the
+    friction branches' temperatures is a ScenarioError on tire.temperature_C unless
+    check_temperature is False (a run with the heat on: `thermal_setup.check_start` checks it)."""
     tire = dict(check_keys(data.get("tire"), {"preset", "size", "inflation_Pa", "fidelity", "temperature_C", "dt_s",
                                               "body_substeps", "lattice", "tread", "radial_stiffness_N_per_m",
                                               "radial_damping_Ns_per_m"}, "tire"))
@@ -173,7 +175,13 @@ def tire_params(data: dict[str, Any], base_dir: Path) -> TireParams:
     from .footprint import footprint_geometry
     from .friction import FrictionLaw
 
-    FrictionLaw.from_params(params.friction)
+    try:
+        FrictionLaw.from_params(params.friction)
+    except ParameterError as exc:
+        if exc.field != "friction.temperature_C":
+            raise
+        if check_temperature:
+            raise ScenarioError("tire.temperature_C", exc.problem) from None
     footprint_geometry(params.footprint, params.lattice)
     check_footprint_width(params)
     check_mesh(params)

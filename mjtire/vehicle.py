@@ -616,7 +616,7 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         return result
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
-    params = thermal_tire_params(tire_params(scenario, base_dir), setup.thermal)
+    params = thermal_tire_params(tire_params(scenario, base_dir, check_temperature=False), setup.thermal)
     surfaces = scenario_surfaces(scenario, base_dir)
     wall0 = time.perf_counter()
     model, data = load_model(setup.mjcf, setup.timestep_s)
@@ -694,7 +694,7 @@ def run_main(args) -> int:
         resolve_car(data, path.parent)
     else:
         setup = resolve(data, path.parent)
-        check_start(setup.thermal, tire_params(data, path.parent).friction)
+        check_start(setup.thermal, tire_params(data, path.parent, check_temperature=False).friction)
         scenario_surfaces(data, path.parent)
     check_output_dir(args.out, "--out")
     if getattr(args, "rrd", None):

@@ -174,11 +174,11 @@ def test_circle_inside_the_turning_radius_cannot_start(tmp_path, capsys):
 
 
 def test_wheel_override_reaches_that_wheel_only():
-    data = apply_overrides(load_toml(SCEN / "car_step_steer.toml"), ['tires.rr.temperature_C=20.0'])
+    data = apply_overrides(load_toml(SCEN / "car_step_steer.toml"), ['tires.rr.temperature_C=90.0'])
     from mjtire.maneuvers import wheel_tire_params
 
     fl, rr = (wheel_tire_params(data["tires"], w, SCEN) for w in ("fl", "rr"))
-    assert fl.friction.temperature_C == 80.0 and rr.friction.temperature_C == 20.0
+    assert fl.friction.temperature_C == 80.0 and rr.friction.temperature_C == 90.0
 
 
 # -- physics -------------------------------------------------------------------
