@@ -125,8 +125,8 @@ LIMITS: tuple[Limit, ...] = (
       for k in ("release_decel_mps2", "hold_decel_mps2")),
     # -- the tire's heat (mjtire.thermal_setup) ----------------------------------
     Limit("thermal.initial_C", -60.0, 250.0, "C", "default: the tire's friction.temperature_C; it (and air_C, "
-          "road_C) must also lie within the friction branches' temperatures (-10..300 C for passenger_wide, the heat's default compound), "
-          "checked against the tire"),
+          "road_C) must also lie within the friction branches' temperatures (-10..300 C for passenger_wide, "
+          "the heat's default compound), checked against the tire"),
     Limit("thermal.air_C", -60.0, 150.0, "C", "ambient air on Earth, or a heated test cell"),
     Limit("thermal.road_C", -60.0, 150.0, "C", "road surfaces from ice to sun-baked asphalt"),
     Limit("thermal.step_s", 1e-4, 0.1, "s", "the thermal step: the ring's footprint heat is a 10 ms mean"),
