@@ -708,14 +708,20 @@ def run_sweep(spec: SweepSpec, out_dir: str | Path, jobs: int | None = None, res
 
 
 def _mp_context():
-    """'spawn' (fresh workers: no threads or numba state inherited); 'fork' where
-    spawn cannot re-import the main script (python - < script, python -c)."""
+    """'fork' on Linux while this process runs no other thread: the workers start with the
+    parent's imports (numpy, numba, scipy, mujoco: about a second of every worker's start).
+    Otherwise 'spawn', since a fork copies the locks other threads hold (a Rerun recorder's,
+    a caller's), except where spawn cannot re-import the main script (python - < script,
+    python -c)."""
     import multiprocessing
+    import threading
 
-    main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if path and not os.path.exists(path) and "fork" in multiprocessing.get_all_start_methods():
-        return multiprocessing.get_context("fork")
+    if "fork" in multiprocessing.get_all_start_methods():
+        main = sys.modules.get("__main__")
+        path = getattr(main, "__file__", None)
+        alone = sys.platform.startswith("linux") and threading.active_count() == 1
+        if alone or (path and not os.path.exists(path)):
+            return multiprocessing.get_context("fork")
     return multiprocessing.get_context("spawn")
 
 

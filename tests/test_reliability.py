@@ -148,9 +148,9 @@ def test_sweep_bits_do_not_depend_on_jobs_or_kills(tmp_path, reference):
 def test_sweep_workers_die_with_their_parent(tmp_path, sig):
     out = tmp_path / "out"
     proc = cli("sweep", scenario(tmp_path, SLOW), "--out", out, "--jobs", "2")
-    workers = wait_for(lambda: len(descendants(proc.pid)) >= 3 and descendants(proc.pid), 120,
-                       "two workers and the resource tracker")
+    wait_for(lambda: len(descendants(proc.pid)) >= 2, 120, "two workers")  # (spawned: and the resource tracker)
     wait_for(lambda: journal_points(out) >= 1, 120, "a first point")  # then the workers are mid-point
+    workers = descendants(proc.pid)
     t0 = time.monotonic()
     os.kill(proc.pid, sig)
     _, err = proc.communicate(timeout=20)  # EOF on the pipes: no worker holds them open
