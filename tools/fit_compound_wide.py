@@ -47,7 +47,7 @@ def build(x):
 
 
 def tan_delta_peak_10Hz_C(m) -> float:
-    T = np.arange(-60.0, 40.0, 0.5)
+    T = np.arange(-70.0, 40.0, 0.5)
     E = np.array([complex(np.ravel(m.E(2 * np.pi * 10.0, t))[0]) for t in T])
     return float(T[np.argmax(E.imag / E.real)])
 
@@ -64,7 +64,7 @@ def main() -> None:
     def cost(x):
         lEr, lEk, ltk, ag, at, tail, lEg, Tg = x
         if not (5.5 < lEr < lEk < 8.8 and 0.1 < ag < 1.0 and 0.05 < at < 0.6 and 2 < tail < 25
-                and 9.0 <= lEg <= np.log10(3e9) and -55.0 <= Tg <= -15.0):
+                and 9.0 <= lEg <= 9.477 and -55.0 <= Tg <= -15.0):  # E_glassy <= 3 GPa
             return 1e3
         m = build(x)
         th = FrictionTheory(spec.roughness, m, spec.pressure_Pa, spec.nu, spec.thermal, n_q=60, n_phi=8, D_m=D)
