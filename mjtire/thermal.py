@@ -338,7 +338,8 @@ class TireHeat:
         ranges = [law.temperature_range_C() for law in tire.surfaces]
         if any(r is None or r[1] <= r[0] for r in ranges):
             raise ThermalError("thermal.enabled: the friction branches must tabulate two or more temperatures "
-                               "(the thermal model does not extrapolate a single table with WLF)")
+                               "(the thermal model does not extrapolate a single table with WLF); set [thermal] "
+                               "enabled = false to run at a fixed T0")
         lo, hi = max(r[0] for r in ranges), min(r[1] for r in ranges)
         n = int(math.floor((hi - lo) / step_C + 1e-9))
         self.temperature_range_C = (lo, hi)

@@ -157,7 +157,8 @@ def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal",
     T = branches.temperatures_C
     if len(T) < 2:
         raise ScenarioError(f"{prefix}.enabled", "the friction branches must tabulate two or more temperatures (the "
-                            "thermal model does not extrapolate a single table with WLF)")
+                            "thermal model does not extrapolate a single table with WLF); set [thermal] "
+                            "enabled = false to run at a fixed T0")
     _check_range(setup.start_C(fp.temperature_C), float(T[0]), float(T[-1]), prefix)
 
 

@@ -41,6 +41,7 @@ def make_fixtures(d: Path) -> dict[str, str]:
     (d / "u16t.toml").write_bytes((SCEN / "theory_passenger.toml").read_text().encode("utf-16"))
     (d / "u16.csv").write_bytes("T_C,v_mps,mu_cold,mu_hot\n80,0.01,0.5,0.5\n80,1,0.6,0.5\n".encode("utf-16"))
     (d / "onerow.csv").write_text("T_C,v_mps,mu_cold,mu_hot\n80,0.01,0.5,0.5\n")
+    (d / "onetemp.csv").write_text("# D_m = 0.008\nT_C,v_mps,mu_cold,mu_hot\n80,0.01,0.5,0.5\n80,1,0.6,0.5\n")
     (d / "empty").write_text("")
     (d / "hdrmap.csv").write_text("x_m,y_m,p_Pa\n")
     qc = d / "vspin"
@@ -60,6 +61,7 @@ def make_fixtures(d: Path) -> dict[str, str]:
             "$W": str(wet), "$OUT": str(d / "out"), "$DIR": str(d / "dir"), "$FILE": str(d / "file.txt"),
             "$BINRES": str(d / "binres"), "$BIN": str(d / "binary"), "$U16CSV": str(d / "u16.csv"),
             "$U16T": str(d / "u16t.toml"), "$U16": str(d / "u16.toml"), "$ONEROW": str(d / "onerow.csv"),
+            "$ONETEMP": str(d / "onetemp.csv"),
             "$EMPTY": str(d / "empty"), "$HDRMAP": str(d / "hdrmap.csv"), "$VSPIN": str(qc / "scene.xml"),
             "$RES": str(d / "res"), "$Q": QUICK_SWEEP, "$R": QUICK_RUN}
 
