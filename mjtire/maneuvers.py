@@ -295,8 +295,7 @@ def resolve_car(data: dict[str, Any], base_dir: Path) -> CarSetup:
     thermal = thermal_setup(data)
     tires = data.get("tires") or {}
     for w in WHEELS:
-        check_start(thermal, wheel_tire_params(tires, w, base_dir, check_temperature=False).friction,
-                    temperature_key=f"tires.{w}.temperature_C" if w in tires else "tires.temperature_C")
+        check_start(thermal, wheel_tire_params(tires, w, base_dir, check_temperature=not thermal.enabled).friction)
     return CarSetup(mjcf, ts, wb, v0, pre, odt, sv, st, steer, speed, brake, ab, threads, thermal)
 
 
@@ -374,7 +373,7 @@ class Car:
         m = model
         self.columns = car_columns(heat=setup.thermal.enabled)
         tires_tbl = scenario.get("tires") or {}
-        params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir, check_temperature=False),
+        params = {w: thermal_tire_params(wheel_tire_params(tires_tbl, w, base_dir, not setup.thermal.enabled),
                                          setup.thermal) for w in WHEELS}
         surfaces = scenario_surfaces(scenario, base_dir)
         try:

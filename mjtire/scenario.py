@@ -117,7 +117,8 @@ def resolve_path(value: str, base_dir: Path, field: str, search: Path | None = N
 def tire_params(data: dict[str, Any], base_dir: Path, check_temperature: bool = True) -> TireParams:
     """TireParams from the scenario's [tire], [footprint] and [friction] tables.  A T0 outside the
     friction branches' temperatures is a ScenarioError on tire.temperature_C unless
-    check_temperature is False (a run with the heat on: `thermal_setup.check_start` checks it)."""
+    check_temperature is False (a run with the heat on: the tire then starts from
+    [thermal] initial_C on its compound, which `thermal_setup.check_start` checks)."""
     tire = dict(check_keys(data.get("tire"), {"preset", "size", "inflation_Pa", "fidelity", "temperature_C", "dt_s",
                                               "body_substeps", "lattice", "tread", "radial_stiffness_N_per_m",
                                               "radial_damping_Ns_per_m"}, "tire"))

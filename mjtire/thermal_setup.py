@@ -38,7 +38,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from .limits import ScenarioError
-from .params import ParameterError
 from .scenario import check_keys, number
 from .thermal import ThermalError, ThermalParams, TireHeat
 
@@ -135,22 +134,14 @@ def _heated_friction(fp, setup: ThermalSetup):
     return dataclasses.replace(fp, **changes)
 
 
-def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal",
-                temperature_key: str = "tire.temperature_C") -> None:
+def check_start(setup: ThermalSetup, friction_params, prefix: str = "thermal") -> None:
     """With the heat on, the start, air and road temperatures must lie within the branches'
     temperatures of the compound the tire will run on (`thermal_tire_params`; ScenarioError
-    on `prefix`.initial_C, .air_C or .road_C, naming the temperature and the range); with it
-    off, the tire's T0 (ScenarioError on `temperature_key`)."""
-    from .friction import FrictionLaw, compound_path, load_branches
-
+    on `prefix`.initial_C, .air_C or .road_C, naming the temperature and the range).  With
+    it off, `scenario.tire_params` checks the tire's T0."""
     if not setup.enabled:
-        try:
-            FrictionLaw.from_params(friction_params)
-        except ParameterError as exc:
-            if exc.field != "friction.temperature_C":
-                raise
-            raise ScenarioError(temperature_key, exc.problem) from None
         return
+    from .friction import compound_path, load_branches
 
     fp = _heated_friction(friction_params, setup)
     branches = load_branches(fp.branches_csv) if fp.branches_csv else load_branches(compound_path(fp.compound))

@@ -80,7 +80,7 @@ def spec_from_dict(data: dict[str, Any], base_dir: Path) -> TransientSpec:
     ang = _nodes(tr.get("slip_angle_deg", 0.0), "transient.slip_angle_deg", len(times), -80.0, 80.0)
     odt = number(tr.get("output_dt_s", 1e-3), "transient.output_dt_s", 1e-4, 0.1)
     thermal = thermal_setup(data)
-    params = tire_params(data, base_dir, check_temperature=False)
+    params = tire_params(data, base_dir, check_temperature=not thermal.enabled)
     check_start(thermal, params.friction)
     params = thermal_tire_params(params, thermal)
     return TransientSpec(params, v, load, times, slip, tuple(math.radians(a) for a in ang), odt, thermal,

@@ -457,11 +457,10 @@ class QuarterCar(Plant):
         # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
         self.heat = make_heat(self.tire, setup.thermal)
         self.heat_initial = self.heat.temperatures_C() if self.heat is not None else None
-        if self.heat is not None:
-            self.columns = COLUMNS + HEAT_COLUMNS
-        if self.heat is not None:  # the recorder draws the ring and the footprint's temperatures
+        if self.heat is not None:  # the recorder draws the ring and the footprint's temperatures too
             from .recording_heat import WithHeat
 
+            self.columns = COLUMNS + HEAT_COLUMNS
             self.recorded_element = WithHeat(element, self.heat)
 
     def initial_state(self) -> None:
@@ -616,7 +615,8 @@ def run_vehicle(scenario: dict[str, Any], base_dir: str | Path = ".", recorder=N
         return result
     base_dir = Path(base_dir)
     setup = resolve(scenario, base_dir)
-    params = thermal_tire_params(tire_params(scenario, base_dir, check_temperature=False), setup.thermal)
+    params = thermal_tire_params(tire_params(scenario, base_dir, check_temperature=not setup.thermal.enabled),
+                                 setup.thermal)
     surfaces = scenario_surfaces(scenario, base_dir)
     wall0 = time.perf_counter()
     model, data = load_model(setup.mjcf, setup.timestep_s)
@@ -694,7 +694,7 @@ def run_main(args) -> int:
         resolve_car(data, path.parent)
     else:
         setup = resolve(data, path.parent)
-        check_start(setup.thermal, tire_params(data, path.parent, check_temperature=False).friction)
+        check_start(setup.thermal, tire_params(data, path.parent, check_temperature=not setup.thermal.enabled).friction)
         scenario_surfaces(data, path.parent)
     check_output_dir(args.out, "--out")
     if getattr(args, "rrd", None):
