@@ -40,7 +40,7 @@ def _names(views):
 
 @pytest.fixture(scope="module")
 def quarter_car(tmp_path_factory):
-    return _run(tmp_path_factory.mktemp("qc"), "run", "abs_known_slip.toml", "stop.time_s=0.15", "thermal.enabled=true")
+    return _run(tmp_path_factory.mktemp("qc"), "run", "abs_known_slip.toml", "stop.time_s=0.15")
 
 
 def test_quarter_car_recording_shows_what_it_holds(quarter_car):
@@ -116,7 +116,7 @@ def test_cornering_sweep_keeps_mu_y_and_mz(tmp_path):
 
 @pytest.mark.slow
 def test_car_recording_shows_the_car_and_four_footprints(tmp_path):
-    rrd = _run(tmp_path, "run", "car_abs_100kmh.toml", "stop.time_s=0.3", "car.pre_roll_s=0.1", "thermal.enabled=true")
+    rrd = _run(tmp_path, "run", "car_abs_100kmh.toml", "stop.time_s=0.3", "car.pre_roll_s=0.1")
     assert check_recording(rrd) == []
     views, timeline, _ = blueprint_views(rrd)
     by = _names(views)
