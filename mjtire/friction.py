@@ -494,41 +494,43 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
     return cold_weight * mu_branch(v, 0, table, lv0, dlv) + (1.0 - cold_weight) * mu_branch(v, 1, table, lv0, dlv)
 
 
-@njit
-def mu_and_slope(z, cold_weight, table, lv0, dlv):
-    """(mu, d mu / d ln v) at v = exp(z) > 0, for the Newton solve in ln v."""
-    n = table.shape[1]
+@njit(inline="always")
+def mu_and_slope(z, cold_weight, tables, t, lv0, dlv):
+    """(mu, d mu / d ln v) of table t of the stack `tables` at v = exp(z) > 0,
+    for the Newton solve in ln v."""
+    n = tables.shape[2]
     x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
-        mu0 = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
+        mu0 = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
         m = mu0 * math.exp(z - lv0 * _LN10)
         return m, m
     if x >= n - 1:
-        return cold_weight * table[0, n - 1] + (1.0 - cold_weight) * table[1, n - 1], 0.0
+        return cold_weight * tables[t, 0, n - 1] + (1.0 - cold_weight) * tables[t, 1, n - 1], 0.0
     i = int(x)
     w = x - i
-    c0 = cold_weight * table[0, i] + (1.0 - cold_weight) * table[1, i]
-    c1 = cold_weight * table[0, i + 1] + (1.0 - cold_weight) * table[1, i + 1]
+    c0 = cold_weight * tables[t, 0, i] + (1.0 - cold_weight) * tables[t, 1, i]
+    c1 = cold_weight * tables[t, 0, i + 1] + (1.0 - cold_weight) * tables[t, 1, i + 1]
     return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
 
 
-@njit
-def mu_and_slope_p(z, wac, wah, wbc, wbh, ta, tb, lv0, dlv):
-    """`mu_and_slope` of the blend of two tables' branches, mu = wac cold_a + wah hot_a + wbc cold_b +
-    wbh hot_b (the cold weight and the pressure blend folded into four weights)."""
-    n = ta.shape[1]
+@njit(inline="always")
+def mu_and_slope_p(z, wac, wah, wbc, wbh, tables, ta, tb, lv0, dlv):
+    """`mu_and_slope` of the blend of tables ta and tb of the stack, mu = wac cold_a + wah hot_a +
+    wbc cold_b + wbh hot_b (the cold weight and the pressure blend folded into four weights)."""
+    n = tables.shape[2]
     x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
-        mu0 = wac * ta[0, 0] + wah * ta[1, 0] + wbc * tb[0, 0] + wbh * tb[1, 0]
+        mu0 = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
         m = mu0 * math.exp(z - lv0 * _LN10)
         return m, m
     if x >= n - 1:
         k = n - 1
-        return wac * ta[0, k] + wah * ta[1, k] + wbc * tb[0, k] + wbh * tb[1, k], 0.0
+        return wac * tables[ta, 0, k] + wah * tables[ta, 1, k] + wbc * tables[tb, 0, k] + wbh * tables[tb, 1, k], 0.0
     i = int(x)
     w = x - i
-    c0 = wac * ta[0, i] + wah * ta[1, i] + wbc * tb[0, i] + wbh * tb[1, i]
-    c1 = wac * ta[0, i + 1] + wah * ta[1, i + 1] + wbc * tb[0, i + 1] + wbh * tb[1, i + 1]
+    c0 = wac * tables[ta, 0, i] + wah * tables[ta, 1, i] + wbc * tables[tb, 0, i] + wbh * tables[tb, 1, i]
+    c1 = (wac * tables[ta, 0, i + 1] + wah * tables[ta, 1, i + 1] + wbc * tables[tb, 0, i + 1]
+          + wbh * tables[tb, 1, i + 1])
     return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
 
 
@@ -536,15 +538,25 @@ _LN10 = math.log(10.0)
 _INV_LN10 = 1.0 / _LN10
 
 
+@njit(inline="always")
+def _exp_near_zero(d):
+    """e^d for |d| below a table cell (ln 10 dlog10v ~ 0.03): four terms of its series."""
+    return 1.0 + d * (1.0 + d * (0.5 + d * (1.0 / 6.0)))
+
+
 # Residual tolerance of the implicit friction solve, relative to the trial
 # speed: the friction force comes out to ~1e-5, far below the tables' accuracy.
 SLIDING_TOL = 1e-5
 
 
-@njit
-def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
-    """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0.
+@njit(inline="always")
+def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
+    """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0,
+    mu being table t of the stack `tables` (n, 2, n_v), kinks[t] its kinks.
 
+    The table is indexed in place rather than passed as a slice: a slice is a
+    new array whose reference count costs two atomic operations, which cost
+    the kernels 10 % of their time when made for every column and step.
     w_trial is the speed the element would have without friction this step
     and c = N * compliance / dt converts friction coefficient to speed.  The
     root lies in (0, w_trial].  Below the table (sticking) mu is linear in
@@ -556,7 +568,9 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
     nu e^|dz| dz^2 / 2 (the curvature of nu = e^z; mu is linear in z within
     a cell) plus c kink[cell] |dz| (`FrictionLaw.kink`: the change of
     d mu / d ln v at the cell's ends), is below that is taken without
-    evaluating again.  Returns -1.0 if the inputs are not finite.
+    evaluating again.  The bracket's upper end ln w_trial is taken only if
+    a bisection needs it; until then a Newton step whose nu passes w_trial
+    is refused.  Returns -1.0 if the inputs are not finite.
     """
     if not (math.isfinite(w_trial) and math.isfinite(c)):
         return -1.0
@@ -566,17 +580,21 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
         return w_trial
     lo = lv0 * _LN10
     v_min = math.exp(lo)
-    mu_min = cold_weight * table[0, 0] + (1.0 - cold_weight) * table[1, 0]
+    mu_min = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
-    hi = math.log(w_trial)
-    z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
+    if v_min < guess < w_trial:
+        z, nu = math.log(guess), guess
+        hi = math.inf  # ln w_trial, taken only if a bisection needs it
+    else:
+        hi = math.log(w_trial)
+        z = 0.5 * (lo + hi)
+        nu = math.exp(z)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
-    n_cells = table.shape[1] - 1
+    n_cells = tables.shape[2] - 1
     for _ in range(50):
-        nu = math.exp(z)
-        mu, dmu = mu_and_slope(z, cold_weight, table, lv0, dlv)
+        mu, dmu = mu_and_slope(z, cold_weight, tables, t, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu
@@ -586,23 +604,33 @@ def sliding_speed(w_trial, c, cold_weight, table, lv0, dlv, kink, guess):
             lo = z
         df = nu + c * dmu
         newton = df > 0.0 and lo < z - f / df < hi
-        z_new = z - f / df if newton else 0.5 * (lo + hi)
-        dz = abs(z_new - z)
+        if newton:
+            z_new = z - f / df
+            dz = abs(z_new - z)
+            # Within a cell, e^dz by its series (relative error < 3e-8, far below SLIDING_TOL).
+            nu_new = nu * _exp_near_zero(z_new - z) if dz < cell else math.exp(z_new)
+            newton = nu_new < w_trial  # else past the root's bound, ln w_trial
+        if not newton:
+            if hi == math.inf:
+                hi = math.log(w_trial)
+            z_new = 0.5 * (lo + hi)
+            dz = abs(z_new - z)
+            nu_new = math.exp(z_new)
         if dz < 1e-12 or hi - lo < 1e-12:
-            return math.exp(z_new)
+            return nu_new
         if newton and dz < cell:
             i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
-            if dz * (0.5 * nu * math.exp(dz) * dz + c * kink[i]) < tol:
-                return math.exp(z_new)
-        z = z_new
-    return math.exp(z)
+            if dz * (0.5 * nu * (1.0 + dz * (1.0 + dz)) * dz + c * kinks[t, i]) < tol:  # 1 + dz + dz^2 >= e^dz
+                return nu_new
+        z, nu = z_new, nu_new
+    return nu
 
 
-@njit
-def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess):
-    """`sliding_speed` against the blend (1 - wp) ta + wp tb of two tables (a
-    column's pressure between two of the law's), with kinks ka, kb (the
-    blend's kink is at most (1 - wp) ka + wp kb).  The kernels call
+@njit(inline="always")
+def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks, guess):
+    """`sliding_speed` against the blend (1 - wp) ta + wp tb of tables ta and tb
+    of the stack (a column's pressure between two of the law's); the
+    blend's kink is at most (1 - wp) kinks[ta] + wp kinks[tb].  The kernels call
     `sliding_speed` itself for a law independent of pressure: the blend
     costs a second table's reads, and one routine branching on wp inside
     its Newton loop measured 30 % slower per solve on that path.
@@ -617,17 +645,21 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
     v_min = math.exp(lo)
     wac, wah = cold_weight * (1.0 - wp), (1.0 - cold_weight) * (1.0 - wp)
     wbc, wbh = cold_weight * wp, (1.0 - cold_weight) * wp
-    mu_min = wac * ta[0, 0] + wah * ta[1, 0] + wbc * tb[0, 0] + wbh * tb[1, 0]
+    mu_min = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
-    hi = math.log(w_trial)
-    z = math.log(guess) if v_min < guess < w_trial else 0.5 * (lo + hi)
+    if v_min < guess < w_trial:
+        z, nu = math.log(guess), guess
+        hi = math.inf  # ln w_trial, taken only if a bisection needs it
+    else:
+        hi = math.log(w_trial)
+        z = 0.5 * (lo + hi)
+        nu = math.exp(z)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
-    n_cells = ta.shape[1] - 1
+    n_cells = tables.shape[2] - 1
     for _ in range(50):
-        nu = math.exp(z)
-        mu, dmu = mu_and_slope_p(z, wac, wah, wbc, wbh, ta, tb, lv0, dlv)
+        mu, dmu = mu_and_slope_p(z, wac, wah, wbc, wbh, tables, ta, tb, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu
@@ -637,14 +669,24 @@ def sliding_speed_p(w_trial, c, cold_weight, ta, tb, wp, lv0, dlv, ka, kb, guess
             lo = z
         df = nu + c * dmu
         newton = df > 0.0 and lo < z - f / df < hi
-        z_new = z - f / df if newton else 0.5 * (lo + hi)
-        dz = abs(z_new - z)
+        if newton:
+            z_new = z - f / df
+            dz = abs(z_new - z)
+            # Within a cell, e^dz by its series (relative error < 3e-8, far below SLIDING_TOL).
+            nu_new = nu * _exp_near_zero(z_new - z) if dz < cell else math.exp(z_new)
+            newton = nu_new < w_trial  # else past the root's bound, ln w_trial
+        if not newton:
+            if hi == math.inf:
+                hi = math.log(w_trial)
+            z_new = 0.5 * (lo + hi)
+            dz = abs(z_new - z)
+            nu_new = math.exp(z_new)
         if dz < 1e-12 or hi - lo < 1e-12:
-            return math.exp(z_new)
+            return nu_new
         if newton and dz < cell:
             i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
-            kink = (1.0 - wp) * ka[i] + wp * kb[i]
-            if dz * (0.5 * nu * math.exp(dz) * dz + c * kink) < tol:
-                return math.exp(z_new)
-        z = z_new
-    return math.exp(z)
+            kink = (1.0 - wp) * kinks[ta, i] + wp * kinks[tb, i]
+            if dz * (0.5 * nu * (1.0 + dz * (1.0 + dz)) * dz + c * kink) < tol:  # 1 + dz + dz^2 >= e^dz
+                return nu_new
+        z, nu = z_new, nu_new
+    return nu

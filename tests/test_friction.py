@@ -59,14 +59,15 @@ def test_friction_vanishes_linearly_at_standstill(law):
 @pytest.mark.parametrize("w", [1e-9, 1e-4, 0.05, 1.0, 30.0])
 @pytest.mark.parametrize("c", [1e-3, 0.5, 5.0])
 def test_implicit_sliding_speed_solves_its_equation(law, w, c):
-    nu = sliding_speed(w, c, 0.4, law.table, law.log10v_min, law.dlog10v, law.kink, 0.0)
+    nu = sliding_speed(w, c, 0.4, law.table[None], 0, law.log10v_min, law.dlog10v, law.kink[None], 0.0)
     assert 0.0 <= nu <= w
     mu = 0.4 * law.mu(nu, 0.0) + 0.6 * law.mu(nu, np.inf)
     assert abs(nu + c * mu - w) <= SLIDING_TOL * w
 
 
 def test_sliding_speed_flags_non_finite_input(law):
-    assert sliding_speed(math.nan, 1.0, 0.5, law.table, law.log10v_min, law.dlog10v, law.kink, 0.0) == -1.0
+    assert sliding_speed(math.nan, 1.0, 0.5, law.table[None], 0, law.log10v_min, law.dlog10v, law.kink[None],
+                         0.0) == -1.0
 
 
 def test_csv_round_trip_and_temperature_interpolation(tmp_path):

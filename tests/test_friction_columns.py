@@ -9,7 +9,7 @@ with r the distance slid since the block entered the footprint.  The
 reference evaluates the law from the law's table with numpy (not the
 kernel's lookup), and the tire takes one tread step per body step, so that
 two consecutive snapshots hold each column's state before and after one
-friction solve.  The kernel (BDF2, `mjtire.lattice.kernels.tread_run`)
+friction solve.  The kernel (BDF2, `mjtire.lattice.kernels.tread_step`)
 evaluates the cold weight at the step's end, the slid distance's
 trapezoidal step with a guessed speed, r_prev + h (nu_prev + g) / 2 (g the
 speed extrapolated linearly in ln nu from the last two steps, held within

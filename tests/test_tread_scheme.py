@@ -1,6 +1,6 @@
 """Order of the tread column's time scheme, on cases with a known answer.
 
-`kernels.tread_run` drives one tread column: its top slice on a body
+`kernels.tread_step` drives one tread column: its top slice on a body
 block whose motion is prescribed, its bottom slice on the road or free.
 The references are independent of the kernel: the column's linear ODE
 solved by scipy to 1e-11, or a damped oscillator's closed form.  BDF2
@@ -45,6 +45,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
     s_ub, s_vb, s_f, s_sch = np.zeros((2, 1)), np.zeros((2, 1)), np.zeros((2, 1)), np.zeros(1, np.int64)
     s_u, s_g, out = np.zeros((2, ns, 1)), np.zeros((2, ns, 1)), np.zeros(K.OUT_SIZE)
     att_i0, att_w = np.zeros(1, np.int64), np.zeros(1)
+    rows, y_rows = np.zeros(1, np.int64), np.zeros(1)
     steps = int(round(t_end / dt))
     times, top, bottom, friction = (np.zeros(steps) for _ in range(4))
     for n in range(steps):
@@ -52,12 +53,12 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
         bu[0, :, 0], bv[0, :, 0] = base(t)
         f_tread.fill(0.0)
         load[0, 0] = load_N
-        err = K.tread_run(0, 0, 1, 0, n + 1, 0.0, 1, dt, 1, bu, bv, f_tread, tu, tv, tu1, tv1,
-                          r, nu, nu1, last, contact, load, stress, layout.mass, layout.k, layout.c, layout.beta, layout.sub,
-                          layout.fac_c, layout.fac_inv, layout.green, att_i0, att_w, 0, 0.0, 1.0,
-                          tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, 1, 0.0, 1.0, -1.0, 0.5,
-                          layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
-                          s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
+        err = K.tread_step(0, 1, 0, 1, n + 1, 0.0, 1, dt, 1, bu, bv, f_tread, tu, tv, tu1, tv1,
+                           r, nu, nu1, last, contact, load, stress, layout.mass, layout.k, layout.c, layout.beta,
+                           layout.sub, layout.fac_c, layout.fac_inv, layout.green, att_i0, att_w, rows, y_rows, 1.0,
+                           tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, 1, 0.0, 1.0, -1.0, 0.5,
+                           layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
+                           s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
         assert err == -1
         times[n], top[n] = t, f_tread[0, 0, 0]
         bottom[n], friction[n] = tu[0, 0, ns - 1, 0], stress[0, 0, 0] * layout.area_m2

@@ -105,8 +105,8 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
             out[i, j] = s
 
 
-@njit
-def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
+@njit(inline="always")
+def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profiles, row):
     """Normal-load weight of a tread column at x_col (m) in a row [c - a, c + a].
 
     A column carries load while at least half of it is on the road, so that
@@ -122,7 +122,7 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
     if hi - lo < 0.5 * min(pitch, 2.0 * a_row):
         return 0.0
     xi = (0.5 * (lo + hi) - c_row_m) / a_row
-    npf = profile.shape[0]
+    npf = profiles.shape[1]
     g = (xi + 1.0) * 0.5 * (npf - 1)
     k = int(g)
     if k >= npf - 1:
@@ -130,10 +130,10 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profile):
     if k < 0:
         k = 0
     w = g - k
-    return (hi - lo) * cover * ((1.0 - w) * profile[k] + w * profile[k + 1])
+    return (hi - lo) * cover * ((1.0 - w) * profiles[row, k] + w * profiles[row, k + 1])
 
 
-@njit
+@njit(inline="always")
 def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows):
     """Columns kk_from..kk_to that were integrated in the previous step but have
     left the window rejoin the body: their momentum relative to it goes to the
@@ -162,7 +162,7 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
                 f_tread[d, i1, jb] += w1 * p / hb
 
 
-@njit
+@njit(inline="always")
 def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g):
     """Column k's unconstrained backward-Euler step (scheme 1) into s_u[d, :, q],
     with s_g[d, :, q] = u_n / h so that v = u / h - s_g as for BDF2."""
@@ -186,14 +186,17 @@ def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub
 
 
 @njit
-def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
+def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
               bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
               t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
-              att_i0, att_w, jb, y_row, scale,
+              att_i0, att_w, tread_rows, row_y, scale,
               tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx, pitch, dx, area,
               v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
               s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
-    """One tread step for the n consecutive columns ka.. of tread row jt.
+    """One tread step for the n_win columns of the window in every tread row,
+    from column kk_lo (k_start = kk_lo mod Nc; the first `first` of them lie
+    before the wrap to k = 0).  One call for all rows: a call's array
+    arguments cost two atomic reference counts each.
 
     BDF2 for each column with the body's motion as boundary: with
     beta = 3 / (2 h) and g(x) = (4 x_n - x_(n-1)) / (2 h), the new velocity
@@ -213,173 +216,182 @@ def tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
     pressure, its load over its area, between the two nearest tables
     (linear in ln p, r0 too); n_p = 1 is the pressure-independent law.
     nd = 1 integrates x only (straight running: the lateral state stays
-    exactly zero).  Returns -1, or the column whose friction solve saw
-    non-finite input.
+    exactly zero).  Returns -1, or row * Nc + column of the column whose
+    friction solve saw non-finite input.
     """
     nx = bu.shape[1]
     ns = tu.shape[2]
     beta = t_beta[0]
     half_inv_h = 0.5 / h
-    # Body motion at each column's attachment, fresh columns, loads, schemes.
-    for q in range(n):
-        k = ka + q
-        i0 = att_i0[k]
-        i1 = i0 + 1 if i0 + 1 < nx else 0
-        w1 = att_w[k]
-        w0 = 1.0 - w1
-        for d in range(nd):
-            s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
-            s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
-        if last[jt, k] != step - 1:
-            # Fresh column: at rest on the body, unstressed, moving with it
-            # for the two steps of history BDF2 needs.
+    nt, nc = tu.shape[1], tu.shape[3]
+    for jt in range(nt):
+        jb = tread_rows[jt]
+        y_row = row_y[jt]
+        for seg in range(2):
+            # Runs of consecutive columns: the window may wrap around k = 0.
+            ka = k_start if seg == 0 else 0
+            n = first if seg == 0 else n_win - first
+            if n <= 0:
+                continue
+            kk0 = kk_lo if seg == 0 else kk_lo + first
+            # Body motion at each column's attachment, fresh columns, loads, schemes.
+            for q in range(n):
+                k = ka + q
+                i0 = att_i0[k]
+                i1 = i0 + 1 if i0 + 1 < nx else 0
+                w1 = att_w[k]
+                w0 = 1.0 - w1
+                for d in range(nd):
+                    s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
+                    s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                if last[jt, k] != step - 1:
+                    # Fresh column: at rest on the body, unstressed, moving with it
+                    # for the two steps of history BDF2 needs.
+                    for d in range(nd):
+                        vb = s_vb[d, q]
+                        ub = s_ub[d, q] - vb * h
+                        for l in range(ns):
+                            tu[d, jt, l, k] = ub
+                            tu1[d, jt, l, k] = ub - vb * h
+                            tv[d, jt, l, k] = vb
+                            tv1[d, jt, l, k] = vb
+                    contact[jt, k] = 0
+                last[jt, k] = step
+                nload = load[jt, k] * scale
+                load[jt, k] = nload
+                now = 1 if nload > 0.0 else 0
+                s_sch[q] = 1 if now != contact[jt, k] else 0
+                if now == 1 and contact[jt, k] == 0:
+                    r[jt, k] = 0.0  # a block entering the footprint starts cold
+                    nu_prev[jt, k] = 0.0
+                    nu_prev2[jt, k] = 0.0
+                contact[jt, k] = now
+            # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
             for d in range(nd):
-                vb = s_vb[d, q]
-                ub = s_ub[d, q] - vb * h
+                a_in = a_slip_x if d == 0 else a_slip_y
                 for l in range(ns):
-                    tu[d, jt, l, k] = ub
-                    tu1[d, jt, l, k] = ub - vb * h
-                    tv[d, jt, l, k] = vb
-                    tv1[d, jt, l, k] = vb
-            contact[jt, k] = 0
-        last[jt, k] = step
-        nload = load[jt, k] * scale
-        load[jt, k] = nload
-        now = 1 if nload > 0.0 else 0
-        s_sch[q] = 1 if now != contact[jt, k] else 0
-        if now == 1 and contact[jt, k] == 0:
-            r[jt, k] = 0.0  # a block entering the footprint starts cold
-            nu_prev[jt, k] = 0.0
-            nu_prev2[jt, k] = 0.0
-        contact[jt, k] = now
-    # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
-    for d in range(nd):
-        a_in = a_slip_x if d == 0 else a_slip_y
-        for l in range(ns):
+                    for q in range(n):
+                        k = ka + q
+                        s_g[d, l, q] = (4.0 * tu[d, jt, l, k] - tu1[d, jt, l, k]) * half_inv_h
+                for l in range(ns):
+                    ml = t_mass[l]
+                    cl = t_c[l]
+                    cl1 = t_c[l + 1] if l + 1 < ns else 0.0
+                    lb = l + 1 if l + 1 < ns else l
+                    la = l - 1 if l > 0 else l
+                    sub_l = t_sub[0, l]
+                    inv_l = t_fac_inv[0, l]
+                    for q in range(n):
+                        k = ka + q
+                        g = s_g[d, l, q]
+                        gv = (4.0 * tv[d, jt, l, k] - tv1[d, jt, l, k]) * half_inv_h
+                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - s_g[d, lb, q])
+                        if l == 0:
+                            rhs += cl * g + t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
+                            s_u[d, 0, q] = rhs * inv_l
+                        else:
+                            rhs += cl * (g - s_g[d, la, q])
+                            s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
+                for l in range(ns - 2, -1, -1):
+                    fc = t_fac_c[0, l]
+                    for q in range(n):
+                        s_u[d, l, q] -= fc * s_u[d, l + 1, q]
+                for q in range(n):
+                    if s_sch[q] == 1:
+                        column_restart(d, jt, ka + q, q, h, a_in, s_ub[d, q], s_vb[d, q], tu, tv,
+                                       t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
+            # Friction on the bottom slices in contact.
             for q in range(n):
                 k = ka + q
-                s_g[d, l, q] = (4.0 * tu[d, jt, l, k] - tu1[d, jt, l, k]) * half_inv_h
-        for l in range(ns):
-            ml = t_mass[l]
-            cl = t_c[l]
-            cl1 = t_c[l + 1] if l + 1 < ns else 0.0
-            lb = l + 1 if l + 1 < ns else l
-            la = l - 1 if l > 0 else l
-            sub_l = t_sub[0, l]
-            inv_l = t_fac_inv[0, l]
-            for q in range(n):
-                k = ka + q
-                g = s_g[d, l, q]
-                gv = (4.0 * tv[d, jt, l, k] - tv1[d, jt, l, k]) * half_inv_h
-                rhs = ml * (beta * g + gv - a_in) + cl1 * (g - s_g[d, lb, q])
-                if l == 0:
-                    rhs += cl * g + t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
-                    s_u[d, 0, q] = rhs * inv_l
-                else:
-                    rhs += cl * (g - s_g[d, la, q])
-                    s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
-        for l in range(ns - 2, -1, -1):
-            fc = t_fac_c[0, l]
-            for q in range(n):
-                s_u[d, l, q] -= fc * s_u[d, l + 1, q]
-        for q in range(n):
-            if s_sch[q] == 1:
-                column_restart(d, jt, ka + q, q, h, a_in, s_ub[d, q], s_vb[d, q], tu, tv,
-                               t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
-    # Friction on the bottom slices in contact.
-    for q in range(n):
-        k = ka + q
-        fx = 0.0
-        fy = 0.0
-        nload = load[jt, k]
-        if nload > 0.0:
-            bq = t_beta[s_sch[q]]
-            comp = bq * green[s_sch[q], ns - 1]  # bottom speed per unit bottom force
-            x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
-            w_tx = v_slip_x - omega_n * y_row + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
-            w_ty = v_slip_y + omega_n * x_col + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
-            wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
-            nu0 = nu_prev[jt, k]
-            # The road under the column: the surface of its nearest probe.
-            sid = 0
-            if tables.shape[0] > n_p:
-                ip = int(round((x_col - probe_x0) * probe_inv_dx))
-                sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
-            # The law at the column's pressure: tables ia and ib = ia + 1 blended by wp.
-            if n_p == 1:
-                ia, ib, wp = sid, sid, 0.0
-                r0 = r0s[sid]
-            else:
-                ip, wp = pressure_node(math.log(nload / area), lnp0, dlnp, n_p)
-                ia = sid * n_p + ip
-                ib = ia + 1
-                r0 = (1.0 - wp) * r0s[ia] + wp * r0s[ib]
-            # Guess: nu extrapolated linearly in ln nu from the last two steps.
-            nu1 = nu_prev2[jt, k]
-            guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
-            if not (0.25 * nu0 < guess < 4.0 * nu0):
-                guess = nu0
-            # Cold weight at the step's end: the slid distance's trapezoidal
-            # step with the guessed speed.  (Predicting it with the previous
-            # step's speed alone, r + h nu0, cost the tread step its order
-            # where columns break loose: the peak's mean mu moved 0.67 % per
-            # halving against 0.06 % with this; tests/test_convergence.py.)
-            cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
-            if n_p == 1:
-                nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], guess)
-            else:
-                nu = sliding_speed_p(wt, comp * nload, cw, tables[ia], tables[ib], wp, lv0, dlv, kinks[ia], kinks[ib],
-                                     guess)
-            if s_sch[q] == 1 and nu > 0.0:
-                # Entering: no previous speed to predict with; once more with this one.
-                cw = math.exp(-(r[jt, k] + h * nu) / r0)
-                if n_p == 1:
-                    nu = sliding_speed(wt, comp * nload, cw, tables[ia], lv0, dlv, kinks[ia], nu)
-                else:
-                    nu = sliding_speed_p(wt, comp * nload, cw, tables[ia], tables[ib], wp, lv0, dlv, kinks[ia],
-                                         kinks[ib], nu)
-            if nu < 0.0:
-                return k
-            if wt > 0.0:
-                # From nu + comp mu N = wt: no second mu lookup.
-                fmag = (wt - nu) / comp
-                fx = -fmag * w_tx / wt
-                fy = -fmag * w_ty / wt
-                out[OUT_FRICTION_WORK] += fmag * nu * h
-            # Slid distance: trapezoidal, or backward Euler with the step's scheme.
-            r[jt, k] += h * nu if s_sch[q] == 1 else 0.5 * h * (nu0 + nu)
-            nu_prev2[jt, k] = nu0
-            nu_prev[jt, k] = nu
-            out[OUT_CONTACT_COLUMNS] += 1.0
-            if nu > 1e-3:
-                out[OUT_SLIDING_FRACTION] += 1.0
-            out[OUT_ROAD_X] += fx
-            out[OUT_ROAD_Y] += fy
-            out[OUT_MZ] += x_col * fy - y_row * fx
-        s_f[0, q] = fx
-        s_f[1, q] = fy
-        stress[0, jt, k] = fx / area
-        stress[1, jt, k] = fy / area
-    # Final state, history shift, and the top springs' reaction on the body.
-    for d in range(nd):
-        for l in range(ns):
-            for q in range(n):
-                k = ka + q
-                sch = s_sch[q]
-                u1 = s_u[d, l, q] + s_f[d, q] * green[sch, l]
-                v1 = t_beta[sch] * u1 - s_g[d, l, q]
-                tu1[d, jt, l, k] = tu[d, jt, l, k]
-                tv1[d, jt, l, k] = tv[d, jt, l, k]
-                tu[d, jt, l, k] = u1
-                tv[d, jt, l, k] = v1
-        for q in range(n):
-            k = ka + q
-            ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
-            i0 = att_i0[k]
-            i1 = i0 + 1 if i0 + 1 < nx else 0
-            w1 = att_w[k]
-            f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
-            f_tread[d, i1, jb] += w1 * ftop / body_substeps
+                fx = 0.0
+                fy = 0.0
+                nload = load[jt, k]
+                if nload > 0.0:
+                    bq = t_beta[s_sch[q]]
+                    comp = bq * green[s_sch[q], ns - 1]  # bottom speed per unit bottom force
+                    x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
+                    w_tx = v_slip_x - omega_n * y_row + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
+                    w_ty = v_slip_y + omega_n * x_col + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
+                    wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
+                    nu0 = nu_prev[jt, k]
+                    # The road under the column: the surface of its nearest probe.
+                    sid = 0
+                    if tables.shape[0] > n_p:
+                        ip = int(round((x_col - probe_x0) * probe_inv_dx))
+                        sid = surface[jt, min(max(ip, 0), surface.shape[1] - 1)]
+                    # The law at the column's pressure: tables ia and ib = ia + 1 blended by wp.
+                    if n_p == 1:
+                        ia, ib, wp = sid, sid, 0.0
+                        r0 = r0s[sid]
+                    else:
+                        ip, wp = pressure_node(math.log(nload / area), lnp0, dlnp, n_p)
+                        ia = sid * n_p + ip
+                        ib = ia + 1
+                        r0 = (1.0 - wp) * r0s[ia] + wp * r0s[ib]
+                    # Guess: nu extrapolated linearly in ln nu from the last two steps.
+                    nu1 = nu_prev2[jt, k]
+                    guess = nu0 * nu0 / nu1 if nu1 > 0.0 else nu0
+                    if not (0.25 * nu0 < guess < 4.0 * nu0):
+                        guess = nu0
+                    # Cold weight at the step's end: the slid distance's trapezoidal
+                    # step with the guessed speed.  (Predicting it with the previous
+                    # step's speed alone, r + h nu0, cost the tread step its order
+                    # where columns break loose: the peak's mean mu moved 0.67 % per
+                    # halving against 0.06 % with this; tests/test_convergence.py.)
+                    cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
+                    if n_p == 1:
+                        nu = sliding_speed(wt, comp * nload, cw, tables, ia, lv0, dlv, kinks, guess)
+                    else:
+                        nu = sliding_speed_p(wt, comp * nload, cw, tables, ia, ib, wp, lv0, dlv, kinks, guess)
+                    if s_sch[q] == 1 and nu > 0.0:
+                        # Entering: no previous speed to predict with; once more with this one.
+                        cw = math.exp(-(r[jt, k] + h * nu) / r0)
+                        if n_p == 1:
+                            nu = sliding_speed(wt, comp * nload, cw, tables, ia, lv0, dlv, kinks, nu)
+                        else:
+                            nu = sliding_speed_p(wt, comp * nload, cw, tables, ia, ib, wp, lv0, dlv, kinks, nu)
+                    if nu < 0.0:
+                        return jt * nc + k
+                    if wt > 0.0:
+                        # From nu + comp mu N = wt: no second mu lookup.
+                        fmag = (wt - nu) / comp
+                        fx = -fmag * w_tx / wt
+                        fy = -fmag * w_ty / wt
+                        out[OUT_FRICTION_WORK] += fmag * nu * h
+                    # Slid distance: trapezoidal, or backward Euler with the step's scheme.
+                    r[jt, k] += h * nu if s_sch[q] == 1 else 0.5 * h * (nu0 + nu)
+                    nu_prev2[jt, k] = nu0
+                    nu_prev[jt, k] = nu
+                    out[OUT_CONTACT_COLUMNS] += 1.0
+                    if nu > 1e-3:
+                        out[OUT_SLIDING_FRACTION] += 1.0
+                    out[OUT_ROAD_X] += fx
+                    out[OUT_ROAD_Y] += fy
+                    out[OUT_MZ] += x_col * fy - y_row * fx
+                s_f[0, q] = fx
+                s_f[1, q] = fy
+                stress[0, jt, k] = fx / area
+                stress[1, jt, k] = fy / area
+            # Final state, history shift, and the top springs' reaction on the body.
+            for d in range(nd):
+                for l in range(ns):
+                    for q in range(n):
+                        k = ka + q
+                        sch = s_sch[q]
+                        u1 = s_u[d, l, q] + s_f[d, q] * green[sch, l]
+                        v1 = t_beta[sch] * u1 - s_g[d, l, q]
+                        tu1[d, jt, l, k] = tu[d, jt, l, k]
+                        tv1[d, jt, l, k] = tv[d, jt, l, k]
+                        tu[d, jt, l, k] = u1
+                        tv[d, jt, l, k] = v1
+                for q in range(n):
+                    k = ka + q
+                    ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
+                    i0 = att_i0[k]
+                    i1 = i0 + 1 if i0 + 1 < nx else 0
+                    w1 = att_w[k]
+                    f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
+                    f_tread[d, i1, jb] += w1 * ftop / body_substeps
     return -1
 
 
@@ -491,7 +503,7 @@ def advance(n_body, body_substeps, dt,
                 for kk in range(kk_lo, kk_hi + 1):
                     k = kk % nc
                     x_col = (kk + 0.5) * pitch - 0.5 * dx - roll
-                    wgt = column_loads(x_col, half_pitch, pitch, a, cm, fp_cover[jt], fp_profile[jt])
+                    wgt = column_loads(x_col, half_pitch, pitch, a, cm, fp_cover[jt], fp_profile, jt)
                     if load_grad != 0.0:
                         wgt *= shift
                     load[jt, k] = wgt
@@ -501,32 +513,24 @@ def advance(n_body, body_substeps, dt,
             margin = min(3 + int(abs(v_roll) * h / pitch), nc)  # bounded even for a runaway spin
             for kk_a, kk_b in ((kk_lo - margin, kk_lo - 1), (kk_hi + 1, kk_hi + margin)):
                 release_columns(kk_a, kk_b, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
-            # Pass 2: dynamics of every column in the window, row by row, in
-            # runs of consecutive columns (the window may wrap around k = 0).
+            # Pass 2: dynamics of every column in the window.
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
             k_start = kk_lo % nc
             first = min(n_win, nc - k_start)
-            for jt in range(nt):
-                for seg in range(2):
-                    ka = k_start if seg == 0 else 0
-                    n = first if seg == 0 else n_win - first
-                    if n <= 0:
-                        continue
-                    kk0 = kk_lo if seg == 0 else kk_lo + first
-                    err = tread_run(jt, ka, n, kk0, step, tau, body_substeps, h, nd,
-                                    bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
-                                    t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
-                                    att_i0, att_w, tread_rows[jt], row_y[jt], scale,
-                                    tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx,
-                                    pitch, dx, area,
-                                    v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
-                                    s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
-                    if err >= 0:
-                        out[OUT_ERROR] = ERR_FRICTION
-                        out[OUT_ERR_ROW] = jt
-                        out[OUT_ERR_COL] = err
-                        out[OUT_ERR_SUBSTEP] = step
-                        return
+            err = tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
+                             bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
+                             t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
+                             att_i0, att_w, tread_rows, row_y, scale,
+                             tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx,
+                             pitch, dx, area,
+                             v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
+                             s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
+            if err >= 0:
+                out[OUT_ERROR] = ERR_FRICTION
+                out[OUT_ERR_ROW] = err // nc
+                out[OUT_ERR_COL] = err % nc
+                out[OUT_ERR_SUBSTEP] = step
+                return
         # Body: trapezoidal step under the tread's mean reaction and inertia.
         for d in range(nd):
             a_in = a_slip_x if d == 0 else a_slip_y
