@@ -60,13 +60,17 @@ def _drive(tire: Tire, sim_s: float, dt: float = 1e-3) -> tuple[float, float]:
     return time.perf_counter() - t0, mu / n
 
 
-def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = None) -> dict:
+def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = None, repeats: int = 3) -> dict:
+    """The best of `repeats` timed runs of sim_s each (a shared machine's slow moments stretch single runs
+    by up to 1.5x); `wall_s_runs` lists them all."""
     tire = Tire(params or TireParams())
     first_call, _ = _drive(tire, 0.001)
     _drive(tire, warmup_s)
-    wall, mu = _drive(tire, sim_s)
+    runs = [_drive(tire, sim_s) for _ in range(repeats)]
+    wall, mu = min(runs)
     return {"speed_mps": SPEED, "slip": SLIP, "load_N": LOAD, "simulated_s": sim_s, "wall_s": wall,
-            "real_time_factor": sim_s / wall, "first_call_s": first_call, "mu_x": mu}
+            "wall_s_runs": [w for w, _ in runs], "real_time_factor": sim_s / wall, "first_call_s": first_call,
+            "mu_x": mu}
 
 
 def four_tires(sim_s: float, threads: int) -> dict:
