@@ -187,12 +187,12 @@ def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub
 
 @njit
 def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
-              bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
-              t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
-              att_i0, att_w, tread_rows, row_y, scale,
-              tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx, pitch, dx, area,
-              v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
-              s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
+               bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
+               t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
+               att_i0, att_w, tread_rows, row_y, scale,
+               tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx, pitch, dx, area,
+               v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
+               s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
     """One tread step for the n_win columns of the window in every tread row,
     from column kk_lo (k_start = kk_lo mod Nc; the first `first` of them lie
     before the wrap to k = 0).  One call for all rows: a call's array
