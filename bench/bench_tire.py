@@ -73,8 +73,8 @@ def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = 
             "mu_x": mu}
 
 
-def four_tires(sim_s: float, threads: int) -> dict:
-    """Real-time factor of four tires advanced together in 2 ms steps."""
+def four_tires(sim_s: float, threads: int, repeats: int = 3) -> dict:
+    """Real-time factor of four tires advanced together in 2 ms steps (best of `repeats` runs)."""
     from mjtire.parallel import KernelPool
 
     tires = [Tire(TireParams()) for _ in range(4)]
@@ -82,13 +82,16 @@ def four_tires(sim_s: float, threads: int) -> dict:
         t.synchronize(0.0, rig.wheel_state(SPEED, SLIP, 0.0, LOAD, t.rolling_radius_m))
         t.advance(0.05)
     n = int(round(sim_s / 2e-3))
+    walls = []
     with KernelPool(threads) if threads > 1 else _NoPool() as pool:  # the calling thread and threads - 1 workers
-        t0 = time.perf_counter()
-        for _ in range(n):
-            advance_tires(tires, 2e-3, executor=pool)
-        wall = time.perf_counter() - t0
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                advance_tires(tires, 2e-3, executor=pool)
+            walls.append(time.perf_counter() - t0)
+    wall = min(walls)
     return {"tires": 4, "threads": threads, "step_s": 2e-3, "simulated_s": n * 2e-3, "wall_s": wall,
-            "real_time_factor": n * 2e-3 / wall}
+            "wall_s_runs": walls, "real_time_factor": n * 2e-3 / wall}
 
 
 class _NoPool:

@@ -305,6 +305,19 @@ def table_kink(table: np.ndarray, dlog10v: float) -> np.ndarray:
 # Resampled pressure grid: this many nodes per interval of the file's, uniform in ln p.
 PRESSURE_REFINE = 4
 
+_GRID = np.linspace(GRID_LOG10_V_MIN, GRID_LOG10_V_MAX, GRID_N)
+_GRID_STEP = float(_GRID[1] - _GRID[0])
+
+
+def _on_grid(log10_v: np.ndarray, cold: np.ndarray, hot: np.ndarray) -> np.ndarray:
+    """(..., 2, GRID_N): branches (..., n_v) on the file's log10_v resampled onto
+    the kernels' uniform grid, held at the file's end values beyond it.
+    Monotone cubic (PCHIP) between the file's points: no kinks at its nodes,
+    so the implicit friction solve converges in two or three steps."""
+    x = np.clip(_GRID, log10_v[0], log10_v[-1])
+    return np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x), PchipInterpolator(log10_v, hot, axis=-1)(x)],
+                    axis=-2)
+
 
 @dataclass(frozen=True)
 class FrictionLaw:
@@ -370,10 +383,6 @@ class FrictionLaw:
         if D is None and (pressures is None or branches.D_at_p_m is None):
             raise ParameterError("friction.D_m", "not given and the branches file has no '# D_m = ...' line")
         cold, hot = branches.at(p.temperature_C)
-        grid = np.linspace(GRID_LOG10_V_MIN, GRID_LOG10_V_MAX, GRID_N)
-        # Monotone cubic (PCHIP) between the file's points: no kinks at its
-        # nodes, so the implicit friction solve converges in two or three steps.
-        x = np.clip(grid, branches.log10_v[0], branches.log10_v[-1])
         if pressures is not None and (p.D_m is not None or branches.D_at_p_m is None
                                       or np.all(branches.D_at_p_m == branches.D_at_p_m[0])):
             if np.all(cold == cold[:1]) and np.all(hot == hot[:1]):
@@ -382,21 +391,12 @@ class FrictionLaw:
             if pressures is not None:  # one pressure: independent of it
                 cold, hot = cold[0], hot[0]
                 D = D if D is not None else float(branches.D_at_p_m[0])
-            table = np.empty((2, GRID_N))
-            table[0] = PchipInterpolator(branches.log10_v, cold)(x)
-            table[1] = PchipInterpolator(branches.log10_v, hot)(x)
-            # Below the table mu must fall to zero linearly in v; the kernel does
-            # that from the grid's first point, so hold the table's lowest value.
-            return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D, D, p.temperature_C,
-                       branches=branches, params=p)
+            return cls._one_pressure(_on_grid(branches.log10_v, cold, hot), branches, p, D)
         # Over pressure: PCHIP in log10 v, then in ln p onto a uniform ln p grid.
         lnp = np.log(pressures)
         n_p = PRESSURE_REFINE * (len(pressures) - 1) + 1
         lnp_grid = np.linspace(lnp[0], lnp[-1], n_p)
-        by_file = np.empty((len(pressures), 2, GRID_N))
-        for ip in range(len(pressures)):
-            by_file[ip, 0] = PchipInterpolator(branches.log10_v, cold[ip])(x)
-            by_file[ip, 1] = PchipInterpolator(branches.log10_v, hot[ip])(x)
+        by_file = _on_grid(branches.log10_v, cold, hot)
         p_tables = np.ascontiguousarray(PchipInterpolator(lnp, by_file, axis=0)(lnp_grid))
         D_file = np.full(len(pressures), D) if (p.D_m is not None or branches.D_at_p_m is None) else branches.D_at_p_m
         D_grid = PchipInterpolator(lnp, np.asarray(D_file, float))(lnp_grid)
@@ -405,8 +405,15 @@ class FrictionLaw:
         ia, wp = pressure_node(math.log(p_ref), lnp_grid[0], lnp_grid[1] - lnp_grid[0], n_p)
         table = np.ascontiguousarray((1.0 - wp) * p_tables[ia] + wp * p_tables[ia + 1])
         D_ref = float((1.0 - wp) * D_grid[ia] + wp * D_grid[ia + 1])
-        return cls(table, GRID_LOG10_V_MIN, grid[1] - grid[0], p.r0_over_D * D_ref, D_ref, p.temperature_C,
+        return cls(table, GRID_LOG10_V_MIN, _GRID_STEP, p.r0_over_D * D_ref, D_ref, p.temperature_C,
                    p_tables, float(lnp_grid[0]), float(lnp_grid[1] - lnp_grid[0]), p_r0, p_ref,
+                   branches=branches, params=p)
+
+    @classmethod
+    def _one_pressure(cls, table: np.ndarray, branches: Branches, p: FrictionParams, D: float) -> FrictionLaw:
+        # Below the table mu must fall to zero linearly in v; the kernel does
+        # that from the grid's first point, so the table holds its lowest value.
+        return cls(np.ascontiguousarray(table), GRID_LOG10_V_MIN, _GRID_STEP, p.r0_over_D * D, D, p.temperature_C,
                    branches=branches, params=p)
 
     def at_pressure(self, pressure_Pa: float) -> FrictionLaw:
@@ -446,6 +453,20 @@ class FrictionLaw:
         law = FrictionLaw.from_branches(self.branches, dataclasses.replace(self.params, temperature_C=float(temperature_C)),
                                         self.pressure_Pa)
         return law if self.scale == 1.0 else law.scaled(self.scale)
+
+    def at_temperatures(self, temperatures_C) -> list[FrictionLaw]:
+        """`at_temperature` at each of `temperatures_C`: the same laws, for a law
+        independent of pressure resampled onto the grid in one go (a tire's
+        T0 field of 300 nodes: 0.3 s one by one)."""
+        b, p = self.branches, self.params
+        if b is None or p is None or b.pressures_Pa is not None or (p.D_m is None and b.D_m is None):
+            return [self.at_temperature(T) for T in temperatures_C]
+        T = [float(t) for t in temperatures_C]
+        cold, hot = zip(*(b.at(t) for t in T))
+        D = p.D_m if p.D_m is not None else b.D_m
+        laws = [FrictionLaw._one_pressure(table, b, dataclasses.replace(p, temperature_C=t), D)
+                for table, t in zip(_on_grid(b.log10_v, np.array(cold), np.array(hot)), T)]
+        return laws if self.scale == 1.0 else [law.scaled(self.scale) for law in laws]
 
     def mu(self, v_mps, r_m=np.inf, pressure_Pa: float | None = None):
         """mu(v, r) (vectorized, for tests and figures), at `pressure_Pa` for a

@@ -263,7 +263,7 @@ class Tire:
         self.surfaces = laws
         if self._T_grid is not None:  # each road law as a family over the T0 grid
             _check_temperature_grid(laws, self._T_grid)
-            laws = [law.at_temperature(T) for law in laws for T in self._T_grid]
+            laws = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)]
         self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
         if n_p == 1:
             self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))

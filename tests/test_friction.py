@@ -94,6 +94,20 @@ def test_between_tabulated_temperatures_the_branches_interpolate_linearly_in_t()
     assert not np.allclose(b.mu_cold[i60], b.mu_cold[i80], rtol=0.05)  # the blocks differ
 
 
+@pytest.mark.parametrize("compound, scale", [("passenger_wide", 1.0), ("passenger_wide", 0.6), ("passenger_p", 1.0)])
+def test_a_temperature_family_built_at_once_is_the_laws_built_one_by_one(compound, scale):
+    """`at_temperatures` (the T0 field's family, resampled in one go) against `at_temperature`
+    at each node: the same tables, kinks, r0 and temperatures, bit for bit."""
+    law = FrictionLaw.from_params(FrictionParams(compound=compound)).scaled(scale)
+    lo, hi = law.temperature_range_C()
+    grid = np.linspace(max(lo, 20.0), min(hi, 140.0), 13)
+    for one, family in zip([law.at_temperature(T) for T in grid], law.at_temperatures(grid), strict=True):
+        assert np.array_equal(one.table, family.table) and np.array_equal(one.kink, family.kink)
+        assert (one.r0_m, one.D_m, one.temperature_C, one.scale) == (family.r0_m, family.D_m, family.temperature_C,
+                                                                     family.scale)
+        assert one.p_tables is None and family.p_tables is None or np.array_equal(one.p_tables, family.p_tables)
+
+
 def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
     x = np.linspace(-8, 1.7, 50)
     cold = 1.0 + 0.1 * x
