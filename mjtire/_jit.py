@@ -7,6 +7,12 @@ kernels (they stop a run that goes non-finite), and without `reassoc` a
 kernel compiled afresh and the same kernel loaded from numba's cache give
 the same bits (with it they differed by ~1e-13 relative, so a sweep's
 workers disagreed with their parent on a cold cache).
+
+The tire's two outer kernels (`lattice.kernels.advance` and `tread_step`)
+are compiled with numba's `_nrt=False`: no reference counting of the arrays
+they pass on and index, whose atomic increments took 17 % of the tire's time
+(perf).  That is safe only for code that allocates no array and returns
+none: the caller's arrays then outlive every use.
 """
 
 import numba

@@ -576,9 +576,8 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
     mu being table t of the stack `tables` (n, 2, n_v), kinks[t] its kinks.
 
     The table is indexed in place rather than passed as a slice: a slice is a
-    new array whose reference count costs two atomic operations, and the
-    kernels' reference counts took 17 % of their time when they sliced per
-    column and called once per row (perf, 2026-12-16).
+    new array, whose reference count costs two atomic operations in a caller
+    that counts references (see `_jit`).
     w_trial is the speed the element would have without friction this step
     and c = N * compliance / dt converts friction coefficient to speed.  The
     root lies in (0, w_trial].  Below the table (sticking) mu is linear in

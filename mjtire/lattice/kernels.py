@@ -185,7 +185,7 @@ def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub
         s_u[d, l, q] -= t_fac_c[1, l] * s_u[d, l + 1, q]
 
 
-@njit
+@njit(_nrt=False)
 def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
                t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
@@ -195,8 +195,8 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
     """One tread step for the n_win columns of the window in every tread row,
     from column kk_lo (k_start = kk_lo mod Nc; the first `first` of them lie
-    before the wrap to k = 0).  One call for all rows: a call's array
-    arguments cost two atomic reference counts each.
+    before the wrap to k = 0).  One call for all rows (a call's array
+    arguments cost two atomic reference counts each where they are counted).
 
     BDF2 for each column with the body's motion as boundary: with
     beta = 3 / (2 h) and g(x) = (4 x_n - x_(n-1)) / (2 h), the new velocity
@@ -395,7 +395,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     return -1
 
 
-@njit
+@njit(_nrt=False)
 def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
