@@ -267,12 +267,15 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     nu_prev2[jt, k] = 0.0
                 contact[jt, k] = now
             # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
+            # The column loops run over views of the run's n columns, indexed from 0: with
+            # k = ka + q as the index the compiler could not drop the negative-index
+            # check, nor vectorize (these loops took twice the time).
             for d in range(nd):
                 a_in = a_slip_x if d == 0 else a_slip_y
                 for l in range(ns):
+                    g_l, u_n, u_p = s_g[d, l], tu[d, jt, l, ka:ka + n], tu1[d, jt, l, ka:ka + n]
                     for q in range(n):
-                        k = ka + q
-                        s_g[d, l, q] = (4.0 * tu[d, jt, l, k] - tu1[d, jt, l, k]) * half_inv_h
+                        g_l[q] = (4.0 * u_n[q] - u_p[q]) * half_inv_h
                 for l in range(ns):
                     ml = t_mass[l]
                     cl = t_c[l]
@@ -281,21 +284,29 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     la = l - 1 if l > 0 else l
                     sub_l = t_sub[0, l]
                     inv_l = t_fac_inv[0, l]
-                    for q in range(n):
-                        k = ka + q
-                        g = s_g[d, l, q]
-                        gv = (4.0 * tv[d, jt, l, k] - tv1[d, jt, l, k]) * half_inv_h
-                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - s_g[d, lb, q])
-                        if l == 0:
-                            rhs += cl * g + t_k[0] * s_ub[d, q] + t_c[0] * s_vb[d, q]
-                            s_u[d, 0, q] = rhs * inv_l
-                        else:
-                            rhs += cl * (g - s_g[d, la, q])
-                            s_u[d, l, q] = (rhs - sub_l * s_u[d, l - 1, q]) * inv_l
+                    g_l, g_b, g_a = s_g[d, l], s_g[d, lb], s_g[d, la]
+                    v_n, v_p = tv[d, jt, l, ka:ka + n], tv1[d, jt, l, ka:ka + n]
+                    x_l, x_a = s_u[d, l], s_u[d, la]
+                    if l == 0:
+                        ub, vb = s_ub[d], s_vb[d]
+                        for q in range(n):
+                            g = g_l[q]
+                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                            rhs += cl * g + t_k[0] * ub[q] + t_c[0] * vb[q]
+                            x_l[q] = rhs * inv_l
+                    else:
+                        for q in range(n):
+                            g = g_l[q]
+                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                            rhs += cl * (g - g_a[q])
+                            x_l[q] = (rhs - sub_l * x_a[q]) * inv_l
                 for l in range(ns - 2, -1, -1):
                     fc = t_fac_c[0, l]
+                    x_l, x_b = s_u[d, l], s_u[d, l + 1]
                     for q in range(n):
-                        s_u[d, l, q] -= fc * s_u[d, l + 1, q]
+                        x_l[q] -= fc * x_b[q]
                 for q in range(n):
                     if s_sch[q] == 1:
                         column_restart(d, jt, ka + q, q, h, a_in, s_ub[d, q], s_vb[d, q], tu, tv,
@@ -374,16 +385,21 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                 stress[1, jt, k] = fy / area
             # Final state, history shift, and the top springs' reaction on the body.
             for d in range(nd):
+                f_d = s_f[d]
                 for l in range(ns):
+                    x_l, g_l = s_u[d, l], s_g[d, l]
+                    u_n, u_p = tu[d, jt, l, ka:ka + n], tu1[d, jt, l, ka:ka + n]
+                    v_n, v_p = tv[d, jt, l, ka:ka + n], tv1[d, jt, l, ka:ka + n]
+                    green0, green1 = green[0, l], green[1, l]
+                    beta0, beta1 = t_beta[0], t_beta[1]
                     for q in range(n):
-                        k = ka + q
-                        sch = s_sch[q]
-                        u1 = s_u[d, l, q] + s_f[d, q] * green[sch, l]
-                        v1 = t_beta[sch] * u1 - s_g[d, l, q]
-                        tu1[d, jt, l, k] = tu[d, jt, l, k]
-                        tv1[d, jt, l, k] = tv[d, jt, l, k]
-                        tu[d, jt, l, k] = u1
-                        tv[d, jt, l, k] = v1
+                        restart = s_sch[q] == 1
+                        u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
+                        v1 = (beta1 if restart else beta0) * u1 - g_l[q]
+                        u_p[q] = u_n[q]
+                        v_p[q] = v_n[q]
+                        u_n[q] = u1
+                        v_n[q] = v1
                 for q in range(n):
                     k = ka + q
                     ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
