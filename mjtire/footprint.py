@@ -37,10 +37,14 @@ class FootprintGeometry:
     row_width_m: float
     pressure_Pa: float
 
+    def __post_init__(self):
+        # The area per unit L, sum_j 2 alpha_j dy cover_j: asked for at every advance.
+        object.__setattr__(self, "_area_per_L", 2.0 * self.row_width_m * float(np.sum(self.alpha * self.cover)))
+
     def length_scale_m(self, normal_load_N: float) -> float:
         """L such that sum_j 2 a_j dy cover_j = F_N / p."""
         area = max(normal_load_N, 0.0) / self.pressure_Pa
-        return area / (2.0 * self.row_width_m * float(np.sum(self.alpha * self.cover)))
+        return area / self._area_per_L
 
     def half_lengths_m(self, normal_load_N: float) -> np.ndarray:
         return self.alpha * self.length_scale_m(normal_load_N)

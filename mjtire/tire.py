@@ -442,22 +442,22 @@ class Tire:
 
     def _take_kernel_output(self) -> None:
         """State and force from the kernel's `out` after `_kernel_args`' call."""
-        out = self._out
         n_body, load = self._pending
         t_end = self.t + n_body * self.body_dt
-        if out[K.OUT_ERROR] != K.ERR_NONE:
-            self._raise_kernel_error(out, t_end)
+        if self._out[K.OUT_ERROR] != K.ERR_NONE:
+            self._raise_kernel_error(self._out, t_end)
+        out = self._out.tolist()  # Python floats: a tenth of the cost of indexing the array each time
         self._roll, self._step = out[K.OUT_ROLL], int(out[K.OUT_STEP])
-        self.omega_end_radps, self._alpha = float(out[K.OUT_OMEGA]), float(out[K.OUT_ALPHA])
+        self.omega_end_radps, self._alpha = out[K.OUT_OMEGA], out[K.OUT_ALPHA]
         self.t = t_end
-        self.force = TireForce(*(float(out[i]) for i in (K.OUT_RIM_X, K.OUT_RIM_Y)), float(load),
-                               *(float(out[i]) for i in (K.OUT_MZ, K.OUT_ROAD_X, K.OUT_ROAD_Y)))
+        self.force = TireForce(out[K.OUT_RIM_X], out[K.OUT_RIM_Y], float(load), out[K.OUT_MZ], out[K.OUT_ROAD_X],
+                               out[K.OUT_ROAD_Y])
         e = self.energy
-        e.rim_work_J += float(out[K.OUT_RIM_WORK])
-        e.friction_J += float(out[K.OUT_FRICTION_WORK])
-        e.body_damping_J += float(out[K.OUT_DAMPING_WORK])
-        self.contact_columns = float(out[K.OUT_CONTACT_COLUMNS])
-        self.sliding_fraction = float(out[K.OUT_SLIDING_FRACTION])
+        e.rim_work_J += out[K.OUT_RIM_WORK]
+        e.friction_J += out[K.OUT_FRICTION_WORK]
+        e.body_damping_J += out[K.OUT_DAMPING_WORK]
+        self.contact_columns = out[K.OUT_CONTACT_COLUMNS]
+        self.sliding_fraction = out[K.OUT_SLIDING_FRACTION]
         if not all(map(math.isfinite, (self.force.fx_N, self.force.fy_N, self.force.mz_Nm))):
             raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {self.wheel})")
 
