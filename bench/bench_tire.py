@@ -8,7 +8,8 @@
    load and the transient), advancing in 1 ms steps as the rig does; the
    same for the fast tire (`mjtire.params.fast_tire`), and four default
    tires advanced in 2 ms steps by `mjtire.tire.advance_tires`, serially
-   and on a pool of as many threads as there are cores (2 at most 4).
+   and on a pool of as many threads as there are cores (2 at most 4); each
+   the best of three timed runs.
 2. Wall time of the 31-point mu-slip curve of scenarios/shape_rectangle.toml
    (default settling) with `--jobs` worker processes (default 2), from an
    empty output directory, worker start-up included.
