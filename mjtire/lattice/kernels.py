@@ -268,8 +268,8 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                 contact[jt, k] = now
             # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
             # The column loops run over views of the run's n columns, indexed from 0: with
-            # k = ka + q as the index the compiler could not drop the negative-index
-            # check, nor vectorize (these loops took twice the time).
+            # k = ka + q as the index the compiler kept numba's negative-index check in
+            # every load (perf: the history shift below took 17 % of the tire's time, now 6 %).
             for d in range(nd):
                 a_in = a_slip_x if d == 0 else a_slip_y
                 for l in range(ns):
@@ -384,6 +384,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                 stress[0, jt, k] = fx / area
                 stress[1, jt, k] = fy / area
             # Final state, history shift, and the top springs' reaction on the body.
+            beta0, beta1 = t_beta[0], t_beta[1]
             for d in range(nd):
                 f_d = s_f[d]
                 for l in range(ns):
@@ -391,7 +392,6 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     u_n, u_p = tu[d, jt, l, ka:ka + n], tu1[d, jt, l, ka:ka + n]
                     v_n, v_p = tv[d, jt, l, ka:ka + n], tv1[d, jt, l, ka:ka + n]
                     green0, green1 = green[0, l], green[1, l]
-                    beta0, beta1 = t_beta[0], t_beta[1]
                     for q in range(n):
                         restart = s_sch[q] == 1
                         u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
