@@ -571,6 +571,37 @@ SLIDING_TOL = 1e-5
 
 
 @njit(inline="always")
+def _first_iterate(guess, w_trial, v_min, lo):
+    """(z, nu, hi) the solve starts from: the guess where it lies inside the
+    bracket (whose top ln w_trial is then left for a bisection to take, inf),
+    else the bracket's middle."""
+    if v_min < guess < w_trial:
+        return math.log(guess), guess, math.inf
+    hi = math.log(w_trial)
+    z = 0.5 * (lo + hi)
+    return z, math.exp(z), hi
+
+
+@njit(inline="always")
+def _next_iterate(z, nu, f, df, lo, hi, w_trial, cell):
+    """(z_new, nu_new, |dz|, newton, hi): the Newton step from z (residual f,
+    slope df) if it stays inside the bracket and below w_trial, else the
+    bisection (taking ln w_trial for the top if not yet known)."""
+    newton = df > 0.0 and lo < z - f / df < hi
+    if newton:
+        z_new = z - f / df
+        dz = abs(z_new - z)
+        # Within a cell, e^dz by its series (relative error < 3e-8, far below SLIDING_TOL).
+        nu_new = nu * _exp_near_zero(z_new - z) if dz < cell else math.exp(z_new)
+        if nu_new < w_trial:
+            return z_new, nu_new, dz, True, hi
+    if hi == math.inf:
+        hi = math.log(w_trial)
+    z_new = 0.5 * (lo + hi)
+    return z_new, math.exp(z_new), abs(z_new - z), False, hi
+
+
+@njit(inline="always")
 def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
     """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0,
     mu being table t of the stack `tables` (n, 2, n_v), kinks[t] its kinks.
@@ -604,13 +635,7 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
     mu_min = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
-    if v_min < guess < w_trial:
-        z, nu = math.log(guess), guess
-        hi = math.inf  # ln w_trial, taken only if a bisection needs it
-    else:
-        hi = math.log(w_trial)
-        z = 0.5 * (lo + hi)
-        nu = math.exp(z)
+    z, nu, hi = _first_iterate(guess, w_trial, v_min, lo)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
     n_cells = tables.shape[2] - 1
@@ -623,20 +648,7 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
             hi = z
         else:
             lo = z
-        df = nu + c * dmu
-        newton = df > 0.0 and lo < z - f / df < hi
-        if newton:
-            z_new = z - f / df
-            dz = abs(z_new - z)
-            # Within a cell, e^dz by its series (relative error < 3e-8, far below SLIDING_TOL).
-            nu_new = nu * _exp_near_zero(z_new - z) if dz < cell else math.exp(z_new)
-            newton = nu_new < w_trial  # else past the root's bound, ln w_trial
-        if not newton:
-            if hi == math.inf:
-                hi = math.log(w_trial)
-            z_new = 0.5 * (lo + hi)
-            dz = abs(z_new - z)
-            nu_new = math.exp(z_new)
+        z_new, nu_new, dz, newton, hi = _next_iterate(z, nu, f, nu + c * dmu, lo, hi, w_trial, cell)
         if dz < 1e-12 or hi - lo < 1e-12:
             return nu_new
         if newton and dz < cell:
@@ -669,13 +681,7 @@ def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks
     mu_min = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
-    if v_min < guess < w_trial:
-        z, nu = math.log(guess), guess
-        hi = math.inf  # ln w_trial, taken only if a bisection needs it
-    else:
-        hi = math.log(w_trial)
-        z = 0.5 * (lo + hi)
-        nu = math.exp(z)
+    z, nu, hi = _first_iterate(guess, w_trial, v_min, lo)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
     n_cells = tables.shape[2] - 1
@@ -688,20 +694,7 @@ def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks
             hi = z
         else:
             lo = z
-        df = nu + c * dmu
-        newton = df > 0.0 and lo < z - f / df < hi
-        if newton:
-            z_new = z - f / df
-            dz = abs(z_new - z)
-            # Within a cell, e^dz by its series (relative error < 3e-8, far below SLIDING_TOL).
-            nu_new = nu * _exp_near_zero(z_new - z) if dz < cell else math.exp(z_new)
-            newton = nu_new < w_trial  # else past the root's bound, ln w_trial
-        if not newton:
-            if hi == math.inf:
-                hi = math.log(w_trial)
-            z_new = 0.5 * (lo + hi)
-            dz = abs(z_new - z)
-            nu_new = math.exp(z_new)
+        z_new, nu_new, dz, newton, hi = _next_iterate(z, nu, f, nu + c * dmu, lo, hi, w_trial, cell)
         if dz < 1e-12 or hi - lo < 1e-12:
             return nu_new
         if newton and dz < cell:
