@@ -516,43 +516,55 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
 
 
 @njit(inline="always")
-def mu_and_slope(z, cold_weight, tables, t, lv0, dlv):
-    """(mu, d mu / d ln v) of table t of the stack `tables` at v = exp(z) > 0,
-    for the Newton solve in ln v."""
+def mu_and_slope(x, z, cold_weight, tables, t, z_min, sx):
+    """(mu, d mu / d ln v, cell) of table t of the stack `tables` at ln v = z,
+    x = (z / ln 10 - lv0) / dlv its position in the table's cells and
+    sx = 1 / (ln 10 dlv), for the Newton solve in ln v.  cell (`cell_of`) is
+    where mu is the line mu + slope dz in z: an interior cell, or n - 1 above
+    the table (constant); -1 below it, where mu is linear in v."""
     n = tables.shape[2]
-    x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
         mu0 = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
-        m = mu0 * math.exp(z - lv0 * _LN10)
-        return m, m
+        m = mu0 * math.exp(z - z_min)
+        return m, m, -1
     if x >= n - 1:
-        return cold_weight * tables[t, 0, n - 1] + (1.0 - cold_weight) * tables[t, 1, n - 1], 0.0
+        return cold_weight * tables[t, 0, n - 1] + (1.0 - cold_weight) * tables[t, 1, n - 1], 0.0, n - 1
     i = int(x)
     w = x - i
     c0 = cold_weight * tables[t, 0, i] + (1.0 - cold_weight) * tables[t, 1, i]
     c1 = cold_weight * tables[t, 0, i + 1] + (1.0 - cold_weight) * tables[t, 1, i + 1]
-    return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
+    return (1.0 - w) * c0 + w * c1, (c1 - c0) * sx, i
 
 
 @njit(inline="always")
-def mu_and_slope_p(z, wac, wah, wbc, wbh, tables, ta, tb, lv0, dlv):
+def mu_and_slope_p(x, z, wac, wah, wbc, wbh, tables, ta, tb, z_min, sx):
     """`mu_and_slope` of the blend of tables ta and tb of the stack, mu = wac cold_a + wah hot_a +
     wbc cold_b + wbh hot_b (the cold weight and the pressure blend folded into four weights)."""
     n = tables.shape[2]
-    x = (z * _INV_LN10 - lv0) / dlv
     if x <= 0.0:
         mu0 = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
-        m = mu0 * math.exp(z - lv0 * _LN10)
-        return m, m
+        m = mu0 * math.exp(z - z_min)
+        return m, m, -1
     if x >= n - 1:
         k = n - 1
-        return wac * tables[ta, 0, k] + wah * tables[ta, 1, k] + wbc * tables[tb, 0, k] + wbh * tables[tb, 1, k], 0.0
+        return (wac * tables[ta, 0, k] + wah * tables[ta, 1, k] + wbc * tables[tb, 0, k] + wbh * tables[tb, 1, k],
+                0.0, k)
     i = int(x)
     w = x - i
     c0 = wac * tables[ta, 0, i] + wah * tables[ta, 1, i] + wbc * tables[tb, 0, i] + wbh * tables[tb, 1, i]
     c1 = (wac * tables[ta, 0, i + 1] + wah * tables[ta, 1, i + 1] + wbc * tables[tb, 0, i + 1]
           + wbh * tables[tb, 1, i + 1])
-    return (1.0 - w) * c0 + w * c1, (c1 - c0) * _INV_LN10 / dlv
+    return (1.0 - w) * c0 + w * c1, (c1 - c0) * sx, i
+
+
+@njit(inline="always")
+def cell_of(x, n):
+    """The cell of a table of n speeds at position x (`mu_and_slope`): -1 below, n - 1 above."""
+    if x <= 0.0:
+        return -1
+    if x >= n - 1:
+        return n - 1
+    return int(x)
 
 
 _LN10 = math.log(10.0)
@@ -602,6 +614,14 @@ def _next_iterate(z, nu, f, df, lo, hi, w_trial, cell):
 
 
 @njit(inline="always")
+def _step_accepted(newton, dz, cell, nu, c, kink, tol):
+    """Whether a Newton step dz into the next cell may be taken without evaluating:
+    its residual's bound nu e^|dz| dz^2 / 2 (the curvature of nu = e^z) plus
+    c kink |dz| (mu's change of slope at the cell's end) is below tol."""
+    return newton and dz < cell and dz * (0.5 * nu * (1.0 + dz * (1.0 + dz)) * dz + c * kink) < tol  # e^dz <= 1 + dz + dz^2
+
+
+@njit(inline="always")
 def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
     """Solve nu + c mu(nu) = w_trial for the implicit sliding speed nu >= 0,
     mu being table t of the stack `tables` (n, 2, n_v), kinks[t] its kinks.
@@ -615,14 +635,14 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
     nu and the root is explicit; otherwise safeguarded Newton in z = ln nu
     from `guess` (the previous step's nu) inside a bisection bracket, since
     the velocity-weakening hot branch may make the equation non-monotone.
-    The residual must fall below SLIDING_TOL * w_trial.  A Newton step dz
-    shorter than a table cell whose bound on the residual it leaves,
-    nu e^|dz| dz^2 / 2 (the curvature of nu = e^z; mu is linear in z within
-    a cell) plus c kink[cell] |dz| (`FrictionLaw.kink`: the change of
-    d mu / d ln v at the cell's ends), is below that is taken without
-    evaluating again.  The bracket's upper end ln w_trial is taken only if
-    a bisection needs it; until then a Newton step whose nu passes w_trial
-    is refused.  Returns -1.0 if the inputs are not finite.
+    The residual must fall below SLIDING_TOL * w_trial.  mu is linear in z
+    within a table cell, so a Newton step that stays in its cell has its
+    residual from the cell's line, without a lookup.  One into the next cell
+    whose bound on the residual (`_step_accepted`, with `FrictionLaw.kink`)
+    is below that is taken without evaluating again.  The bracket's upper
+    end ln w_trial is taken only if a bisection needs it; until then a
+    Newton step whose nu passes w_trial is refused.  Returns -1.0 if the
+    inputs are not finite.
     """
     if not (math.isfinite(w_trial) and math.isfinite(c)):
         return -1.0
@@ -630,17 +650,19 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
         return 0.0
     if c <= 0.0:
         return w_trial
-    lo = lv0 * _LN10
-    v_min = math.exp(lo)
+    z_min = lv0 * _LN10
+    v_min = math.exp(z_min)
     mu_min = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
+    lo = z_min
     z, nu, hi = _first_iterate(guess, w_trial, v_min, lo)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
-    n_cells = tables.shape[2] - 1
+    n = tables.shape[2]
+    sx, x0 = _INV_LN10 / dlv, lv0 / dlv  # loop invariants: no division stays in the loop
+    mu, dmu, i = mu_and_slope(z * sx - x0, z, cold_weight, tables, t, z_min, sx)
     for _ in range(50):
-        mu, dmu = mu_and_slope(z, cold_weight, tables, t, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu
@@ -651,10 +673,13 @@ def sliding_speed(w_trial, c, cold_weight, tables, t, lv0, dlv, kinks, guess):
         z_new, nu_new, dz, newton, hi = _next_iterate(z, nu, f, nu + c * dmu, lo, hi, w_trial, cell)
         if dz < 1e-12 or hi - lo < 1e-12:
             return nu_new
-        if newton and dz < cell:
-            i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
-            if dz * (0.5 * nu * (1.0 + dz * (1.0 + dz)) * dz + c * kinks[t, i]) < tol:  # 1 + dz + dz^2 >= e^dz
+        x_new = z_new * sx - x0
+        if newton and i >= 0 and cell_of(x_new, n) == i:
+            mu += dmu * (z_new - z)
+        else:
+            if _step_accepted(newton, dz, cell, nu, c, kinks[t, min(max(i, 0), n - 2)], tol):
                 return nu_new
+            mu, dmu, i = mu_and_slope(x_new, z_new, cold_weight, tables, t, z_min, sx)
         z, nu = z_new, nu_new
     return nu
 
@@ -674,19 +699,21 @@ def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks
         return 0.0
     if c <= 0.0:
         return w_trial
-    lo = lv0 * _LN10
-    v_min = math.exp(lo)
+    z_min = lv0 * _LN10
+    v_min = math.exp(z_min)
     wac, wah = cold_weight * (1.0 - wp), (1.0 - cold_weight) * (1.0 - wp)
     wbc, wbh = cold_weight * wp, (1.0 - cold_weight) * wp
     mu_min = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
     if v_min >= w_trial or v_min + c * mu_min >= w_trial:
         return w_trial / (1.0 + c * mu_min / v_min)
+    lo = z_min
     z, nu, hi = _first_iterate(guess, w_trial, v_min, lo)
     tol = SLIDING_TOL * w_trial
     cell = dlv * _LN10
-    n_cells = tables.shape[2] - 1
+    n = tables.shape[2]
+    sx, x0 = _INV_LN10 / dlv, lv0 / dlv
+    mu, dmu, i = mu_and_slope_p(z * sx - x0, z, wac, wah, wbc, wbh, tables, ta, tb, z_min, sx)
     for _ in range(50):
-        mu, dmu = mu_and_slope_p(z, wac, wah, wbc, wbh, tables, ta, tb, lv0, dlv)
         f = nu + c * mu - w_trial
         if abs(f) <= tol:
             return nu
@@ -697,10 +724,13 @@ def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks
         z_new, nu_new, dz, newton, hi = _next_iterate(z, nu, f, nu + c * dmu, lo, hi, w_trial, cell)
         if dz < 1e-12 or hi - lo < 1e-12:
             return nu_new
-        if newton and dz < cell:
-            i = min(max(int((z * _INV_LN10 - lv0) / dlv), 0), n_cells - 1)
-            kink = (1.0 - wp) * kinks[ta, i] + wp * kinks[tb, i]
-            if dz * (0.5 * nu * (1.0 + dz * (1.0 + dz)) * dz + c * kink) < tol:  # 1 + dz + dz^2 >= e^dz
+        x_new = z_new * sx - x0
+        if newton and i >= 0 and cell_of(x_new, n) == i:
+            mu += dmu * (z_new - z)
+        else:
+            k = min(max(i, 0), n - 2)
+            if _step_accepted(newton, dz, cell, nu, c, (1.0 - wp) * kinks[ta, k] + wp * kinks[tb, k], tol):
                 return nu_new
+            mu, dmu, i = mu_and_slope_p(x_new, z_new, wac, wah, wbc, wbh, tables, ta, tb, z_min, sx)
         z, nu = z_new, nu_new
     return nu

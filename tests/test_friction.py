@@ -65,6 +65,19 @@ def test_implicit_sliding_speed_solves_its_equation(law, w, c):
     assert abs(nu + c * mu - w) <= SLIDING_TOL * w
 
 
+@pytest.mark.parametrize("w", [1e-4, 0.05, 1.0, 30.0])
+@pytest.mark.parametrize("c", [1e-3, 0.5, 5.0])
+@pytest.mark.parametrize("off", [0.7, 0.98, 0.999, 1.001, 1.02, 1.5])
+def test_a_warm_started_solve_solves_its_equation(law, w, c, off):
+    """As in the kernels: the guess is near the root (last steps' speeds), so Newton's steps stay
+    within a table cell, where the solve takes the residual from the cell's line."""
+    args = (0.4, law.table[None], 0, law.log10v_min, law.dlog10v, law.kink[None])
+    root = sliding_speed(w, c, *args, 0.0)
+    nu = sliding_speed(w, c, *args, root * off)
+    mu = 0.4 * law.mu(nu, 0.0) + 0.6 * law.mu(nu, np.inf)
+    assert abs(nu + c * mu - w) <= SLIDING_TOL * w
+
+
 def test_sliding_speed_flags_non_finite_input(law):
     assert sliding_speed(math.nan, 1.0, 0.5, law.table[None], 0, law.log10v_min, law.dlog10v, law.kink[None],
                          0.0) == -1.0
