@@ -134,6 +134,14 @@ class Tire:
     N_SURFACE_PROBES = 16
     """Road-surface probes per tread row (see `set_road_surface`)."""
 
+    LATERAL_ON_MPS = 1e-6
+    """Sideways slip (m/s: vy, its change over the advance, the spin times the footprint's
+    reach) from which the tire integrates its lateral state; once on, it stays on until
+    `reset`.  Below it the lateral force is left at zero: C_alpha vy / vx, about 2 mN
+    at 27 m/s.  A car's straight run has vy and yaw rates of round-off, 1e-24 to 1e-14
+    m/s, which would otherwise turn on the lateral state (and half again the tire's
+    cost) from its first step."""
+
     # Arrays that evolve (state) and the kernel's scratch space.
     _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
               "_surface", "_road_ids", "_T_bin")
@@ -405,10 +413,13 @@ class Tire:
         if spin is not None:
             alpha = self._alpha  # the spin's own, from the last body step
         self._prev_wheel = w
-        # Straight running needs no lateral state until something moves sideways.
-        self._lateral = self._lateral or vsy != 0.0 or ay != 0.0 or w.spin_radps != 0.0
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
+        if not self._lateral:
+            # Straight running needs no lateral state until something moves sideways by more
+            # than round-off: in a car, vy and the yaw rate are never exactly zero.
+            reach = max(L, 0.5 * self.params.lattice.tread_width_m)
+            self._lateral = max(abs(vsy), abs(ay) * dt, abs(w.spin_radps) * reach) > self.LATERAL_ON_MPS
         # Columns are integrated from a pitch ahead of the footprint (a fresh one
         # starts at rest on the body) to a few pitches, or as many decay times of
         # their first mode as the tread asks for, behind it.

@@ -243,6 +243,24 @@ def test_straight_running_skips_the_lateral_state_without_changing_anything():
     assert a.advance(1e-3).fy_N != 0.0 and a._lateral
 
 
+def test_round_off_sideways_slip_leaves_the_lateral_state_off_and_what_it_leaves_out_is_millinewtons():
+    """A car's straight run has vy and yaw rates of round-off; just below Tire.LATERAL_ON_MPS
+    the lateral state (forced on) gives a force of a few mN, which the tire then leaves out."""
+    below = 0.9 * Tire.LATERAL_ON_MPS
+    a, b = Tire(), Tire()
+    b._lateral = True
+    for t in (a, b):
+        t.synchronize(0.0, WheelState(20.0, below, 19.0 / t.rolling_radius_m, 2000.0, spin_radps=1e-12))
+    fa = [a.advance(1e-3) for _ in range(300)]
+    fb = [b.advance(1e-3) for _ in range(300)]
+    assert not a._lateral and all(f.fy_N == 0.0 for f in fa)
+    assert 0.0 < abs(fb[-1].fy_N) < 0.01
+    assert abs(fb[-1].fx_N - fa[-1].fx_N) < 1e-6 * abs(fa[-1].fx_N)
+    a.synchronize(a.t, WheelState(20.0, 2.0 * Tire.LATERAL_ON_MPS, 19.0 / a.rolling_radius_m, 2000.0))
+    a.advance(1e-3)
+    assert a._lateral
+
+
 def _locked(tire, ids, steps=200):
     tire.reset()
     tire.synchronize(0.0, WheelState(20.0, 0.0, 0.0, 2000.0))
