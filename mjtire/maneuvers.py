@@ -392,6 +392,7 @@ class Car:
         self.qadr, self.vadr = int(m.jnt_qposadr[free[0]]), int(m.jnt_dofadr[free[0]])
         self.body = int(m.jnt_bodyid[free[0]])
         self.ipos = m.body_ipos[self.body].copy()
+        self._ipos = tuple(self.ipos.tolist())
         self._state_key, self._state = None, None  # state()'s last answer and what it came from
         self.wall_setup_s = self.wall_abs_target_s = 0.0  # wall time of the start, set by run_car
         self.dt = float(m.opt.timestep)
@@ -529,30 +530,33 @@ class Car:
     def state(self) -> tuple[CarState, np.ndarray]:
         """The CG's state and world velocity, from the free joint's qpos and qvel.  The loop asks
         for it three times a step at one state (control, the stop test, the row): computed once
-        per distinct (qpos, qvel) of the free joint (about 25 us each)."""
+        per distinct (qpos, qvel) of the free joint."""
         d = self.data
         key = (*d.qpos[self.qadr:self.qadr + 7].tolist(), *d.qvel[self.vadr:self.vadr + 6].tolist())
         if key != self._state_key:
-            self._state = self._compute_state()
+            self._state = self._compute_state(key)
             self._state_key = key
         st, v = self._state
-        return st, v.copy()
+        return st, np.array(v)
 
-    def _compute_state(self) -> tuple[CarState, np.ndarray]:
-        d = self.data
-        q = d.qpos[self.qadr + 3:self.qadr + 7]
-        R = np.empty(9)
-        mujoco.mju_quat2Mat(R, q)
-        R = R.reshape(3, 3)
-        r = R @ self.ipos
-        cg = d.qpos[self.qadr:self.qadr + 3] + r
-        w_world = R @ d.qvel[self.vadr + 3:self.vadr + 6]
-        v = d.qvel[self.vadr:self.vadr + 3] + np.cross(w_world, r)
-        yaw = _yaw(q)
+    def _compute_state(self, key: tuple) -> tuple[CarState, tuple]:
+        """From the free joint's (x, y, z, quaternion w x y z, v_world, omega_body); in Python
+        floats, 8 us against the 100 us of numpy on 3-vectors."""
+        x0, y0, _, q0, q1, q2, q3, vx, vy, vz, wbx, wby, wbz = key
+        # The body's rotation R(q), as mju_quat2Mat (a unit quaternion).
+        q00, q11, q22, q33 = q0 * q0, q1 * q1, q2 * q2, q3 * q3
+        q01, q02, q03, q12, q13, q23 = q0 * q1, q0 * q2, q0 * q3, q1 * q2, q1 * q3, q2 * q3
+        R = ((q00 + q11 - q22 - q33, 2.0 * (q12 - q03), 2.0 * (q13 + q02)),
+             (2.0 * (q12 + q03), q00 - q11 + q22 - q33, 2.0 * (q23 - q01)),
+             (2.0 * (q13 - q02), 2.0 * (q23 + q01), q00 - q11 - q22 + q33))
+        px, py, pz = self._ipos
+        rx, ry, rz = (a * px + b * py + c * pz for a, b, c in R)  # the CG from the body's origin, world
+        wx, wy, wz = (a * wbx + b * wby + c * wbz for a, b, c in R)
+        v = (vx + wy * rz - wz * ry, vy + wz * rx - wx * rz, vz + wx * ry - wy * rx)
+        yaw = _yaw((q0, q1, q2, q3))
         c, s = math.cos(yaw), math.sin(yaw)
-        st = CarState(float(cg[0]), float(cg[1]), yaw, float(c * v[0] + s * v[1]), float(-s * v[0] + c * v[1]),
-                      float(w_world[2]))
-        return st, v.copy()
+        st = CarState(x0 + rx, y0 + ry, yaw, c * v[0] + s * v[1], -s * v[0] + c * v[1], wz)
+        return st, v
 
     def installed(self):
         return self.tires.installed()
