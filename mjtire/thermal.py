@@ -136,6 +136,27 @@ class ThermalParams:
 
 
 @njit(cache=True)
+def probe_bins(surface_C, psi_rad, probe_x_m, radius_m, lo_C, hi_C, grid0_C, dgrid_C, n_grid, bins):
+    """The T0 grid node (grid0_C + k dgrid_C, k < n_grid) nearest to the surface temperature of
+    the ring cell under each probe (x along the road from the contact centre, m) of each row,
+    into bins (rows, probes); `ThermalRing.surface_at` for the cells.  Returns -1, or
+    row * n_probes + probe of the probe furthest outside lo_C..hi_C (bins are then not all set)."""
+    n_rows, n_cells = surface_C.shape
+    n_probes = len(probe_x_m)
+    two_pi = 2.0 * math.pi
+    worst, excess = -1, 0.0
+    for i in range(n_rows):
+        for k in range(n_probes):
+            ang = (psi_rad + probe_x_m[k] / radius_m) % two_pi
+            T = surface_C[i, min(int(ang / two_pi * n_cells), n_cells - 1)]
+            out = max(lo_C - T, T - hi_C)
+            if out > excess:
+                worst, excess = i * n_probes + k, out
+            bins[i, k] = min(max(int(np.rint((T - grid0_C) / dgrid_C)), 0), n_grid - 1)
+    return worst
+
+
+@njit(cache=True)
 def _overlap(a0, a1, b0, b1):
     """Length of [a0, a1] inside [b0, b1] (angles already unwrapped near each other)."""
     lo = a0 if a0 > b0 else b0
@@ -351,18 +372,20 @@ class TireHeat:
         """Set the tire's T0 bins from the ring's surface under each probe; refuse a
         temperature outside the branches' range (ThermalRangeError names it)."""
         r = self.ring
-        ang = (r.psi_rad + np.asarray(tire.surface_probe_x_m(), dtype=float) / r.radius_m) % (2.0 * math.pi)
-        j = np.minimum((ang / (2.0 * math.pi) * r.params.n_cells).astype(np.int64), r.params.n_cells - 1)
-        T = r.surface_C[:, j]  # (rows, probes)
         lo, hi = self.temperature_range_C
-        if T.min() < lo or T.max() > hi:
-            i, k = np.unravel_index(int(np.argmax(np.maximum(lo - T, T - hi))), T.shape)
-            raise ThermalRangeError(f"at t = {tire.t:.3f} s the tread surface temperature {T[i, k]:.1f} C in tread "
+        grid = tire.temperature_grid_C
+        bins = np.empty(tire.temperature_bins.shape, np.int64)
+        worst = probe_bins(r.surface_C, r.psi_rad, tire.surface_probe_x_m(), r.radius_m, lo, hi, float(grid[0]),
+                           float(grid[1] - grid[0]), len(grid), bins)
+        if worst >= 0:
+            i, k = divmod(worst, bins.shape[1])
+            T = r.surface_at(i, tire.surface_probe_x_m()[k:k + 1])[0]
+            raise ThermalRangeError(f"at t = {tire.t:.3f} s the tread surface temperature {T:.1f} C in tread "
                                     f"row {i} lies outside the "
                                     f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
                                     f"extrapolate the compound); use a warmer start, air or road, or a compound "
                                     f"tabulated over a wider range")
-        tire.set_temperature_bins(tire.temperature_bin(T))
+        tire.set_temperature_bins(bins)
 
     @classmethod
     def for_tire(cls, tire, params: ThermalParams | None = None, initial_C: float | None = None,
