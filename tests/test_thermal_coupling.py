@@ -215,3 +215,22 @@ def test_the_hysteresis_loops_falling_half_lies_below_the_rising_one_when_heat_l
     less, more = loop_gap(-0.004, True), loop_gap(+0.004, True)
     assert less < off - 0.01 and less < 0.0
     assert more > off + 0.01
+
+
+def test_probe_bins_take_the_nearest_grid_node_of_the_cell_under_each_probe():
+    """The compiled lookup against its definition: the cell under a probe is where the ring has
+    turned it (ThermalRing.surface_at), its temperature rounded to the nearest node of the grid;
+    a probe out of range is reported, the one furthest out."""
+    from mjtire.thermal import probe_bins
+
+    rng = np.random.default_rng(3)
+    surface = rng.uniform(20.0, 140.0, (6, 72))
+    x = np.linspace(-0.12, 0.12, 16)
+    for psi in (0.0, 1.3, 6.2):
+        ang = (psi + x / 0.316) % (2.0 * np.pi)
+        T = surface[:, np.minimum((ang / (2.0 * np.pi) * 72).astype(np.int64), 71)]
+        bins = np.empty((6, 16), np.int64)
+        assert probe_bins(surface, psi, x, 0.316, -10.0, 300.0, -10.0, 1.0, 311, bins) == -1
+        assert np.array_equal(bins, np.clip(np.rint(T + 10.0).astype(np.int64), 0, 310))
+        worst = probe_bins(surface, psi, x, 0.316, 30.0, 120.0, -10.0, 1.0, 311, bins)
+        assert worst == int(np.argmax(np.maximum(30.0 - T, T - 120.0)))
