@@ -13,6 +13,13 @@ are compiled with numba's `_nrt=False`: no reference counting of the arrays
 they pass on and index, whose atomic increments took 17 % of the tire's time
 (perf).  That is safe only for code that allocates no array and returns
 none: the caller's arrays then outlive every use.
+
+numba keys a cached function by its own file's time stamp: the friction
+solve (`friction.sliding_speed`, inlined into `lattice.kernels`) edited
+alone leaves the kernels' cache as it was.  After editing code that a
+kernel inlines from another file, touch the kernel's file (or clear the
+`__pycache__` folders); an installed or freshly cloned package has no such
+cache.
 """
 
 import numba
