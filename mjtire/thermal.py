@@ -373,13 +373,13 @@ class TireHeat:
         temperature outside the branches' range (ThermalRangeError names it)."""
         r = self.ring
         lo, hi = self.temperature_range_C
-        grid = tire.temperature_grid_C
-        bins = np.empty(tire.temperature_bins.shape, np.int64)
-        worst = probe_bins(r.surface_C, r.psi_rad, tire.surface_probe_x_m(), r.radius_m, lo, hi, float(grid[0]),
-                           float(grid[1] - grid[0]), len(grid), bins)
+        grid, x = tire.temperature_grid_C, tire.surface_probe_x_m()
+        bins = np.empty((r.surface_C.shape[0], len(x)), np.int64)
+        worst = probe_bins(r.surface_C, r.psi_rad, x, r.radius_m, lo, hi, float(grid[0]), float(grid[1] - grid[0]),
+                           len(grid), bins)
         if worst >= 0:
-            i, k = divmod(worst, bins.shape[1])
-            T = r.surface_at(i, tire.surface_probe_x_m()[k:k + 1])[0]
+            i, k = divmod(worst, len(x))
+            T = r.surface_at(i, x[k:k + 1])[0]
             raise ThermalRangeError(f"at t = {tire.t:.3f} s the tread surface temperature {T:.1f} C in tread "
                                     f"row {i} lies outside the "
                                     f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
