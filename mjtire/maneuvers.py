@@ -541,7 +541,7 @@ class Car:
 
     def _compute_state(self, key: tuple) -> tuple[CarState, tuple]:
         """From the free joint's (x, y, z, quaternion w x y z, v_world, omega_body); in Python
-        floats, 8 us against the 100 us of numpy on 3-vectors."""
+        floats: about 10 us in the car's loop, against 100 us with numpy on 3-vectors."""
         x0, y0, _, q0, q1, q2, q3, vx, vy, vz, wbx, wby, wbz = key
         # The body's rotation R(q), as mju_quat2Mat (a unit quaternion).
         q00, q11, q22, q33 = q0 * q0, q1 * q1, q2 * q2, q3 * q3
