@@ -516,6 +516,16 @@ def mu_cold_hot(v, cold_weight, table, lv0, dlv):
 
 
 @njit(inline="always")
+def cell_of(x, n):
+    """The cell of a table of n speeds at position x (`mu_and_slope`): -1 below, n - 1 above."""
+    if x <= 0.0:
+        return -1
+    if x >= n - 1:
+        return n - 1
+    return int(x)
+
+
+@njit(inline="always")
 def mu_and_slope(x, z, cold_weight, tables, t, z_min, sx):
     """(mu, d mu / d ln v, cell) of table t of the stack `tables` at ln v = z,
     x = (z / ln 10 - lv0) / dlv its position in the table's cells and
@@ -523,13 +533,13 @@ def mu_and_slope(x, z, cold_weight, tables, t, z_min, sx):
     where mu is the line mu + slope dz in z: an interior cell, or n - 1 above
     the table (constant); -1 below it, where mu is linear in v."""
     n = tables.shape[2]
-    if x <= 0.0:
+    i = cell_of(x, n)
+    if i < 0:
         mu0 = cold_weight * tables[t, 0, 0] + (1.0 - cold_weight) * tables[t, 1, 0]
         m = mu0 * math.exp(z - z_min)
-        return m, m, -1
-    if x >= n - 1:
-        return cold_weight * tables[t, 0, n - 1] + (1.0 - cold_weight) * tables[t, 1, n - 1], 0.0, n - 1
-    i = int(x)
+        return m, m, i
+    if i == n - 1:
+        return cold_weight * tables[t, 0, i] + (1.0 - cold_weight) * tables[t, 1, i], 0.0, i
     w = x - i
     c0 = cold_weight * tables[t, 0, i] + (1.0 - cold_weight) * tables[t, 1, i]
     c1 = cold_weight * tables[t, 0, i + 1] + (1.0 - cold_weight) * tables[t, 1, i + 1]
@@ -541,30 +551,19 @@ def mu_and_slope_p(x, z, wac, wah, wbc, wbh, tables, ta, tb, z_min, sx):
     """`mu_and_slope` of the blend of tables ta and tb of the stack, mu = wac cold_a + wah hot_a +
     wbc cold_b + wbh hot_b (the cold weight and the pressure blend folded into four weights)."""
     n = tables.shape[2]
-    if x <= 0.0:
+    i = cell_of(x, n)
+    if i < 0:
         mu0 = wac * tables[ta, 0, 0] + wah * tables[ta, 1, 0] + wbc * tables[tb, 0, 0] + wbh * tables[tb, 1, 0]
         m = mu0 * math.exp(z - z_min)
-        return m, m, -1
-    if x >= n - 1:
-        k = n - 1
-        return (wac * tables[ta, 0, k] + wah * tables[ta, 1, k] + wbc * tables[tb, 0, k] + wbh * tables[tb, 1, k],
-                0.0, k)
-    i = int(x)
+        return m, m, i
+    if i == n - 1:
+        return (wac * tables[ta, 0, i] + wah * tables[ta, 1, i] + wbc * tables[tb, 0, i] + wbh * tables[tb, 1, i],
+                0.0, i)
     w = x - i
     c0 = wac * tables[ta, 0, i] + wah * tables[ta, 1, i] + wbc * tables[tb, 0, i] + wbh * tables[tb, 1, i]
     c1 = (wac * tables[ta, 0, i + 1] + wah * tables[ta, 1, i + 1] + wbc * tables[tb, 0, i + 1]
           + wbh * tables[tb, 1, i + 1])
     return (1.0 - w) * c0 + w * c1, (c1 - c0) * sx, i
-
-
-@njit(inline="always")
-def cell_of(x, n):
-    """The cell of a table of n speeds at position x (`mu_and_slope`): -1 below, n - 1 above."""
-    if x <= 0.0:
-        return -1
-    if x >= n - 1:
-        return n - 1
-    return int(x)
 
 
 _LN10 = math.log(10.0)
@@ -734,3 +733,12 @@ def sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks
             mu, dmu, i = mu_and_slope_p(x_new, z_new, wac, wah, wbc, wbh, tables, ta, tb, z_min, sx)
         z, nu = z_new, nu_new
     return nu
+
+
+@njit(inline="always")
+def column_sliding_speed(w_trial, c, cold_weight, tables, ta, tb, wp, n_p, lv0, dlv, kinks, guess):
+    """The kernels' solve of one column: `sliding_speed` on table ta for a law
+    independent of pressure (n_p = 1), else `sliding_speed_p` on the blend of ta and tb."""
+    if n_p == 1:
+        return sliding_speed(w_trial, c, cold_weight, tables, ta, lv0, dlv, kinks, guess)
+    return sliding_speed_p(w_trial, c, cold_weight, tables, ta, tb, wp, lv0, dlv, kinks, guess)

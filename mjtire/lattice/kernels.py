@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 from .._jit import njit
-from ..friction import pressure_node, sliding_speed, sliding_speed_p
+from ..friction import column_sliding_speed, pressure_node
 
 # Layout of the `out` array returned by `advance` (averages over the call).
 OUT_RIM_X, OUT_RIM_Y, OUT_ROAD_X, OUT_ROAD_Y, OUT_MZ = 0, 1, 2, 3, 4
@@ -356,17 +356,11 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     # where columns break loose: the peak's mean mu moved 0.67 % per
                     # halving against 0.06 % with this; tests/test_convergence.py.)
                     cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
-                    if n_p == 1:
-                        nu = sliding_speed(wt, comp * nload, cw, tables, ia, lv0, dlv, kinks, guess)
-                    else:
-                        nu = sliding_speed_p(wt, comp * nload, cw, tables, ia, ib, wp, lv0, dlv, kinks, guess)
+                    nu = column_sliding_speed(wt, comp * nload, cw, tables, ia, ib, wp, n_p, lv0, dlv, kinks, guess)
                     if s_sch[q] == 1 and nu > 0.0:
                         # Entering: no previous speed to predict with; once more with this one.
                         cw = math.exp(-(r[jt, k] + h * nu) / r0)
-                        if n_p == 1:
-                            nu = sliding_speed(wt, comp * nload, cw, tables, ia, lv0, dlv, kinks, nu)
-                        else:
-                            nu = sliding_speed_p(wt, comp * nload, cw, tables, ia, ib, wp, lv0, dlv, kinks, nu)
+                        nu = column_sliding_speed(wt, comp * nload, cw, tables, ia, ib, wp, n_p, lv0, dlv, kinks, nu)
                     if nu < 0.0:
                         return jt * nc + k
                     if wt > 0.0:
