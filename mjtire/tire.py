@@ -171,10 +171,11 @@ class Tire:
         nc, ns = nx * tr.columns_per_block, tr.n_slices
         self._bu = np.zeros((2, nx, ny))
         self._bv = np.zeros((2, nx, ny))
-        self._tu = np.zeros((2, nt, ns, nc))
-        self._tv = np.zeros((2, nt, ns, nc))
-        self._tu1 = np.zeros((2, nt, ns, nc))  # the previous step's, for BDF2
-        self._tv1 = np.zeros((2, nt, ns, nc))
+        # Tread slices, rows innermost: slice l of column k in row jt at [d, l, k * nt + jt].
+        self._tu = np.zeros((2, ns, nc * nt))
+        self._tv = np.zeros((2, ns, nc * nt))
+        self._tu1 = np.zeros((2, ns, nc * nt))  # the previous step's, for BDF2
+        self._tv1 = np.zeros((2, ns, nc * nt))
         self._r = np.zeros((nt, nc))
         self._nu = np.zeros((nt, nc))
         self._nu1 = np.zeros((nt, nc))  # the step before's, for the solve's guess
@@ -188,12 +189,13 @@ class Tire:
         self._rhs = np.zeros((nx, ny))
         self._dv = np.zeros((nx, ny))
         self._work = np.zeros((nx, ny))
-        self._s_ub = np.zeros((2, nc))
-        self._s_vb = np.zeros((2, nc))
-        self._s_u = np.zeros((2, ns, nc))
-        self._s_g = np.zeros((2, ns, nc))
-        self._s_f = np.zeros((2, nc))
-        self._s_sch = np.zeros(nc, np.int64)  # each column's scheme this step (layout.SCHEMES)
+        # Per slot of the column window (column q from its start, row jt at q * nt + jt).
+        self._s_ub = np.zeros((2, nc * nt))
+        self._s_vb = np.zeros((2, nc * nt))
+        self._s_u = np.zeros((2, ns, nc * nt))
+        self._s_g = np.zeros((2, ns, nc * nt))
+        self._s_f = np.zeros((2, nc * nt))
+        self._s_sch = np.zeros(nc * nt, np.int64)  # each column's scheme this step (layout.SCHEMES)
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
         self.reset()
@@ -541,7 +543,8 @@ class Tire:
         if live:
             for d in range(2):
                 if ns >= 2:
-                    u, v = self._tu[d, row, -2:, column], self._tv[d, row, -2:, column]
+                    i = column * self._r.shape[0] + row
+                    u, v = self._tu[d, -2:, i], self._tv[d, -2:, i]
                     f = self.tread.k[-1] * (u[1] - u[0]) + self.tread.c[-1] * (v[1] - v[0])
                     shear[d] = float(f / self.tread.area_m2)
                 else:

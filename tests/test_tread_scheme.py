@@ -36,7 +36,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
     """
     ns = len(layout.mass)
     bu, bv, f_tread = np.zeros((2, 2, 1)), np.zeros((2, 2, 1)), np.zeros((2, 2, 1))
-    tu, tv, tu1, tv1 = (np.zeros((2, 1, ns, 1)) for _ in range(4))
+    tu, tv, tu1, tv1 = (np.zeros((2, ns, 1)) for _ in range(4))
     r, nu, nu1, load = (np.zeros((1, 1)) for _ in range(4))
     last, contact, stress = np.full((1, 1), -10, np.int64), np.zeros((1, 1), np.int8), np.zeros((2, 1, 1))
     law = law or _flat_law(1.0, 1.0)
@@ -61,7 +61,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
                            s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
         assert err == -1
         times[n], top[n] = t, f_tread[0, 0, 0]
-        bottom[n], friction[n] = tu[0, 0, ns - 1, 0], stress[0, 0, 0] * layout.area_m2
+        bottom[n], friction[n] = tu[0, ns - 1, 0], stress[0, 0, 0] * layout.area_m2
     return times, top, bottom, friction
 
 

@@ -148,7 +148,8 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
     counts as dissipated (its damping would have taken it).  The momentum is
     BDF2's, m (3 v_n - v_(n-1)) / 2: the quantity its steps conserve."""
     nx = bv.shape[1]
-    nt, ns, nc = tv.shape[1], tv.shape[2], tv.shape[3]
+    ns = tv.shape[1]
+    nt, nc = last.shape[0], last.shape[1]
     for jt in range(nt):
         jb = tread_rows[jt]
         for kk in range(kk_from, kk_to + 1):
@@ -163,22 +164,23 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
                 vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 p = 0.0
                 for l in range(ns):
-                    p += t_mass[l] * (1.5 * tv[d, jt, l, k] - 0.5 * tv1[d, jt, l, k] - vb)
+                    p += t_mass[l] * (1.5 * tv[d, l, k * nt + jt] - 0.5 * tv1[d, l, k * nt + jt] - vb)
                 f_tread[d, i0, jb] += (1.0 - w1) * p / hb
                 f_tread[d, i1, jb] += w1 * p / hb
 
 
 @njit(inline="always")
-def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g):
-    """Column k's unconstrained backward-Euler step (scheme 1) into s_u[d, :, q],
-    with s_g[d, :, q] = u_n / h so that v = u / h - s_g as for BDF2."""
-    ns = tu.shape[2]
+def column_restart(d, f, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g):
+    """The unconstrained backward-Euler step (scheme 1) of the column at state index f
+    into its slot q, s_u[d, :, q], with s_g[d, :, q] = u_n / h so that v = u / h - s_g
+    as for BDF2."""
+    ns = tu.shape[1]
     inv_h = 1.0 / h
     for l in range(ns):
-        s_g[d, l, q] = tu[d, jt, l, k] * inv_h
+        s_g[d, l, q] = tu[d, l, f] * inv_h
     for l in range(ns):
         g = s_g[d, l, q]
-        rhs = t_mass[l] * (inv_h * g + tv[d, jt, l, k] * inv_h - a_in)
+        rhs = t_mass[l] * (inv_h * g + tv[d, l, f] * inv_h - a_in)
         if l + 1 < ns:
             rhs += t_c[l + 1] * (g - s_g[d, l + 1, q])
         if l == 0:
@@ -189,7 +191,6 @@ def column_restart(d, jt, k, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub
             s_u[d, l, q] = (rhs - t_sub[1, l] * s_u[d, l - 1, q]) * t_fac_inv[1, l]
     for l in range(ns - 2, -1, -1):
         s_u[d, l, q] -= t_fac_c[1, l] * s_u[d, l + 1, q]
-
 
 @njit(_nrt=False)
 def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
@@ -216,119 +217,135 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     `sliding_speed`), against the rim's slip velocity at the column: the
     rim's own plus the spin about the road normal, omega_n (-y, x) (turn
     slip, camber spin, a steered wheel at standstill).  The column sweeps
-    run across columns in the inner loop (vectorized); the friction solve is
-    per column.  With a law over pressure (n_p > 1 tables per surface,
-    uniform in ln p from lnp0 by dlnp) each column evaluates it at its own
-    pressure, its load over its area, between the two nearest tables
-    (linear in ln p, r0 too); n_p = 1 is the pressure-independent law.
-    nd = 1 integrates x only (straight running: the lateral state stays
-    exactly zero).  Returns -1, or row * Nc + column of the column whose
-    friction solve saw non-finite input.
+    run in the inner loop across the window's columns of all rows, one
+    contiguous run of the state (rows innermost: column k of row jt at
+    k * nt + jt; the scratch arrays hold the window's slots q * nt + jt,
+    q counted from kk_lo), vectorized; the friction solve is per column,
+    row by row, so that its sums keep their order.  With a law over
+    pressure (n_p > 1 tables per surface, uniform in ln p from lnp0 by
+    dlnp) each column evaluates it at its own pressure, its load over its
+    area, between the two nearest tables (linear in ln p, r0 too); n_p = 1
+    is the pressure-independent law.  nd = 1 integrates x only (straight
+    running: the lateral state stays exactly zero).  Returns -1, or
+    row * Nc + column of the column whose friction solve saw non-finite
+    input.
     """
     nx = bu.shape[1]
-    ns = tu.shape[2]
+    ns = tu.shape[1]
     beta = t_beta[0]
     half_inv_h = 0.5 / h
-    nt, nc = tu.shape[1], tu.shape[3]
-    for jt in range(nt):
-        jb = tread_rows[jt]
-        y_row = row_y[jt]
-        for seg in range(2):
-            # Runs of consecutive columns: the window may wrap around k = 0.
-            ka = k_start if seg == 0 else 0
-            n = first if seg == 0 else n_win - first
-            if n <= 0:
-                continue
-            kk0 = kk_lo if seg == 0 else kk_lo + first
-            # Body motion at each column's attachment, fresh columns, loads, schemes.
-            for q in range(n):
-                k = ka + q
-                i0 = att_i0[k]
-                i1 = i0 + 1 if i0 + 1 < nx else 0
-                w1 = att_w[k]
-                w0 = 1.0 - w1
+    nt, nc = r.shape[0], r.shape[1]
+    # The window's runs of consecutive columns (it may wrap around k = 0):
+    # run 0 from k_start, run 1 from 0; the slots of run 1 follow those of run 0.
+    for seg in range(2):
+        ka = k_start if seg == 0 else 0
+        n = first if seg == 0 else n_win - first
+        if n <= 0:
+            continue
+        o = 0 if seg == 0 else first * nt  # the run's first slot
+        fa = ka * nt  # ... and its first state index
+        m = n * nt
+        # Body motion at each column's attachment, fresh columns, loads, schemes.
+        for q in range(n):
+            k = ka + q
+            i0 = att_i0[k]
+            i1 = i0 + 1 if i0 + 1 < nx else 0
+            w1 = att_w[k]
+            w0 = 1.0 - w1
+            for jt in range(nt):
+                jb = tread_rows[jt]
+                s = o + q * nt + jt
+                f = fa + q * nt + jt
                 for d in range(nd):
-                    s_ub[d, q] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
-                    s_vb[d, q] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
+                    s_ub[d, s] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
+                    s_vb[d, s] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 if last[jt, k] != step - 1:
                     # Fresh column: at rest on the body, unstressed, moving with it
                     # for the two steps of history BDF2 needs.
                     for d in range(nd):
-                        vb = s_vb[d, q]
-                        ub = s_ub[d, q] - vb * h
+                        vb = s_vb[d, s]
+                        ub = s_ub[d, s] - vb * h
                         for l in range(ns):
-                            tu[d, jt, l, k] = ub
-                            tu1[d, jt, l, k] = ub - vb * h
-                            tv[d, jt, l, k] = vb
-                            tv1[d, jt, l, k] = vb
+                            tu[d, l, f] = ub
+                            tu1[d, l, f] = ub - vb * h
+                            tv[d, l, f] = vb
+                            tv1[d, l, f] = vb
                     contact[jt, k] = 0
                 last[jt, k] = step
                 nload = load[jt, k] * scale
                 load[jt, k] = nload
                 now = 1 if nload > 0.0 else 0
-                s_sch[q] = 1 if now != contact[jt, k] else 0
+                s_sch[s] = 1 if now != contact[jt, k] else 0
                 if now == 1 and contact[jt, k] == 0:
                     r[jt, k] = 0.0  # a block entering the footprint starts cold
                     nu_prev[jt, k] = 0.0
                     nu_prev2[jt, k] = 0.0
                 contact[jt, k] = now
-            # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
-            # The column loops run over views of the run's n columns, indexed from 0: with
-            # k = ka + q as the index the compiler kept numba's negative-index check in
-            # every load (perf: the history shift below took 17 % of the tire's time, now 6 %).
-            for d in range(nd):
-                a_in = a_slip_x if d == 0 else a_slip_y
-                for l in range(ns):
-                    g_l, u_n, u_p = s_g[d, l], tu[d, jt, l, ka:ka + n], tu1[d, jt, l, ka:ka + n]
-                    for q in range(n):
-                        g_l[q] = (4.0 * u_n[q] - u_p[q]) * half_inv_h
-                for l in range(ns):
-                    ml = t_mass[l]
-                    cl = t_c[l]
-                    cl1 = t_c[l + 1] if l + 1 < ns else 0.0
-                    lb = l + 1 if l + 1 < ns else l
-                    la = l - 1 if l > 0 else l
-                    sub_l = t_sub[0, l]
-                    inv_l = t_fac_inv[0, l]
-                    g_l, g_b, g_a = s_g[d, l], s_g[d, lb], s_g[d, la]
-                    v_n, v_p = tv[d, jt, l, ka:ka + n], tv1[d, jt, l, ka:ka + n]
-                    x_l, x_a = s_u[d, l], s_u[d, la]
-                    if l == 0:
-                        ub, vb = s_ub[d], s_vb[d]
-                        for q in range(n):
-                            g = g_l[q]
-                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
-                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
-                            rhs += cl * g + t_k[0] * ub[q] + t_c[0] * vb[q]
-                            x_l[q] = rhs * inv_l
-                    else:
-                        for q in range(n):
-                            g = g_l[q]
-                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
-                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
-                            rhs += cl * (g - g_a[q])
-                            x_l[q] = (rhs - sub_l * x_a[q]) * inv_l
-                for l in range(ns - 2, -1, -1):
-                    fc = t_fac_c[0, l]
-                    x_l, x_b = s_u[d, l], s_u[d, l + 1]
-                    for q in range(n):
-                        x_l[q] -= fc * x_b[q]
-                for q in range(n):
-                    if s_sch[q] == 1:
-                        column_restart(d, jt, ka + q, q, h, a_in, s_ub[d, q], s_vb[d, q], tu, tv,
-                                       t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
-            # Friction on the bottom slices in contact.
+        # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
+        # The loops run over views of the run, indexed from 0: with an offset index the
+        # compiler kept numba's negative-index check in every load (perf: the history
+        # shift took 17 % of the tire's time, then 6 %).
+        for d in range(nd):
+            a_in = a_slip_x if d == 0 else a_slip_y
+            for l in range(ns):
+                g_l, u_n, u_p = s_g[d, l, o:o + m], tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m]
+                for q in range(m):
+                    g_l[q] = (4.0 * u_n[q] - u_p[q]) * half_inv_h
+            for l in range(ns):
+                ml = t_mass[l]
+                cl = t_c[l]
+                cl1 = t_c[l + 1] if l + 1 < ns else 0.0
+                lb = l + 1 if l + 1 < ns else l
+                la = l - 1 if l > 0 else l
+                sub_l = t_sub[0, l]
+                inv_l = t_fac_inv[0, l]
+                g_l, g_b, g_a = s_g[d, l, o:o + m], s_g[d, lb, o:o + m], s_g[d, la, o:o + m]
+                v_n, v_p = tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                x_l, x_a = s_u[d, l, o:o + m], s_u[d, la, o:o + m]
+                if l == 0:
+                    ub, vb = s_ub[d, o:o + m], s_vb[d, o:o + m]
+                    for q in range(m):
+                        g = g_l[q]
+                        gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                        rhs += cl * g + t_k[0] * ub[q] + t_c[0] * vb[q]
+                        x_l[q] = rhs * inv_l
+                else:
+                    for q in range(m):
+                        g = g_l[q]
+                        gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                        rhs += cl * (g - g_a[q])
+                        x_l[q] = (rhs - sub_l * x_a[q]) * inv_l
+            for l in range(ns - 2, -1, -1):
+                fc = t_fac_c[0, l]
+                x_l, x_b = s_u[d, l, o:o + m], s_u[d, l + 1, o:o + m]
+                for q in range(m):
+                    x_l[q] -= fc * x_b[q]
+            for q in range(m):
+                if s_sch[o + q] == 1:
+                    column_restart(d, fa + q, o + q, h, a_in, s_ub[d, o + q], s_vb[d, o + q], tu, tv,
+                                   t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
+    # Friction on the bottom slices in contact.
+    for jt in range(nt):
+        y_row = row_y[jt]
+        for seg in range(2):
+            ka = k_start if seg == 0 else 0
+            n = first if seg == 0 else n_win - first
+            kk0 = kk_lo if seg == 0 else kk_lo + first
+            o = 0 if seg == 0 else first * nt
             for q in range(n):
                 k = ka + q
+                s = o + q * nt + jt
                 fx = 0.0
                 fy = 0.0
                 nload = load[jt, k]
                 if nload > 0.0:
-                    bq = t_beta[s_sch[q]]
-                    comp = bq * green[s_sch[q], ns - 1]  # bottom speed per unit bottom force
+                    bq = t_beta[s_sch[s]]
+                    comp = bq * green[s_sch[s], ns - 1]  # bottom speed per unit bottom force
                     x_col = (kk0 + q + 0.5) * pitch - 0.5 * dx - roll
-                    w_tx = v_slip_x - omega_n * y_row + bq * s_u[0, ns - 1, q] - s_g[0, ns - 1, q]
-                    w_ty = v_slip_y + omega_n * x_col + bq * s_u[1, ns - 1, q] - s_g[1, ns - 1, q] if nd == 2 else 0.0
+                    w_tx = v_slip_x - omega_n * y_row + bq * s_u[0, ns - 1, s] - s_g[0, ns - 1, s]
+                    w_ty = v_slip_y + omega_n * x_col + bq * s_u[1, ns - 1, s] - s_g[1, ns - 1, s] if nd == 2 else 0.0
                     wt = math.sqrt(w_tx * w_tx + w_ty * w_ty)
                     nu0 = nu_prev[jt, k]
                     # The road under the column: the surface of its nearest probe.
@@ -357,7 +374,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     # halving against 0.06 % with this; tests/test_convergence.py.)
                     cw = math.exp(-(r[jt, k] + 0.5 * h * (nu0 + guess)) / r0)
                     nu = column_sliding_speed(wt, comp * nload, cw, tables, ia, ib, wp, n_p, lv0, dlv, kinks, guess)
-                    if s_sch[q] == 1 and nu > 0.0:
+                    if s_sch[s] == 1 and nu > 0.0:
                         # Entering: no previous speed to predict with; once more with this one.
                         cw = math.exp(-(r[jt, k] + h * nu) / r0)
                         nu = column_sliding_speed(wt, comp * nload, cw, tables, ia, ib, wp, n_p, lv0, dlv, kinks, nu)
@@ -370,7 +387,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                         fy = -fmag * w_ty / wt
                         out[OUT_FRICTION_WORK] += fmag * nu * h
                     # Slid distance: trapezoidal, or backward Euler with the step's scheme.
-                    r[jt, k] += h * nu if s_sch[q] == 1 else 0.5 * h * (nu0 + nu)
+                    r[jt, k] += h * nu if s_sch[s] == 1 else 0.5 * h * (nu0 + nu)
                     nu_prev2[jt, k] = nu0
                     nu_prev[jt, k] = nu
                     out[OUT_CONTACT_COLUMNS] += 1.0
@@ -379,30 +396,48 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     out[OUT_ROAD_X] += fx
                     out[OUT_ROAD_Y] += fy
                     out[OUT_MZ] += x_col * fy - y_row * fx
-                s_f[0, q] = fx
-                s_f[1, q] = fy
+                s_f[0, s] = fx
+                s_f[1, s] = fy
                 stress[0, jt, k] = fx / area
                 stress[1, jt, k] = fy / area
-            # Final state, history shift, and the top springs' reaction on the body.
-            beta0, beta1 = t_beta[0], t_beta[1]
-            for d in range(nd):
-                f_d = s_f[d]
-                for l in range(ns):
-                    x_l, g_l = s_u[d, l], s_g[d, l]
-                    u_n, u_p = tu[d, jt, l, ka:ka + n], tu1[d, jt, l, ka:ka + n]
-                    v_n, v_p = tv[d, jt, l, ka:ka + n], tv1[d, jt, l, ka:ka + n]
-                    green0, green1 = green[0, l], green[1, l]
-                    for q in range(n):
-                        restart = s_sch[q] == 1
-                        u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
-                        v1 = (beta1 if restart else beta0) * u1 - g_l[q]
-                        u_p[q] = u_n[q]
-                        v_p[q] = v_n[q]
-                        u_n[q] = u1
-                        v_n[q] = v1
+    # Final state and history shift.
+    beta0, beta1 = t_beta[0], t_beta[1]
+    for seg in range(2):
+        ka = k_start if seg == 0 else 0
+        n = first if seg == 0 else n_win - first
+        if n <= 0:
+            continue
+        o = 0 if seg == 0 else first * nt
+        fa = ka * nt
+        m = n * nt
+        for d in range(nd):
+            f_d, sch = s_f[d, o:o + m], s_sch[o:o + m]
+            for l in range(ns):
+                x_l, g_l = s_u[d, l, o:o + m], s_g[d, l, o:o + m]
+                u_n, u_p = tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m]
+                v_n, v_p = tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                green0, green1 = green[0, l], green[1, l]
+                for q in range(m):
+                    restart = sch[q] == 1
+                    u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
+                    v1 = (beta1 if restart else beta0) * u1 - g_l[q]
+                    u_p[q] = u_n[q]
+                    v_p[q] = v_n[q]
+                    u_n[q] = u1
+                    v_n[q] = v1
+    # The top springs' reaction on the body, row by row (the sums' order).
+    for d in range(nd):
+        for jt in range(nt):
+            jb = tread_rows[jt]
+            for seg in range(2):
+                ka = k_start if seg == 0 else 0
+                n = first if seg == 0 else n_win - first
+                o = 0 if seg == 0 else first * nt
                 for q in range(n):
                     k = ka + q
-                    ftop = t_k[0] * (tu[d, jt, 0, k] - s_ub[d, q]) + t_c[0] * (tv[d, jt, 0, k] - s_vb[d, q])
+                    s = o + q * nt + jt
+                    f = k * nt + jt
+                    ftop = t_k[0] * (tu[d, 0, f] - s_ub[d, s]) + t_c[0] * (tv[d, 0, f] - s_vb[d, s])
                     i0 = att_i0[k]
                     i1 = i0 + 1 if i0 + 1 < nx else 0
                     w1 = att_w[k]
@@ -440,8 +475,10 @@ def advance(n_body, body_substeps, dt,
     long host steps stable.
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
-    tu, tv (2, nt, n, Nc): tread slices (columns innermost, so that the
-    column sweeps vectorize across columns), tu1, tv1 the previous step's
+    tu, tv (2, n, Nc * nt): tread slices, slice l of column k in row jt at
+    [d, l, k * nt + jt] (rows innermost: a window's columns of all rows are one
+    contiguous run, across which the column sweeps vectorize; with rows
+    outside, 6 runs of 23 columns took a third longer), tu1, tv1 the previous step's
     (BDF2's history); r (nt, Nc) slid distance, nu_prev, nu_prev2 the sliding
     speed of the last two steps;
     last (nt, Nc) the tread step at which a column was last integrated (a
@@ -460,7 +497,7 @@ def advance(n_body, body_substeps, dt,
     (see OUT_* indices).
     """
     nx, ny = bu.shape[1], bu.shape[2]
-    nt, nc = tu.shape[1], tu.shape[3]
+    nt, nc = r.shape[0], r.shape[1]
     circ = nx * dx
     h = dt
     hb = dt * body_substeps
