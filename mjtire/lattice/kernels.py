@@ -34,20 +34,29 @@ ERR_NONE, ERR_FRICTION, ERR_BODY, ERR_SPIN = 0, 1, 2, 3
 
 @njit
 def body_internal_force(u, v, k_row, c_row, k_link, c_link, out):
-    """out = -(K u + C v) for one direction: (Nx, Ny) arrays."""
+    """out = -(K u + C v) for one direction: (Nx, Ny) arrays.
+
+    The rim (j = 0) and the top (j = Ny - 1) rows are written apart, so that
+    the inner loop over the interior rows has no branch and vectorizes."""
     nx, ny = u.shape
     for i in range(nx):
         ip = i + 1 if i + 1 < nx else 0
         im = i - 1 if i > 0 else nx - 1
-        for j in range(ny):
-            f = k_row[j] * (u[ip, j] + u[im, j] - 2.0 * u[i, j]) + c_row[j] * (v[ip, j] + v[im, j] - 2.0 * v[i, j])
-            below_u = u[i, j - 1] if j > 0 else 0.0
-            below_v = v[i, j - 1] if j > 0 else 0.0
-            above_u = u[i, j + 1] if j + 1 < ny else 0.0
-            above_v = v[i, j + 1] if j + 1 < ny else 0.0
-            f += k_link[j] * (below_u - u[i, j]) + c_link[j] * (below_v - v[i, j])
-            f += k_link[j + 1] * (above_u - u[i, j]) + c_link[j + 1] * (above_v - v[i, j])
-            out[i, j] = f
+        ui, vi, up, vp, um, vm, fo = u[i], v[i], u[ip], v[ip], u[im], v[im], out[i]
+        for j in (0, ny - 1):
+            f = k_row[j] * (up[j] + um[j] - 2.0 * ui[j]) + c_row[j] * (vp[j] + vm[j] - 2.0 * vi[j])
+            below_u = ui[j - 1] if j > 0 else 0.0
+            below_v = vi[j - 1] if j > 0 else 0.0
+            above_u = ui[j + 1] if j + 1 < ny else 0.0
+            above_v = vi[j + 1] if j + 1 < ny else 0.0
+            f += k_link[j] * (below_u - ui[j]) + c_link[j] * (below_v - vi[j])
+            f += k_link[j + 1] * (above_u - ui[j]) + c_link[j + 1] * (above_v - vi[j])
+            fo[j] = f
+        for j in range(1, ny - 1):
+            f = k_row[j] * (up[j] + um[j] - 2.0 * ui[j]) + c_row[j] * (vp[j] + vm[j] - 2.0 * vi[j])
+            f += k_link[j] * (ui[j - 1] - ui[j]) + c_link[j] * (vi[j - 1] - vi[j])
+            f += k_link[j + 1] * (ui[j + 1] - ui[j]) + c_link[j + 1] * (vi[j + 1] - vi[j])
+            fo[j] = f
 
 
 @njit
