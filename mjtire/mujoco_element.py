@@ -97,6 +97,8 @@ from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 
 _Z = np.array([0.0, 0.0, 1.0])
+# An int for the per-step check: comparing with a MuJoCo enum member costs 2.5 us, an int 0.4 us.
+_RK4 = int(mujoco.mjtIntegrator.mjINT_RK4)
 RADIUS_TOLERANCE = 0.05  # tire and wheel geometry radii further apart than this are refused
 
 
@@ -462,7 +464,7 @@ class TireElement(Installable):
         """Whether time t is new (then the tire advances); resets it on a rewind."""
         if self._t_seen is not None and t == self._t_seen:
             return False
-        if m.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4:
+        if m.opt.integrator == _RK4:
             raise TireElementError("the RK4 integrator is not supported by the tire element; "
                                    "use Euler, implicit or implicitfast")
         if self._t_seen is not None and t < self._t_seen:
