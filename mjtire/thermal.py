@@ -183,6 +183,8 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
     fp_total = 0.0
     for i in range(n_rows):
         fp_total += fp_hi[i] - fp_lo[i]
+    # The ledger's sums, added to it once: a running sum in memory is a chain through every cell.
+    e_fric = e_damp = e_air = e_road = e_rim = 0.0
     for k in range(n_sub):
         centre = psi0 + dpsi * (k + 0.5) / n_sub
         centre -= 2.0 * math.pi * math.floor(centre / (2.0 * math.pi))
@@ -191,11 +193,17 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
         for i in range(n_rows):
             lo, hi = centre + fp_lo[i], centre + fp_hi[i]
             span = fp_hi[i] - fp_lo[i]
+            # Only the cells from j0 to j0 + n_fp (mod n_cells) can lie under the footprint
+            # (a cell to spare at each end); the others' overlap is 0 without testing.
+            j0 = int(math.floor(lo / width)) - 1
+            n_fp = int(math.floor(hi / width)) + 1 - j0
             for j in range(n_cells):
-                c0 = j * width
-                # The footprint may wrap past 0 or 2 pi: test the cell at its three images.
-                ov = (_overlap(c0, c0 + width, lo, hi) + _overlap(c0 + 2.0 * math.pi, c0 + width + 2.0 * math.pi, lo, hi)
-                      + _overlap(c0 - 2.0 * math.pi, c0 + width - 2.0 * math.pi, lo, hi))
+                ov = 0.0
+                if (j - j0) % n_cells <= n_fp:
+                    c0 = j * width
+                    # The footprint may wrap past 0 or 2 pi: test the cell at its three images.
+                    ov = (_overlap(c0, c0 + width, lo, hi) + _overlap(c0 + 2.0 * math.pi, c0 + width + 2.0 * math.pi, lo, hi)
+                          + _overlap(c0 - 2.0 * math.pi, c0 + width - 2.0 * math.pi, lo, hi))
                 f = ov / width  # the cell's share under the footprint
                 s, b = ts[i, j], tb[i, j]
                 q_in_s = q_fric[i] * ov / span if span > 0.0 else 0.0
@@ -207,18 +215,23 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
                 ts[i, j] = s + h * (q_in_s - q_air - q_road - q_sb) / cap_s
                 tb[i, j] = b + h * (q_in_b + q_sb - q_bc) / cap_b
                 flow_c += q_bc
-                ledger[LED_FRICTION_IN] += h * q_in_s
-                ledger[LED_DAMPING_IN] += h * q_in_b
-                ledger[LED_AIR] += h * q_air
-                ledger[LED_ROAD] += h * q_road
+                e_fric += q_in_s
+                e_damp += q_in_b
+                e_air += q_air
+                e_road += q_road
         q_c_air = g_c_air * (tc - t_air)
         q_cg = g_cg * (tc - tg) if gas_on else 0.0
         lump[0] = tc + h * (flow_c - q_c_air - q_cg) / cap_c
-        ledger[LED_AIR] += h * q_c_air
+        e_air += q_c_air
         if gas_on:
             q_rim = g_g_rim * (tg - t_air)
             lump[1] = tg + h * (q_cg - q_rim) / cap_g
-            ledger[LED_RIM] += h * q_rim
+            e_rim += q_rim
+    ledger[LED_FRICTION_IN] += h * e_fric
+    ledger[LED_DAMPING_IN] += h * e_damp
+    ledger[LED_AIR] += h * e_air
+    ledger[LED_ROAD] += h * e_road
+    ledger[LED_RIM] += h * e_rim
 
 
 class ThermalRing:

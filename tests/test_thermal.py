@@ -116,6 +116,21 @@ def test_rolling_carries_the_heated_tread_backwards_out_of_the_footprint():
     assert r.surface_at(2, [0.0])[0] < 21.0
 
 
+def test_a_footprint_across_the_rings_seam_heats_as_one_away_from_it():
+    """The ring is periodic: a standing footprint centred on its seam (material angle 0) heats the
+    same cells, turned by half a revolution, as one centred at pi (a whole number of cells apart)."""
+    a, b = (ring(initial_C=20.0, air_C=20.0, road_C=20.0, gas=False) for _ in range(2))
+    b.psi_rad = math.pi
+    lo, hi = np.linspace(-0.09, -0.05, ROWS), np.linspace(0.04, 0.08, ROWS)
+    for r in (a, b):
+        for _ in range(10):
+            r.advance(0.1, 0.0, 0.0, lo, hi, np.full(ROWS, 200.0), 0.0)
+    half_turn = a.params.n_cells // 2
+    assert a.surface_C.max() > 25.0
+    assert np.allclose(np.roll(a.surface_C, half_turn, axis=1), b.surface_C, rtol=0, atol=1e-9)
+    assert np.allclose(np.roll(a.bulk_C, half_turn, axis=1), b.bulk_C, rtol=0, atol=1e-9)
+
+
 def test_friction_heat_splits_by_effusivity():
     p = ThermalParams()
     e_r = math.sqrt(0.30 * 1200 * 2000)

@@ -16,6 +16,7 @@ KERNELS = "mjtire/lattice/kernels.py"
 FRICTION = "mjtire/friction.py"
 FOOTPRINT = "mjtire/footprint.py"
 ELEMENT = "mjtire/mujoco_element.py"
+THERMAL = "mjtire/thermal.py"
 
 COLUMNS = "test_friction_columns.py::"
 LAW_COLUMNS = COLUMNS + "test_every_column_carries_the_law_at_its_speed_and_slid_distance"
@@ -177,4 +178,8 @@ MUTATIONS: list[Mutation] = [
     _m("road surfaces read for the mirrored row", KERNELS,
        [("sid = surface[jt, min(", "sid = surface[surface.shape[0] - 1 - jt, min(")],
        ["test_tire.py::test_road_surfaces_switch_friction_per_column"]),
+    # -- the heat ------------------------------------------------------------------
+    _m("the ring's footprint cells not wrapped past its seam", THERMAL,
+       [("if (j - j0) % n_cells <= n_fp:", "if 0 <= j - j0 <= n_fp:")],
+       ["test_thermal.py::test_a_footprint_across_the_rings_seam_heats_as_one_away_from_it"]),
 ]
