@@ -521,13 +521,11 @@ class TireElement(Installable):
 
     def _fill_fields(self, d) -> None:
         last, out = self.last, self.fields
-        out[0:3] = last.force_world_N
-        out[3:6] = last.torque_world_Nm
-        out[6:9] = last.kinematics.contact_m if self.contact is not None and self.contact.in_contact else 0.0
-        f = last.force
-        out[9:13] = (f.fx_N, f.fy_N, f.fz_N, f.mz_Nm)
-        out[13:15] = (last.slip.slip_ratio, last.slip.slip_angle_rad)
-        out[15] = 1.0 if f.fz_N > 0 else 0.0
+        f, slip = last.force, last.slip
+        contact = last.kinematics.contact_m if self.contact is not None and self.contact.in_contact else (0.0,) * 3
+        # One assignment from a tuple: half the cost of a slice assignment per group.
+        out[:] = (*last.force_world_N, *last.torque_world_Nm, *contact, f.fx_N, f.fy_N, f.fz_N, f.mz_Nm,
+                  slip.slip_ratio, slip.slip_angle_rad, 1.0 if f.fz_N > 0 else 0.0)
         if self.userdata_adr is not None:
             d.userdata[self.userdata_adr:self.userdata_adr + len(out)] = out
 
