@@ -201,6 +201,17 @@ def column_restart(d, f, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_
     for l in range(ns - 2, -1, -1):
         s_u[d, l, q] -= t_fac_c[1, l] * s_u[d, l + 1, q]
 
+
+@njit(inline="always")
+def window_run(seg, kk_lo, k_start, first, n_win, nt):
+    """Run seg of the column window (it may wrap around k = 0: run 0 from k_start,
+    run 1 from 0): its first column k, its number of columns, its first slot (run 1's
+    slots follow run 0's) and its first column's unwrapped index kk."""
+    if seg == 0:
+        return k_start, first, 0, kk_lo
+    return 0, n_win - first, first * nt, kk_lo + first
+
+
 @njit(_nrt=False)
 def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                bu, bv, f_tread, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress,
@@ -244,15 +255,11 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     beta = t_beta[0]
     half_inv_h = 0.5 / h
     nt, nc = r.shape[0], r.shape[1]
-    # The window's runs of consecutive columns (it may wrap around k = 0):
-    # run 0 from k_start, run 1 from 0; the slots of run 1 follow those of run 0.
     for seg in range(2):
-        ka = k_start if seg == 0 else 0
-        n = first if seg == 0 else n_win - first
+        ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
         if n <= 0:
             continue
-        o = 0 if seg == 0 else first * nt  # the run's first slot
-        fa = ka * nt  # ... and its first state index
+        fa = ka * nt  # the run's first state index
         m = n * nt
         # Body motion at each column's attachment, fresh columns, loads, schemes.
         for q in range(n):
@@ -339,10 +346,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     for jt in range(nt):
         y_row = row_y[jt]
         for seg in range(2):
-            ka = k_start if seg == 0 else 0
-            n = first if seg == 0 else n_win - first
-            kk0 = kk_lo if seg == 0 else kk_lo + first
-            o = 0 if seg == 0 else first * nt
+            ka, n, o, kk0 = window_run(seg, kk_lo, k_start, first, n_win, nt)
             for q in range(n):
                 k = ka + q
                 s = o + q * nt + jt
@@ -412,11 +416,9 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     # Final state and history shift.
     beta0, beta1 = t_beta[0], t_beta[1]
     for seg in range(2):
-        ka = k_start if seg == 0 else 0
-        n = first if seg == 0 else n_win - first
+        ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
         if n <= 0:
             continue
-        o = 0 if seg == 0 else first * nt
         fa = ka * nt
         m = n * nt
         for d in range(nd):
@@ -439,9 +441,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
         for jt in range(nt):
             jb = tread_rows[jt]
             for seg in range(2):
-                ka = k_start if seg == 0 else 0
-                n = first if seg == 0 else n_win - first
-                o = 0 if seg == 0 else first * nt
+                ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
                 for q in range(n):
                     k = ka + q
                     s = o + q * nt + jt
