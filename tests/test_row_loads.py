@@ -18,6 +18,8 @@ kernel rescales the loads to F_N, so the interior pressure is above p by the
 lost edge area (a quarter pitch per row on average, ~1 % of a 0.1 m row).
 """
 
+import math
+
 import numpy as np
 import pytest
 
@@ -116,3 +118,24 @@ def test_contact_pressure_is_the_footprint_pressure(half_map, case):
     loaded = weight > 0
     assert np.allclose(pressure[loaded], footprint.pressure_Pa * level[loaded], rtol=0.025), pressure
     assert np.all(pressure[~loaded] == 0.0)
+
+
+def test_each_tread_row_carries_its_own_friction_in_its_bottom_layer():
+    """With camber the rows' loads differ tenfold across the width; a gripping column's bottom
+    layer (the shear its slices carry, `Tire.column_state`) must carry the friction of its own
+    row, not of another: the state, the friction and the loads are indexed per row apart."""
+    t = Tire()
+    t.synchronize(0.0, WheelState(20.0, 0.3, 0.97 * 20.0 / t.rolling_radius_m, 2000.0, camber_rad=math.radians(6)))
+    for _ in range(200):
+        t.advance(1e-3)
+    snap = t.tread_snapshot()
+    friction, shear = [], []
+    for jt in range(t.params.lattice.ny_tread):
+        cols = snap["column"][snap["row"] == jt]
+        assert len(cols) > 5
+        for d, key in enumerate(("stress_x_Pa", "stress_y_Pa")):
+            friction.append(float(np.mean(t._stress[d, jt, cols])))
+            shear.append(float(np.mean([t.column_state(jt, k)[key] for k in cols])))
+    friction, shear = np.array(friction), np.array(shear)
+    assert np.max(np.abs(friction)) > 10.0 * np.min(np.abs(friction))  # the rows differ
+    assert np.allclose(shear, friction, rtol=0.02, atol=0.0)
