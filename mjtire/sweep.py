@@ -50,8 +50,10 @@ result depends on the scenario and the point only: 1, 2 or N jobs, Dask,
 or a run resumed after any kill give bit-identical curves.
 
 Parallel runs: with `jobs` workers each chain is split into
-ceil(jobs / number of chains) contiguous chunks (a single curve into
-`jobs` chunks).  Chunks run in a `ProcessPoolExecutor` (or on a Dask
+ceil(jobs / number of chains) interleaved chunks (a single curve into
+`jobs` chunks, chunk r taking every jobs-th point from the r-th), so that
+the points near a curve's peak, which take longest to settle or do not,
+spread over the workers.  Chunks run in a `ProcessPoolExecutor` (or on a Dask
 cluster); with one worker they run in this process.  The pool's workers
 die with the sweep's process (a parent-death signal and a watchdog on the
 parent's pid); SIGINT and SIGTERM stop them at once.
@@ -281,13 +283,15 @@ def plan_points(spec: SweepSpec) -> list[list[PointSpec]]:
 
 
 def split_chains(chains: list[list[PointSpec]], jobs: int) -> list[list[PointSpec]]:
-    """Contiguous chunks: each chain into ceil(jobs / len(chains)) pieces (at most one per point)."""
+    """Interleaved chunks: each chain into n = ceil(jobs / len(chains)) pieces (at most one per
+    point), piece r holding points r, r + n, r + 2n, ...  (The 31-point curve of
+    scenarios/shape_rectangle.toml on two workers: 1.85 s against 1.94-2.01 s in contiguous
+    halves, whose first held the three unsettled points at the peak.)"""
     per = max(1, math.ceil(jobs / max(len(chains), 1)))
     chunks = []
     for chain in chains:
-        for piece in np.array_split(np.arange(len(chain)), min(per, len(chain))):
-            if len(piece):
-                chunks.append([chain[i] for i in piece])
+        n = min(per, len(chain))
+        chunks += [chain[r::n] for r in range(n)]
     return chunks
 
 

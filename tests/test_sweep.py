@@ -96,10 +96,10 @@ def test_plan_chains_follow_the_longer_axis(tmp_path):
         (10.0, 1000.0, 0), (10.0, 2000.0, 1), (20.0, 1000.0, 2), (20.0, 2000.0, 3)]
 
 
-def test_split_is_contiguous():
+def test_split_interleaves_the_points():
     chain = [S.PointSpec(i, 27.0, 2000.0, 0.01 * i, 0.0, 0, 0) for i in range(7)]
     chunks = S.split_chains([chain], 2)
-    assert [[p.index for p in c] for c in chunks] == [[0, 1, 2, 3], [4, 5, 6]]
+    assert [[p.index for p in c] for c in chunks] == [[0, 2, 4, 6], [1, 3, 5]]
     assert len(S.split_chains([chain], 1)) == 1
     assert len(S.split_chains([chain[:1]], 4)) == 1
     # Enough chains for the workers: chains stay whole.
