@@ -139,7 +139,7 @@ class Tire:
     reach) from which the tire integrates its lateral state; once on, it stays on until
     `reset`.  Below it the lateral force is left at zero: C_alpha vy / vx, about 2 mN
     at 27 m/s.  A car's straight run has vy and yaw rates of round-off, 1e-24 to 1e-14
-    m/s, which would otherwise turn on the lateral state (and half again the tire's
+    m/s, which would otherwise turn on the lateral state (and 35-40 % more of the tire's
     cost) from its first step."""
 
     # Arrays that evolve (state) and the kernel's scratch space.
@@ -541,9 +541,9 @@ class Tire:
         shear = [0.0, 0.0]
         ns = self.params.tread.n_slices
         if live:
+            i = column * self._r.shape[0] + row  # the column's index in the tread state (rows innermost)
             for d in range(2):
                 if ns >= 2:
-                    i = column * self._r.shape[0] + row
                     u, v = self._tu[d, -2:, i], self._tv[d, -2:, i]
                     f = self.tread.k[-1] * (u[1] - u[0]) + self.tread.c[-1] * (v[1] - v[0])
                     shear[d] = float(f / self.tread.area_m2)
