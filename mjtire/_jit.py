@@ -14,22 +14,60 @@ they pass on and index, whose atomic increments took 17 % of the tire's time
 (perf).  That is safe only for code that allocates no array and returns
 none: the caller's arrays then outlive every use.
 
-numba keys a cached function by its own file's time stamp: the friction
-solve (`friction.sliding_speed`, inlined into `lattice.kernels`) edited
-alone leaves the kernels' cache as it was.  After editing code that a
-kernel inlines from another file, touch the kernel's file (or clear the
-`__pycache__` folders); an installed or freshly cloned package has no such
-cache.
+numba keys a cached function by a hash of its own file's content only
+(numba 0.68; numba/numba#8396 to widen that is not merged), while a function
+inlined or called from another file is baked into the cached machine code:
+the friction solve (`friction.sliding_speed`, inlined into
+`lattice.kernels`) edited alone, in a checkout or by an upgrade over an old
+cache, left the kernels running the old solve.  `njit` therefore stamps each
+cached function's index with a hash of every compiled source file of its
+package as well (`stamp_with_package_sources`): an edit to any of them
+recompiles them all on their next call (the kernels take about 30 s).
 """
+
+import functools
+import hashlib
+import re
+import sys
+from pathlib import Path
 
 import numba
 
 FASTMATH = {"contract", "nsz", "arcp"}
 
 
+_USES_NUMBA = re.compile(rb"^(import numba|from numba|from \S*_jit import)", re.M)
+
+
+@functools.cache
+def _sources_digest(package_dir: str) -> str:
+    """sha256 over the package's .py files that import numba or a `_jit` policy (path and
+    content, in path order): the files whose code numba compiles."""
+    h = hashlib.sha256()
+    root = Path(package_dir)
+    for path in sorted(root.rglob("*.py")):
+        text = path.read_bytes()
+        if _USES_NUMBA.search(text):
+            h.update(path.relative_to(root).as_posix().encode() + b"\0" + text + b"\0")
+    return h.hexdigest()
+
+
+def stamp_with_package_sources(dispatcher):
+    """Make the cache of a numba dispatcher stale whenever a compiled source file of its
+    function's top-level package changes (module docstring).  Returns the dispatcher."""
+    index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
+    if index is None or not hasattr(index, "_source_stamp"):
+        return dispatcher  # not cached, or numba's internals moved: its own stamp only
+    package = sys.modules.get(dispatcher.py_func.__module__.partition(".")[0])
+    where = getattr(package, "__file__", None)
+    if where is not None:
+        index._source_stamp = (index._source_stamp, _sources_digest(str(Path(where).parent)))
+    return dispatcher
+
+
 def njit(fn=None, **kw):
     opts = dict(cache=True, nogil=True, fastmath=FASTMATH, error_model="numpy")
     opts.update(kw)
     if fn is None:
-        return lambda f: numba.njit(**opts)(f)
-    return numba.njit(**opts)(fn)
+        return lambda f: stamp_with_package_sources(numba.njit(**opts)(f))
+    return stamp_with_package_sources(numba.njit(**opts)(fn))

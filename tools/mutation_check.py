@@ -21,10 +21,10 @@ rewrites each function into a Python trampoline that numba's njit cannot
 compile.  A short curated list of physics bugs, kept current by exact
 patterns that must match once, fits this project.
 
-Numba caches: numba does not invalidate a cached kernel when a function it
-calls changes in another file, so a mutation of a file with @njit code runs
-with an empty cache (a full compile); other mutations reuse the baseline's
-cache (the copy keeps its path, and each restored file its mtime).  Not for
+Numba caches: a mutation of a file with @njit code runs with an empty
+cache (a full compile: `mjtire._jit` makes every compiled file's edit stale
+the whole package's cache anyway); other mutations reuse the baseline's
+cache (the copy keeps its path).  Not for
 CI: a full run took 40 minutes on two shared cores (2026-12-16).
 """
 
