@@ -284,8 +284,10 @@ def _slide_dofs(m: mujoco.MjModel, axis: int) -> list[int]:
 def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, max_time_s: float = 10.0) -> None:
     """Bring the vertical slides to rest on the tire's radial spring (no lattice, no spin).
 
-    Uses extra (implicit) damping on the vertical DOFs and the element's normal
-    force applied through qfrc_applied; restores the damping afterwards.
+    Uses extra (implicit) damping on the vertical DOFs, critical for the first
+    slide's mass on the tire's radial spring (twice that took three times the
+    steps: 2119 against 758 on the quarter car), and the element's normal force
+    applied through qfrc_applied; restores the damping afterwards.
     """
     zd = _slide_dofs(m, 2)
     if not zd:
@@ -294,7 +296,8 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
     saved_time = d.time
     k = element.tire.params.radial_stiffness_N_per_m
     mass = float(sum(m.body_subtreemass[m.dof_bodyid[i]] for i in zd[:1]))
-    m.dof_damping[zd] = 2.0 * math.sqrt(k * max(mass, 1.0)) * 2.0
+    m.dof_damping[zd] = 2.0 * math.sqrt(k * max(mass, 1.0))
+    others = [i for i in range(m.nv) if i not in zd]
     force, torque = np.zeros(3), np.zeros(3)
     try:
         d.qvel[:] = 0
@@ -306,7 +309,6 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
             force[2] = kin.normal_load_N
             mujoco.mj_applyFT(m, d, force, torque, np.asarray(kin.centre_m), element.body_id, d.qfrc_applied)
             mujoco.mj_step(m, d)
-            others = [i for i in range(m.nv) if i not in zd]
             d.qvel[others] = 0
             if d.time - saved_time > 0.2 and np.max(np.abs(d.qvel[zd])) < 1e-7:
                 break
