@@ -1,6 +1,7 @@
 """mjtire.parallel: the calling thread and the workers share a batch of calls."""
 
 import threading
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
@@ -52,3 +53,24 @@ def test_a_plain_executor_works_and_none_runs_here():
     assert sorted(out) == sorted(list(range(6)) * 2)
     with pytest.raises(ValueError, match="threads must be an integer >= 1"):
         KernelPool(0)
+
+
+@pytest.mark.parametrize("spin", [True, False])
+def test_batches_finish_whether_the_runners_spin_or_sleep(spin):
+    """Calls longer than the spin (the caller then sleeps until the last is done), and a
+    batch after the workers have gone to sleep between batches."""
+    seen, lock = [], threading.Lock()
+
+    def call(i, pause_s):
+        time.sleep(pause_s)
+        with lock:
+            seen.append(i)
+
+    with KernelPool(3, spin=spin) as pool:
+        pool.run(call, [(i, 0.01) for i in range(5)])
+        time.sleep(0.05)  # past the spin: every worker asleep
+        for _ in range(50):
+            pool.run(call, [(i, 0.0) for i in range(5)])
+        workers = pool._workers
+    assert sorted(seen) == sorted(list(range(5)) * 51)
+    assert not any(w.is_alive() for w in workers)  # shutdown joined them
