@@ -11,8 +11,11 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   apart as first_run_wall_s).
 - per step: wall time of a bare mj_step on the quarter car, of mj_step with an
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
-  brake 1000 N m), each the median of 5 repeats of --steps steps; the tire's
-  own share is timed by calling tire.advance(dt) alone.
+  brake 1000 N m), each the median of 5 repeats of --steps steps.  The
+  element's overhead is that step less the empty-callback step and the time
+  its tire's kernel took inside it (timed around each kernel call: the
+  braked wheel's tire costs more than one at a fixed slip); tire.advance(dt)
+  alone at s = 0.05 is reported apart.
 """
 
 from __future__ import annotations
@@ -101,6 +104,16 @@ def main(argv=None) -> int:
         empty_s = _per_step(bare, args.steps)
     finally:
         mujoco.set_mjcb_passive(None)
+    from mjtire.lattice import kernels
+
+    kernel = kernels.advance
+    in_kernel = [0.0]
+
+    def timed_kernel(*a):
+        t0 = time.perf_counter()
+        kernel(*a)
+        in_kernel[0] += time.perf_counter() - t0
+
     with el.installed():
         def with_tire(n):
             reset()
@@ -108,6 +121,12 @@ def main(argv=None) -> int:
             for _ in range(n):
                 mujoco.mj_step(m, d)
         tire_s = _per_step(with_tire, args.steps)
+        kernels.advance = timed_kernel
+        try:
+            with_tire(args.steps)
+        finally:
+            kernels.advance = kernel
+        kernel_s = in_kernel[0] / args.steps
     t2 = Tire()
     t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))
 
@@ -133,8 +152,9 @@ def main(argv=None) -> int:
         "mj_step_bare_us": bare_s * 1e6,
         "mj_step_empty_callback_us": empty_s * 1e6,
         "mj_step_with_tire_us": tire_s * 1e6,
+        "tire_kernel_in_step_us": kernel_s * 1e6,
         "tire_advance_only_us": adv_s * 1e6,
-        "element_overhead_us": (tire_s - bare_s - adv_s) * 1e6,
+        "element_overhead_us": (tire_s - empty_s - kernel_s) * 1e6,
         "steps": args.steps,
         "machine": {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(), "cores_used": 1},
