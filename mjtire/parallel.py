@@ -12,9 +12,10 @@ would otherwise only wait, does a share of the work.
 Between batches the workers spin for about 2 ms on the batch counter in
 compiled code, without the GIL (`wait_count`), before they sleep: a woken
 thread took 110-140 us to start its first kernel on this project's shared
-2-core machine, a spinning one starts at once (four sedan tires in 2 ms
-steps with 0.4 ms of other work per step: 2-12 % less time per step than
-waking the workers, measured alternately).  The caller likewise spins for
+2-core machine, and the caller 65-90 us to learn that the batch had ended;
+a spinning one starts at once (the sedan on two threads, alternated with
+the sleeping pool: 9 % faster braking, 14 % in the sine with dwell, on
+average, most while the machine is loaded).  The caller likewise spins for
 the batch's last call.  With more runners than the process has cores the
 workers would spin on the cores the others need, so they only sleep.
 

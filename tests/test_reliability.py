@@ -23,7 +23,9 @@ from mjtire.mj_warnings import MujocoWarning, collected
 ROOT = Path(__file__).resolve().parent.parent
 # Every point runs to max_time_s (tol is never met): a fixed, short amount of work per point.
 FIXED = "{ window_s = 0.02, min_time_s = 0.04, max_time_s = 0.12, tol = 1e-9 }"
-SLOW = "{ window_s = 0.05, min_time_s = 0.1, max_time_s = 0.8, tol = 1e-9 }"
+# Long enough that the sweep cannot finish between its first point and the kill: at 0.8 s a point
+# took 0.2 s wall, and a loaded machine once let the rest of the sweep end first (exit 0, not 130).
+SLOW = "{ window_s = 0.05, min_time_s = 0.1, max_time_s = 5.0, tol = 1e-9 }"
 
 
 def scenario(tmp_path, settle=FIXED, slips="[0.0, 0.03, 0.06, 0.1, 0.15, 0.25]") -> Path:
