@@ -198,6 +198,30 @@ def test_mu_max_converges_under_step_and_mesh_refinement():
         assert abs(value - mu_max["base"]) < 0.01 * mu_max["base"], mu_max
 
 
+def test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically(tire):
+    """The kernel writes each tread step's state over the history and swaps
+    the arrays' names; after an odd number of steps (1.5 ms: 15) it swaps the
+    live columns' values back.  Four 1.5 ms calls and six 1 ms calls (even)
+    must leave the same state in every column integrated last (the others
+    are dead: a column re-entering the window starts afresh)."""
+    steady_state(tire, 20.0, 0.05, math.radians(1.0), 2000.0, QUICK, fresh=True)
+    fork = tire.copy()
+    for _ in range(4):
+        tire.advance(1.5e-3)
+    for _ in range(6):
+        fork.advance(1e-3)
+    a, b = tire.get_state(), fork.get_state()
+    assert a["step"] == b["step"] and a["roll"] == b["roll"]
+    live = (a["_last"] == a["step"]).T.ravel()  # column k of row jt at k * nt + jt
+    assert live.sum() > 100
+    for key in Tire._STATE:
+        if key in ("_tu", "_tv", "_tu1", "_tv1"):
+            assert np.array_equal(a[key][..., live], b[key][..., live]), key
+        else:
+            assert np.array_equal(a[key], b[key]), key
+    assert tire.advance(1e-3) == fork.advance(1e-3)
+
+
 def test_copies_and_restored_states_continue_bit_identically(tire):
     steady_state(tire, 20.0, 0.05, math.radians(1.0), 2000.0, QUICK, fresh=True)
     fork = tire.copy()

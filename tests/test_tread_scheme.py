@@ -60,6 +60,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
                            layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
                            s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
         assert err == -1
+        tu, tu1, tv, tv1 = tu1, tu, tv1, tv  # the new state is written to the history's arrays
         times[n], top[n] = t, f_tread[0, 0, 0]
         bottom[n], friction[n] = tu[0, ns - 1, 0], stress[0, 0, 0] * layout.area_m2
     return times, top, bottom, friction

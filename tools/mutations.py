@@ -169,8 +169,11 @@ MUTATIONS: list[Mutation] = [
        ["test_tread_scheme.py::test_slid_distance_and_the_cold_hot_weight_converge_at_second_order",
         "test_tread_scheme.py::test_single_slice_sliding_on_the_road_matches_the_damped_oscillator"]),
     _m("BDF2 velocity from a backward-Euler difference", KERNELS,
-       [("v1 = (beta1 if restart else beta0) * u1 - g_l[q]", "v1 = (u1 - u_n[q]) / h")],
+       [("v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]", "v_p[q] = (u1 - tu[d, l, fa + q]) / h")],
        ["test_tread_scheme.py::test_free_column_under_a_prescribed_base_motion_converges_at_second_order"]),
+    _m("the history's arrays not swapped back after an odd number of tread steps", KERNELS,
+       [("        swap_window(tu, tu1, tv, tv1, last, step)", "        pass")],
+       ["test_tire.py::test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically"]),
     # -- turn slip and road surfaces ------------------------------------------------
     _m("turn slip shears the footprint instead of turning it", KERNELS,
        [("v_slip_y + omega_n * x_col", "v_slip_y - omega_n * x_col")],

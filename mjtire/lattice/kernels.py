@@ -246,7 +246,10 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     dlnp) each column evaluates it at its own pressure, its load over its
     area, between the two nearest tables (linear in ln p, r0 too); n_p = 1
     is the pressure-independent law.  nd = 1 integrates x only (straight
-    running: the lateral state stays exactly zero).  Returns -1, or
+    running: the lateral state stays exactly zero).  The new state is
+    written over the history (tu1, tv1), which the step no longer needs;
+    the caller then swaps the pairs' names (a copy of the history took 10 %
+    of the tire's time).  Returns -1, or
     row * Nc + column of the column whose friction solve saw non-finite
     input.
     """
@@ -413,7 +416,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                 s_f[1, s] = fy
                 stress[0, jt, k] = fx / area
                 stress[1, jt, k] = fy / area
-    # Final state and history shift.
+    # The new state, into the previous step's slots (tu1, tv1): the caller swaps the pairs.
     beta0, beta1 = t_beta[0], t_beta[1]
     for seg in range(2):
         ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
@@ -425,17 +428,13 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
             f_d, sch = s_f[d, o:o + m], s_sch[o:o + m]
             for l in range(ns):
                 x_l, g_l = s_u[d, l, o:o + m], s_g[d, l, o:o + m]
-                u_n, u_p = tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m]
-                v_n, v_p = tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                u_p, v_p = tu1[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
                 green0, green1 = green[0, l], green[1, l]
                 for q in range(m):
                     restart = sch[q] == 1
                     u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
-                    v1 = (beta1 if restart else beta0) * u1 - g_l[q]
-                    u_p[q] = u_n[q]
-                    v_p[q] = v_n[q]
-                    u_n[q] = u1
-                    v_n[q] = v1
+                    u_p[q] = u1
+                    v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]
     # The top springs' reaction on the body, row by row (the sums' order).
     for d in range(nd):
         for jt in range(nt):
@@ -446,13 +445,31 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     k = ka + q
                     s = o + q * nt + jt
                     f = k * nt + jt
-                    ftop = t_k[0] * (tu[d, 0, f] - s_ub[d, s]) + t_c[0] * (tv[d, 0, f] - s_vb[d, s])
+                    ftop = t_k[0] * (tu1[d, 0, f] - s_ub[d, s]) + t_c[0] * (tv1[d, 0, f] - s_vb[d, s])
                     i0 = att_i0[k]
                     i1 = i0 + 1 if i0 + 1 < nx else 0
                     w1 = att_w[k]
                     f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
                     f_tread[d, i1, jb] += w1 * ftop / body_substeps
     return -1
+
+
+@njit(inline="always")
+def swap_window(tu, tu1, tv, tv1, last, step):
+    """Exchange the values of the two pairs for the columns integrated at `step`
+    (the others are dead: a column re-entering the window starts afresh)."""
+    nd, ns = tu.shape[0], tu.shape[1]
+    nt, nc = last.shape[0], last.shape[1]
+    for k in range(nc):
+        for jt in range(nt):
+            if last[jt, k] != step:
+                continue
+            f = k * nt + jt
+            for d in range(nd):
+                for l in range(ns):
+                    a, b = tu[d, l, f], tv[d, l, f]
+                    tu[d, l, f], tv[d, l, f] = tu1[d, l, f], tv1[d, l, f]
+                    tu1[d, l, f], tv1[d, l, f] = a, b
 
 
 @njit(_nrt=False)
@@ -537,6 +554,7 @@ def advance(n_body, body_substeps, dt,
     omega = v_roll / radius
     alpha = alpha0
     a_slip_x = a_car_x - radius * alpha
+    swapped = False
     for _ in range(n_body):
         if spin:
             if not math.isfinite(omega):  # stop before the column window's indices overflow
@@ -593,6 +611,10 @@ def advance(n_body, body_substeps, dt,
                 out[OUT_ERR_COL] = err % nc
                 out[OUT_ERR_SUBSTEP] = step
                 return
+            # The new state is in the history's arrays: swap the names, not the values.
+            tu, tu1 = tu1, tu
+            tv, tv1 = tv1, tv
+            swapped = not swapped
         # Body: trapezoidal step under the tread's mean reaction and inertia.
         for d in range(nd):
             a_in = a_slip_x if d == 0 else a_slip_y
@@ -633,6 +655,9 @@ def advance(n_body, body_substeps, dt,
             out[OUT_DAMPING_WORK] += hb * damping_power(work, c_row[d], c_link[d])
         if roll > circ or roll < 0.0:
             roll -= circ * math.floor(roll / circ)  # whole turns, however fast the spin
+    if swapped:
+        # An odd number of steps: the caller's arrays hold the pairs the other way round.
+        swap_window(tu, tu1, tv, tv1, last, step)
     n_tread = n_body * body_substeps
     out[OUT_RIM_X] = sum_rim_x / n_body
     out[OUT_RIM_Y] = sum_rim_y / n_body
