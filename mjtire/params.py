@@ -293,6 +293,11 @@ class TireParams(_Params):
     """Body step 5e-4 s: mu changes by < 0.3 % against 1e-4 s.  The tread's
     reaction reaches the body one body step late, which is stable while the
     tread-on-block frequency times the body step stays below ~1.5 (checked)."""
+    mirror_rows: bool = True
+    """Straight running on a tire that is mirror-symmetric across its centre line
+    integrates half the tread rows and mirrors them (`lattice.kernels.advance`):
+    the same solution to round-off, in about 60 % of the time.  False integrates
+    every row always."""
     radial_stiffness_N_per_m: float = 2.2e5
     """Vertical tire spring used by the MuJoCo element for F_N."""
     radial_damping_Ns_per_m: float = 300.0
@@ -358,6 +363,8 @@ class TireParams(_Params):
         if self.dt_s > 1e-3:
             raise ParameterError(prefix + "dt_s", f"{self.dt_s} s is too coarse for the tread (use <= 1e-3)")
         _posint(prefix + "body_substeps", self.body_substeps, 1)
+        if not isinstance(self.mirror_rows, bool):
+            raise ParameterError(prefix + "mirror_rows", f"must be true or false, got {self.mirror_rows!r}")
         omega = self.tread_on_block_frequency_radps()
         if omega * self.body_dt_s > 1.5:
             raise ParameterError(prefix + "body_substeps",

@@ -198,7 +198,21 @@ class Tire:
         self._s_sch = np.zeros(nc * nt, np.int64)  # each column's scheme this step (layout.SCHEMES)
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
+        self._mirror = p.mirror_rows and self._mirror_symmetric()
         self.reset()
+
+    def _mirror_symmetric(self) -> bool:
+        """Whether tread row jt and row ny_tread - 1 - jt mirror each other: their
+        footprint rows and body rows, and the body across its width (exactly)."""
+        fp, b, rows = self.footprint, self.body, self._tread_rows
+        ny = len(b.mass)
+
+        def mirrored(a, axis=0):
+            return np.array_equal(a, np.flip(a, axis))
+
+        return (all(mirrored(a) for a in (fp.alpha, fp.centre, fp.cover, fp.profile, b.mass))
+                and all(mirrored(a, 1) for a in (b.k_row, b.c_row, b.k_link, b.c_link))
+                and np.array_equal(rows + rows[::-1], np.full(len(rows), ny - 1)))
 
     # -- state -----------------------------------------------------------
     def reset(self, t: float = 0.0) -> None:
@@ -451,7 +465,7 @@ class Tire:
                 tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
                 vsx, vsy, ax, ay, v_R, w.spin_radps, load, load_grad,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
-                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._out)
+                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirror, self._out)
 
     def _take_kernel_output(self) -> None:
         """State and force from the kernel's `out` after `_kernel_args`' call."""

@@ -255,8 +255,9 @@ def test_a_state_gone_non_finite_stops_with_where_and_when():
 
 
 def test_straight_running_skips_the_lateral_state_without_changing_anything():
-    """Without lateral slip the y direction is not integrated; integrating it changes no bit."""
-    a, b = Tire(), Tire()
+    """Without lateral slip the y direction is not integrated; integrating it changes no bit
+    (on every row: straight running would otherwise mirror half of them, tests/test_mirror_rows.py)."""
+    a, b = Tire(TireParams(mirror_rows=False)), Tire(TireParams(mirror_rows=False))
     b._lateral = True  # force the two-direction path
     for t in (a, b):
         t.synchronize(0.0, WheelState(20.0, 0.0, 19.0 / t.rolling_radius_m, 2000.0))

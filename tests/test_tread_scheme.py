@@ -58,7 +58,7 @@ def drive_column(layout, dt, t_end, base=lambda t: (0.0, 0.0), v_slip=0.0, load_
                            layout.sub, layout.fac_c, layout.fac_inv, layout.green, att_i0, att_w, rows, y_rows, 1.0,
                            tables, law.log10v_min, law.dlog10v, r0s, kinks, surface, 1, 0.0, 1.0, -1.0, 0.5,
                            layout.pitch_m, 1.0, layout.area_m2, v_slip, 0.0, 0.0, 0.0, 0.0, 0.0,
-                           s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
+                           s_ub, s_vb, s_u, s_g, s_f, s_sch, 1, out)
         assert err == -1
         tu, tu1, tv, tv1 = tu1, tu, tv1, tv  # the new state is written to the history's arrays
         times[n], top[n] = t, f_tread[0, 0, 0]

@@ -149,18 +149,22 @@ def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profiles, row)
 
 
 @njit(inline="always")
-def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows):
+def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows,
+                    n_rows):
     """Columns kk_from..kk_to that were integrated in the previous step but have
     left the window rejoin the body: their momentum relative to it goes to the
     body blocks as an impulse (spread over the body step), so that dropping a
     column that still rings conserves momentum; its remaining elastic energy
     counts as dissipated (its damping would have taken it).  The momentum is
-    BDF2's, m (3 v_n - v_(n-1)) / 2: the quantity its steps conserve."""
+    BDF2's, m (3 v_n - v_(n-1)) / 2: the quantity its steps conserve.  Rows
+    n_rows.. are mirrored (`advance`): each computed row's impulse goes to
+    its mirror's body row too."""
     nx = bv.shape[1]
     ns = tv.shape[1]
     nt, nc = last.shape[0], last.shape[1]
-    for jt in range(nt):
+    for jt in range(n_rows):
         jb = tread_rows[jt]
+        jm = tread_rows[nt - 1 - jt] if n_rows < nt and 2 * jt + 1 < nt else -1
         for kk in range(kk_from, kk_to + 1):
             k = kk % nc
             if last[jt, k] != step - 1:
@@ -176,6 +180,9 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
                     p += t_mass[l] * (1.5 * tv[d, l, k * nt + jt] - 0.5 * tv1[d, l, k * nt + jt] - vb)
                 f_tread[d, i0, jb] += (1.0 - w1) * p / hb
                 f_tread[d, i1, jb] += w1 * p / hb
+                if jm >= 0:
+                    f_tread[d, i0, jm] += (1.0 - w1) * p / hb
+                    f_tread[d, i1, jm] += w1 * p / hb
 
 
 @njit(inline="always")
@@ -219,7 +226,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                att_i0, att_w, tread_rows, row_y, scale,
                tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx, pitch, dx, area,
                v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
-               s_ub, s_vb, s_u, s_g, s_f, s_sch, out):
+               s_ub, s_vb, s_u, s_g, s_f, s_sch, n_rows, out):
     """One tread step for the n_win columns of the window in every tread row,
     from column kk_lo (k_start = kk_lo mod Nc; the first `first` of them lie
     before the wrap to k = 0).  One call for all rows (a call's array
@@ -249,7 +256,11 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     running: the lateral state stays exactly zero).  The new state is
     written over the history (tu1, tv1), which the step no longer needs;
     the caller then swaps the pairs' names (a copy of the history took 10 %
-    of the tire's time).  Returns -1, or
+    of the tire's time).  Only rows 0..n_rows - 1 are computed; with
+    n_rows < nt the others mirror them (`advance`): each computed row's
+    force counts for its mirror too, and the column sweeps, which run over
+    every row's slots, carry the mirrors' stale values, overwritten at the
+    end of the call.  Returns -1, or
     row * Nc + column of the column whose friction solve saw non-finite
     input.
     """
@@ -271,7 +282,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
             i1 = i0 + 1 if i0 + 1 < nx else 0
             w1 = att_w[k]
             w0 = 1.0 - w1
-            for jt in range(nt):
+            for jt in range(n_rows):
                 jb = tread_rows[jt]
                 s = o + q * nt + jt
                 f = fa + q * nt + jt
@@ -346,8 +357,10 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     column_restart(d, fa + q, o + q, h, a_in, s_ub[d, o + q], s_vb[d, o + q], tu, tv,
                                    t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
     # Friction on the bottom slices in contact.
-    for jt in range(nt):
+    for jt in range(n_rows):
         y_row = row_y[jt]
+        mirrored = n_rows < nt
+        w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0  # the row and its mirror
         for seg in range(2):
             ka, n, o, kk0 = window_run(seg, kk_lo, k_start, first, n_win, nt)
             for q in range(n):
@@ -401,17 +414,18 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                         fmag = (wt - nu) / comp
                         fx = -fmag * w_tx / wt
                         fy = -fmag * w_ty / wt
-                        out[OUT_FRICTION_WORK] += fmag * nu * h
+                        out[OUT_FRICTION_WORK] += w_row * (fmag * nu * h)
                     # Slid distance: trapezoidal, or backward Euler with the step's scheme.
                     r[jt, k] += h * nu if s_sch[s] == 1 else 0.5 * h * (nu0 + nu)
                     nu_prev2[jt, k] = nu0
                     nu_prev[jt, k] = nu
-                    out[OUT_CONTACT_COLUMNS] += 1.0
+                    out[OUT_CONTACT_COLUMNS] += w_row
                     if nu > 1e-3:
-                        out[OUT_SLIDING_FRACTION] += 1.0
-                    out[OUT_ROAD_X] += fx
-                    out[OUT_ROAD_Y] += fy
-                    out[OUT_MZ] += x_col * fy - y_row * fx
+                        out[OUT_SLIDING_FRACTION] += w_row
+                    out[OUT_ROAD_X] += w_row * fx
+                    out[OUT_ROAD_Y] += w_row * fy
+                    if not mirrored:  # mirrored: fy = 0 and the rows' -y fx cancel
+                        out[OUT_MZ] += x_col * fy - y_row * fx
                 s_f[0, s] = fx
                 s_f[1, s] = fy
                 stress[0, jt, k] = fx / area
@@ -437,8 +451,9 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]
     # The top springs' reaction on the body, row by row (the sums' order).
     for d in range(nd):
-        for jt in range(nt):
+        for jt in range(n_rows):
             jb = tread_rows[jt]
+            jm = tread_rows[nt - 1 - jt] if n_rows < nt and 2 * jt + 1 < nt else -1
             for seg in range(2):
                 ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
                 for q in range(n):
@@ -451,6 +466,9 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     w1 = att_w[k]
                     f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
                     f_tread[d, i1, jb] += w1 * ftop / body_substeps
+                    if jm >= 0:
+                        f_tread[d, i0, jm] += (1.0 - w1) * ftop / body_substeps
+                        f_tread[d, i1, jm] += w1 * ftop / body_substeps
     return -1
 
 
@@ -472,6 +490,45 @@ def swap_window(tu, tu1, tv, tv1, last, step):
                     tu1[d, l, f], tv1[d, l, f] = a, b
 
 
+@njit(inline="always")
+def surface_mirrored(surface):
+    """Whether each tread row's road surfaces are its mirror row's."""
+    nt, n = surface.shape[0], surface.shape[1]
+    for jt in range(nt // 2):
+        for i in range(n):
+            if surface[jt, i] != surface[nt - 1 - jt, i]:
+                return False
+    return True
+
+
+@njit(inline="always")
+def copy_to_mirrors(kk_from, kk_to, n_rows, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress):
+    """The state of columns kk_from..kk_to (every one the call integrated or
+    released) in rows jt < n_rows copied to their mirror rows nt - 1 - jt."""
+    nd, ns = tu.shape[0], tu.shape[1]
+    nt, nc = last.shape[0], last.shape[1]
+    for jt in range(n_rows):
+        jm = nt - 1 - jt
+        if jm == jt:
+            continue
+        for kk in range(kk_from, min(kk_to, kk_from + nc - 1) + 1):
+            k = kk % nc
+            f, g = k * nt + jt, k * nt + jm
+            for d in range(nd):
+                for l in range(ns):
+                    tu[d, l, g] = tu[d, l, f]
+                    tv[d, l, g] = tv[d, l, f]
+                    tu1[d, l, g] = tu1[d, l, f]
+                    tv1[d, l, g] = tv1[d, l, f]
+                stress[d, jm, k] = stress[d, jt, k]
+            r[jm, k] = r[jt, k]
+            nu_prev[jm, k] = nu_prev[jt, k]
+            nu_prev2[jm, k] = nu_prev2[jt, k]
+            last[jm, k] = last[jt, k]
+            contact[jm, k] = contact[jt, k]
+            load[jm, k] = load[jt, k]
+
+
 @njit(_nrt=False)
 def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
@@ -485,7 +542,7 @@ def advance(n_body, body_substeps, dt,
             pitch, dx, area, relax_m, lead_m,
             v_slip_x, v_slip_y, a_car_x, a_slip_y, v_roll, omega_n, normal_load, load_grad,
             spin_inertia, spin_torque, radius, alpha0,
-            roll0, step0, nd, out):
+            roll0, step0, nd, mirror, out):
     """Advance the tire by n_body body steps at constant wheel kinematics.
 
     omega_n (rad/s) is the rim's spin about the road normal: the footprint's
@@ -521,9 +578,20 @@ def advance(n_body, body_substeps, dt,
     through the footprint.  nd = 2 integrates x and y, nd = 1 x only (no
     lateral slip yet: the y state is zero and stays so).  Results go to `out`
     (see OUT_* indices).
+
+    mirror: the tire is mirror-symmetric across its centre line (footprint
+    rows, their body rows, the body; `Tire`).  Then straight running on it
+    (nd = 1, no spin about the road normal, no camber's load shift, each
+    row on its mirror's surfaces) has a mirror-symmetric solution, and only
+    the rows jt < (nt + 1) / 2 are integrated: each one's force also acts
+    for its mirror, whose state is copied from it at the end.  Unmirrored,
+    the two rows agree to round-off (1e-14 relative, at slips up to 0.15;
+    a locked wheel's stick-slip amplifies it to 1e-4).
     """
     nx, ny = bu.shape[1], bu.shape[2]
     nt, nc = r.shape[0], r.shape[1]
+    mirrored = mirror and nd == 1 and omega_n == 0.0 and load_grad == 0.0 and surface_mirrored(surface)
+    n_rows = (nt + 1) // 2 if mirrored else nt
     circ = nx * dx
     h = dt
     hb = dt * body_substeps
@@ -555,6 +623,7 @@ def advance(n_body, body_substeps, dt,
     alpha = alpha0
     a_slip_x = a_car_x - radius * alpha
     swapped = False
+    kk_first, kk_last = 1 << 62, -(1 << 62)  # the columns the window touched, with its margins
     for _ in range(n_body):
         if spin:
             if not math.isfinite(omega):  # stop before the column window's indices overflow
@@ -576,7 +645,8 @@ def advance(n_body, body_substeps, dt,
             kk_hi = int(math.floor((x_hi + roll + 0.5 * dx) / pitch - 0.5))
             # Pass 1: raw loads, to rescale so that the total is F_N exactly.
             total = 0.0
-            for jt in range(nt):
+            for jt in range(n_rows):
+                w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0
                 a = fp_alpha[jt] * length_scale
                 cm = fp_centre[jt] * length_scale
                 shift = max(1.0 + load_grad * row_y[jt], 0.0)
@@ -587,12 +657,15 @@ def advance(n_body, body_substeps, dt,
                     if load_grad != 0.0:
                         wgt *= shift
                     load[jt, k] = wgt
-                    total += wgt
+                    total += w_row * wgt
             scale = normal_load / total if total > 0.0 else 0.0
             # Columns just outside the window (it moves by < margin columns a step).
             margin = min(3 + int(abs(v_roll) * h / pitch), nc)  # bounded even for a runaway spin
+            kk_first = min(kk_first, kk_lo - margin)
+            kk_last = max(kk_last, kk_hi + margin)
             for kk_a, kk_b in ((kk_lo - margin, kk_lo - 1), (kk_hi + 1, kk_hi + margin)):
-                release_columns(kk_a, kk_b, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows)
+                release_columns(kk_a, kk_b, step, hb, nd, bv, f_tread, tv, tv1, last, t_mass, att_i0, att_w, tread_rows,
+                                n_rows)
             # Pass 2: dynamics of every column in the window.
             n_win = min(kk_hi - kk_lo + 1, nc)  # a footprint longer than the tire is cut
             k_start = kk_lo % nc
@@ -604,7 +677,7 @@ def advance(n_body, body_substeps, dt,
                              tables, lv0, dlv, r0s, kinks, surface, n_p, lnp0, dlnp, probe_x0, probe_inv_dx,
                              pitch, dx, area,
                              v_slip_x, v_slip_y, a_slip_x, a_slip_y, omega_n, roll,
-                             s_ub, s_vb, s_u, s_g, s_f, s_sch, out)
+                             s_ub, s_vb, s_u, s_g, s_f, s_sch, n_rows, out)
             if err >= 0:
                 out[OUT_ERROR] = ERR_FRICTION
                 out[OUT_ERR_ROW] = err // nc
@@ -655,6 +728,8 @@ def advance(n_body, body_substeps, dt,
             out[OUT_DAMPING_WORK] += hb * damping_power(work, c_row[d], c_link[d])
         if roll > circ or roll < 0.0:
             roll -= circ * math.floor(roll / circ)  # whole turns, however fast the spin
+    if mirrored:
+        copy_to_mirrors(kk_first, kk_last, n_rows, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress)
     if swapped:
         # An odd number of steps: the caller's arrays hold the pairs the other way round.
         swap_window(tu, tu1, tv, tv1, last, step)

@@ -1,0 +1,99 @@
+"""Straight running on a mirror-symmetric tire integrates half the tread rows.
+
+`TireParams.mirror_rows` (on by default): with no lateral state, no spin
+about the road normal, no camber and each row on its mirror's surfaces,
+`kernels.advance` integrates rows jt < (nt + 1) / 2 and copies them to
+their mirrors.  The full tire (`mirror_rows = false`) must follow the same
+solution to round-off, and must stay bit-identical to it wherever the
+mirror does not apply.
+"""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from mjtire import Tire, TireParams
+from mjtire.params import fast_tire
+from mjtire.rig import wheel_state
+
+
+def pair(base: TireParams | None = None):
+    base = base or TireParams()
+    return Tire(dataclasses.replace(base, mirror_rows=True)), Tire(dataclasses.replace(base, mirror_rows=False))
+
+
+def run(tire, wheel, steps, dt=1e-3):
+    out = []
+    for _ in range(steps):
+        tire.synchronize(tire.t, wheel)
+        out.append(tire.advance(dt))
+    return out
+
+
+@pytest.mark.parametrize("base", [TireParams(), fast_tire()], ids=["default", "fast (even rows, 4)"])
+@pytest.mark.parametrize("slip", [0.05, 0.15])
+def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
+    mirrored, full = pair(base)
+    assert mirrored._mirror and not full._mirror
+    wheel = wheel_state(27.0, slip, 0.0, 2000.0, mirrored.rolling_radius_m)
+    a, b = run(mirrored, wheel, 250), run(full, wheel, 250)
+    fx_a, fx_b = np.array([f.fx_N for f in a]), np.array([f.fx_N for f in b])
+    assert np.max(np.abs(fx_a - fx_b)) < 1e-9 * np.max(np.abs(fx_b))
+    assert np.max(np.abs(fx_b)) > 0.5 * slip / 0.15 * 2000.0 * 0.5  # it brakes: a real comparison
+    nt = mirrored._stress.shape[1]
+    scale = np.max(np.abs(full._stress))
+    assert np.max(np.abs(mirrored._stress - full._stress)) < 1e-9 * scale
+    assert np.max(np.abs(mirrored._tu - full._tu)) < 1e-9 * np.max(np.abs(full._tu))
+    # Mirrored: each row is its mirror's copy, and the rows' aligning moments cancel exactly.
+    for jt in range(nt // 2):
+        assert np.array_equal(mirrored._stress[:, jt], mirrored._stress[:, nt - 1 - jt])
+    assert a[-1].mz_Nm == 0.0
+    assert a[-1].fx_N == pytest.approx(b[-1].fx_N, rel=1e-9)
+
+
+def test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows():
+    """Straight (mirrored), then sideways slip (every row): the mirror rows must
+    carry the state copied into them, so the two tires go on together."""
+    mirrored, full = pair()
+    straight = wheel_state(27.0, 0.08, 0.0, 2000.0, mirrored.rolling_radius_m)
+    run(mirrored, straight, 150), run(full, straight, 150)
+    turning = wheel_state(27.0, 0.08, math.radians(2.0), 2000.0, mirrored.rolling_radius_m)
+    a, b = run(mirrored, turning, 60), run(full, turning, 60)
+    assert mirrored._lateral
+    for fa, fb in zip(a, b):
+        assert fa.fx_N == pytest.approx(fb.fx_N, rel=1e-8, abs=1e-6)
+        assert fa.fy_N == pytest.approx(fb.fy_N, rel=1e-8, abs=1e-6)
+        assert fa.mz_Nm == pytest.approx(fb.mz_Nm, rel=1e-7, abs=1e-6)
+    assert abs(b[-1].fy_N) > 500.0
+
+
+@pytest.mark.parametrize("case", ["camber", "turn slip", "slip angle", "mu split"])
+def test_where_the_mirror_does_not_hold_every_row_is_integrated(case):
+    """Camber, spin about the normal, lateral slip, or different surfaces under a
+    row and its mirror: mirror_rows must change nothing (the same bits)."""
+    mirrored, full = pair()
+    kw = {"camber": dict(camber_rad=math.radians(3.0)), "turn slip": dict(turn_slip_per_m=0.05),
+          "slip angle": dict(slip_angle_rad=math.radians(1.0)), "mu split": {}}[case]
+    wheel = wheel_state(20.0, 0.05, kw.pop("slip_angle_rad", 0.0), 2500.0, mirrored.rolling_radius_m, **kw)
+    if case == "mu split":
+        for t in (mirrored, full):
+            t.set_surfaces([t.friction, t.friction.scaled(0.5)])
+            ids = np.zeros(t._surface.shape, np.int64)
+            ids[: ids.shape[0] // 2] = 1  # the right half of the rows on the slippery surface
+            t.set_road_surface(ids)
+    a, b = run(mirrored, wheel, 120), run(full, wheel, 120)
+    assert a == b
+    assert np.array_equal(mirrored._tu, full._tu)
+
+
+def test_an_asymmetric_footprint_is_never_mirrored(tmp_path):
+    grid = np.ones((12, 40))  # rows across the width, columns along the footprint
+    grid[6:] *= 1.5  # one side of the width pressed harder
+    path = tmp_path / "map.csv"
+    np.savetxt(path, grid, delimiter=",")
+    p = TireParams()
+    p = p.replace(footprint=dataclasses.replace(p.footprint, shape="map", pressure_map_csv=str(path)))
+    assert not Tire(p)._mirror
+    assert Tire()._mirror
