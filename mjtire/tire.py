@@ -171,7 +171,7 @@ class Tire:
         nc, ns = nx * tr.columns_per_block, tr.n_slices
         self._bu = np.zeros((2, nx, ny))
         self._bv = np.zeros((2, nx, ny))
-        # Tread slices, rows innermost: slice l of column k in row jt at [d, l, k * nt + jt].
+        # Tread slices: slice l of column k in row jt at [d, l, kernels.column_index(k, jt, nt, nc)].
         self._tu = np.zeros((2, ns, nc * nt))
         self._tv = np.zeros((2, ns, nc * nt))
         self._tu1 = np.zeros((2, ns, nc * nt))  # the previous step's, for BDF2
@@ -189,7 +189,7 @@ class Tire:
         self._rhs = np.zeros((nx, ny))
         self._dv = np.zeros((nx, ny))
         self._work = np.zeros((nx, ny))
-        # Per slot of the column window (column q from its start, row jt at q * nt + jt).
+        # Per slot of the column window (column q from its start, row jt at column_index(q, jt, nt, nc)).
         self._s_ub = np.zeros((2, nc * nt))
         self._s_vb = np.zeros((2, nc * nt))
         self._s_u = np.zeros((2, ns, nc * nt))
@@ -555,7 +555,7 @@ class Tire:
         shear = [0.0, 0.0]
         ns = self.params.tread.n_slices
         if live:
-            i = column * self._r.shape[0] + row  # the column's index in the tread state (rows innermost)
+            i = K.column_index(column, row, *self._r.shape)
             for d in range(2):
                 if ns >= 2:
                     u, v = self._tu[d, -2:, i], self._tv[d, -2:, i]

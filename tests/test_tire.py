@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mjtire import Tire, TireError, TireParams, WheelState
+from mjtire.lattice import kernels as K
 from mjtire.lattice.modes import lowest_mode
 from mjtire.rig import SettleCriterion, TireTestRig, cornering_stiffness, slip_stiffness, steady_state
 
@@ -212,7 +213,10 @@ def test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically(tire):
         fork.advance(1e-3)
     a, b = tire.get_state(), fork.get_state()
     assert a["step"] == b["step"] and a["roll"] == b["roll"]
-    live = (a["_last"] == a["step"]).T.ravel()  # column k of row jt at k * nt + jt
+    nt, nc = a["_last"].shape
+    live = np.zeros(nt * nc, bool)
+    for jt, k in zip(*np.nonzero(a["_last"] == a["step"])):
+        live[K.column_index(k, jt, nt, nc)] = True
     assert live.sum() > 100
     for key in Tire._STATE:
         if key in ("_tu", "_tv", "_tu1", "_tv1"):

@@ -121,6 +121,32 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
 
 
 @njit(inline="always")
+def column_index(k, jt, nt, nc):
+    """Index of column k of tread row jt in the tread state (and of window slot k
+    in the scratch arrays): the rows jt < (nt + 1) // 2 first, rows innermost
+    (k * nh + jt), then the others, their mirrors, likewise.  So each half's
+    columns of a window are one contiguous run, across which the column sweeps
+    vectorize (with rows outside, 6 runs of 23 columns took a third longer),
+    and a mirrored step (`advance`) sweeps the first half alone."""
+    nh = (nt + 1) // 2
+    if jt < nh:
+        return k * nh + jt
+    return nc * nh + k * (nt - nh) + jt - nh
+
+
+@njit(inline="always")
+def half_run(half, ka, q0, n, nt, nc):
+    """(first state index, first slot, length) of half `half` (0: the rows below
+    (nt + 1) // 2, 1: the others) of a window run of n columns from column ka,
+    slot q0 (`column_index`)."""
+    nh = (nt + 1) // 2
+    if half == 0:
+        return ka * nh, q0 * nh, n * nh
+    nb = nt - nh
+    return nc * nh + ka * nb, nc * nh + q0 * nb, n * nb
+
+
+@njit(inline="always")
 def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profiles, row):
     """Normal-load weight of a tread column at x_col (m) in a row [c - a, c + a].
 
@@ -177,7 +203,8 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
                 vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 p = 0.0
                 for l in range(ns):
-                    p += t_mass[l] * (1.5 * tv[d, l, k * nt + jt] - 0.5 * tv1[d, l, k * nt + jt] - vb)
+                    f = column_index(k, jt, nt, nc)
+                    p += t_mass[l] * (1.5 * tv[d, l, f] - 0.5 * tv1[d, l, f] - vb)
                 f_tread[d, i0, jb] += (1.0 - w1) * p / hb
                 f_tread[d, i1, jb] += w1 * p / hb
                 if jm >= 0:
@@ -210,13 +237,13 @@ def column_restart(d, f, q, h, a_in, ub, vb, tu, tv, t_mass, t_k, t_c, t_sub, t_
 
 
 @njit(inline="always")
-def window_run(seg, kk_lo, k_start, first, n_win, nt):
+def window_run(seg, kk_lo, k_start, first, n_win):
     """Run seg of the column window (it may wrap around k = 0: run 0 from k_start,
-    run 1 from 0): its first column k, its number of columns, its first slot (run 1's
-    slots follow run 0's) and its first column's unwrapped index kk."""
+    run 1 from 0): its first column k, its number of columns, its first slot q (run
+    1's slots follow run 0's) and its first column's unwrapped index kk."""
     if seg == 0:
         return k_start, first, 0, kk_lo
-    return 0, n_win - first, first * nt, kk_lo + first
+    return 0, n_win - first, first, kk_lo + first
 
 
 @njit(_nrt=False)
@@ -244,11 +271,11 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     `sliding_speed`), against the rim's slip velocity at the column: the
     rim's own plus the spin about the road normal, omega_n (-y, x) (turn
     slip, camber spin, a steered wheel at standstill).  The column sweeps
-    run in the inner loop across the window's columns of all rows, one
-    contiguous run of the state (rows innermost: column k of row jt at
-    k * nt + jt; the scratch arrays hold the window's slots q * nt + jt,
-    q counted from kk_lo), vectorized; the friction solve is per column,
-    row by row, so that its sums keep their order.  With a law over
+    run in the inner loop across the window's columns of each half of the
+    rows, one contiguous run of the state (`column_index`; the scratch
+    arrays hold the window's slots likewise, q counted from kk_lo),
+    vectorized; the friction solve is per column, row by row, so that its
+    sums keep their order.  With a law over
     pressure (n_p > 1 tables per surface, uniform in ln p from lnp0 by
     dlnp) each column evaluates it at its own pressure, its load over its
     area, between the two nearest tables (linear in ln p, r0 too); n_p = 1
@@ -256,11 +283,10 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     running: the lateral state stays exactly zero).  The new state is
     written over the history (tu1, tv1), which the step no longer needs;
     the caller then swaps the pairs' names (a copy of the history took 10 %
-    of the tire's time).  Only rows 0..n_rows - 1 are computed; with
-    n_rows < nt the others mirror them (`advance`): each computed row's
-    force counts for its mirror too, and the column sweeps, which run over
-    every row's slots, carry the mirrors' stale values, overwritten at the
-    end of the call.  Returns -1, or
+    of the tire's time).  Only rows 0..n_rows - 1 are computed: with
+    n_rows = (nt + 1) // 2 < nt the others mirror them (`advance`), each
+    computed row's force counting for its mirror too, and the sweeps run
+    over the first half of the state alone.  Returns -1, or
     row * Nc + column of the column whose friction solve saw non-finite
     input.
     """
@@ -269,12 +295,11 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     beta = t_beta[0]
     half_inv_h = 0.5 / h
     nt, nc = r.shape[0], r.shape[1]
+    halves = 1 if n_rows < nt else 2
     for seg in range(2):
-        ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
+        ka, n, q0, _ = window_run(seg, kk_lo, k_start, first, n_win)
         if n <= 0:
             continue
-        fa = ka * nt  # the run's first state index
-        m = n * nt
         # Body motion at each column's attachment, fresh columns, loads, schemes.
         for q in range(n):
             k = ka + q
@@ -284,8 +309,8 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
             w0 = 1.0 - w1
             for jt in range(n_rows):
                 jb = tread_rows[jt]
-                s = o + q * nt + jt
-                f = fa + q * nt + jt
+                s = column_index(q0 + q, jt, nt, nc)
+                f = column_index(k, jt, nt, nc)
                 for d in range(nd):
                     s_ub[d, s] = w0 * (bu[d, i0, jb] + bv[d, i0, jb] * tau) + w1 * (bu[d, i1, jb] + bv[d, i1, jb] * tau)
                     s_vb[d, s] = w0 * bv[d, i0, jb] + w1 * bv[d, i1, jb]
@@ -311,61 +336,65 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     nu_prev[jt, k] = 0.0
                     nu_prev2[jt, k] = 0.0
                 contact[jt, k] = now
-        # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
-        # The loops run over views of the run, indexed from 0: with an offset index the
-        # compiler kept numba's negative-index check in every load (perf: the history
-        # shift took 17 % of the tire's time, then 6 %).
-        for d in range(nd):
-            a_in = a_slip_x if d == 0 else a_slip_y
-            for l in range(ns):
-                g_l, u_n, u_p = s_g[d, l, o:o + m], tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m]
-                for q in range(m):
-                    g_l[q] = (4.0 * u_n[q] - u_p[q]) * half_inv_h
-            for l in range(ns):
-                ml = t_mass[l]
-                cl = t_c[l]
-                cl1 = t_c[l + 1] if l + 1 < ns else 0.0
-                lb = l + 1 if l + 1 < ns else l
-                la = l - 1 if l > 0 else l
-                sub_l = t_sub[0, l]
-                inv_l = t_fac_inv[0, l]
-                g_l, g_b, g_a = s_g[d, l, o:o + m], s_g[d, lb, o:o + m], s_g[d, la, o:o + m]
-                v_n, v_p = tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
-                x_l, x_a = s_u[d, l, o:o + m], s_u[d, la, o:o + m]
-                if l == 0:
-                    ub, vb = s_ub[d, o:o + m], s_vb[d, o:o + m]
+        for half in range(halves):
+            fa, o, m = half_run(half, ka, q0, n, nt, nc)  # the run's first state index and slot
+            if m == 0:
+                continue
+            # Unconstrained BDF2 step: right-hand side built inside the Thomas forward sweep.
+            # The loops run over views of the run, indexed from 0: with an offset index the
+            # compiler kept numba's negative-index check in every load (perf: the history
+            # shift took 17 % of the tire's time, then 6 %).
+            for d in range(nd):
+                a_in = a_slip_x if d == 0 else a_slip_y
+                for l in range(ns):
+                    g_l, u_n, u_p = s_g[d, l, o:o + m], tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m]
                     for q in range(m):
-                        g = g_l[q]
-                        gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
-                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
-                        rhs += cl * g + t_k[0] * ub[q] + t_c[0] * vb[q]
-                        x_l[q] = rhs * inv_l
-                else:
+                        g_l[q] = (4.0 * u_n[q] - u_p[q]) * half_inv_h
+                for l in range(ns):
+                    ml = t_mass[l]
+                    cl = t_c[l]
+                    cl1 = t_c[l + 1] if l + 1 < ns else 0.0
+                    lb = l + 1 if l + 1 < ns else l
+                    la = l - 1 if l > 0 else l
+                    sub_l = t_sub[0, l]
+                    inv_l = t_fac_inv[0, l]
+                    g_l, g_b, g_a = s_g[d, l, o:o + m], s_g[d, lb, o:o + m], s_g[d, la, o:o + m]
+                    v_n, v_p = tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                    x_l, x_a = s_u[d, l, o:o + m], s_u[d, la, o:o + m]
+                    if l == 0:
+                        ub, vb = s_ub[d, o:o + m], s_vb[d, o:o + m]
+                        for q in range(m):
+                            g = g_l[q]
+                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                            rhs += cl * g + t_k[0] * ub[q] + t_c[0] * vb[q]
+                            x_l[q] = rhs * inv_l
+                    else:
+                        for q in range(m):
+                            g = g_l[q]
+                            gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
+                            rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
+                            rhs += cl * (g - g_a[q])
+                            x_l[q] = (rhs - sub_l * x_a[q]) * inv_l
+                for l in range(ns - 2, -1, -1):
+                    fc = t_fac_c[0, l]
+                    x_l, x_b = s_u[d, l, o:o + m], s_u[d, l + 1, o:o + m]
                     for q in range(m):
-                        g = g_l[q]
-                        gv = (4.0 * v_n[q] - v_p[q]) * half_inv_h
-                        rhs = ml * (beta * g + gv - a_in) + cl1 * (g - g_b[q])
-                        rhs += cl * (g - g_a[q])
-                        x_l[q] = (rhs - sub_l * x_a[q]) * inv_l
-            for l in range(ns - 2, -1, -1):
-                fc = t_fac_c[0, l]
-                x_l, x_b = s_u[d, l, o:o + m], s_u[d, l + 1, o:o + m]
+                        x_l[q] -= fc * x_b[q]
                 for q in range(m):
-                    x_l[q] -= fc * x_b[q]
-            for q in range(m):
-                if s_sch[o + q] == 1:
-                    column_restart(d, fa + q, o + q, h, a_in, s_ub[d, o + q], s_vb[d, o + q], tu, tv,
-                                   t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
+                    if s_sch[o + q] == 1:
+                        column_restart(d, fa + q, o + q, h, a_in, s_ub[d, o + q], s_vb[d, o + q], tu, tv,
+                                       t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
     # Friction on the bottom slices in contact.
     for jt in range(n_rows):
         y_row = row_y[jt]
         mirrored = n_rows < nt
         w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0  # the row and its mirror
         for seg in range(2):
-            ka, n, o, kk0 = window_run(seg, kk_lo, k_start, first, n_win, nt)
+            ka, n, q0, kk0 = window_run(seg, kk_lo, k_start, first, n_win)
             for q in range(n):
                 k = ka + q
-                s = o + q * nt + jt
+                s = column_index(q0 + q, jt, nt, nc)
                 fx = 0.0
                 fy = 0.0
                 nload = load[jt, k]
@@ -433,33 +462,31 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     # The new state, into the previous step's slots (tu1, tv1): the caller swaps the pairs.
     beta0, beta1 = t_beta[0], t_beta[1]
     for seg in range(2):
-        ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
-        if n <= 0:
-            continue
-        fa = ka * nt
-        m = n * nt
-        for d in range(nd):
-            f_d, sch = s_f[d, o:o + m], s_sch[o:o + m]
-            for l in range(ns):
-                x_l, g_l = s_u[d, l, o:o + m], s_g[d, l, o:o + m]
-                u_p, v_p = tu1[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
-                green0, green1 = green[0, l], green[1, l]
-                for q in range(m):
-                    restart = sch[q] == 1
-                    u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
-                    u_p[q] = u1
-                    v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]
+        ka, n, q0, _ = window_run(seg, kk_lo, k_start, first, n_win)
+        for half in range(halves if n > 0 else 0):
+            fa, o, m = half_run(half, ka, q0, n, nt, nc)
+            for d in range(nd):
+                f_d, sch = s_f[d, o:o + m], s_sch[o:o + m]
+                for l in range(ns):
+                    x_l, g_l = s_u[d, l, o:o + m], s_g[d, l, o:o + m]
+                    u_p, v_p = tu1[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                    green0, green1 = green[0, l], green[1, l]
+                    for q in range(m):
+                        restart = sch[q] == 1
+                        u1 = x_l[q] + f_d[q] * (green1 if restart else green0)
+                        u_p[q] = u1
+                        v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]
     # The top springs' reaction on the body, row by row (the sums' order).
     for d in range(nd):
         for jt in range(n_rows):
             jb = tread_rows[jt]
             jm = tread_rows[nt - 1 - jt] if n_rows < nt and 2 * jt + 1 < nt else -1
             for seg in range(2):
-                ka, n, o, _ = window_run(seg, kk_lo, k_start, first, n_win, nt)
+                ka, n, q0, _ = window_run(seg, kk_lo, k_start, first, n_win)
                 for q in range(n):
                     k = ka + q
-                    s = o + q * nt + jt
-                    f = k * nt + jt
+                    s = column_index(q0 + q, jt, nt, nc)
+                    f = column_index(k, jt, nt, nc)
                     ftop = t_k[0] * (tu1[d, 0, f] - s_ub[d, s]) + t_c[0] * (tv1[d, 0, f] - s_vb[d, s])
                     i0 = att_i0[k]
                     i1 = i0 + 1 if i0 + 1 < nx else 0
@@ -482,7 +509,7 @@ def swap_window(tu, tu1, tv, tv1, last, step):
         for jt in range(nt):
             if last[jt, k] != step:
                 continue
-            f = k * nt + jt
+            f = column_index(k, jt, nt, nc)
             for d in range(nd):
                 for l in range(ns):
                     a, b = tu[d, l, f], tv[d, l, f]
@@ -513,7 +540,7 @@ def copy_to_mirrors(kk_from, kk_to, n_rows, tu, tv, tu1, tv1, r, nu_prev, nu_pre
             continue
         for kk in range(kk_from, min(kk_to, kk_from + nc - 1) + 1):
             k = kk % nc
-            f, g = k * nt + jt, k * nt + jm
+            f, g = column_index(k, jt, nt, nc), column_index(k, jm, nt, nc)
             for d in range(nd):
                 for l in range(ns):
                     tu[d, l, g] = tu[d, l, f]
@@ -559,9 +586,7 @@ def advance(n_body, body_substeps, dt,
 
     bu, bv (2, Nx, Ny): body displacement and velocity (rim frame).
     tu, tv (2, n, Nc * nt): tread slices, slice l of column k in row jt at
-    [d, l, k * nt + jt] (rows innermost: a window's columns of all rows are one
-    contiguous run, across which the column sweeps vectorize; with rows
-    outside, 6 runs of 23 columns took a third longer), tu1, tv1 the previous step's
+    [d, l, column_index(k, jt, nt, Nc)], tu1, tv1 the previous step's
     (BDF2's history); r (nt, Nc) slid distance, nu_prev, nu_prev2 the sliding
     speed of the last two steps;
     last (nt, Nc) the tread step at which a column was last integrated (a
