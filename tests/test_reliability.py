@@ -21,8 +21,10 @@ from mjtire import sweep as S
 from mjtire.mj_warnings import MujocoWarning, collected
 
 ROOT = Path(__file__).resolve().parent.parent
-# Every point runs to max_time_s (tol is never met): a fixed, short amount of work per point.
-FIXED = "{ window_s = 0.02, min_time_s = 0.04, max_time_s = 0.12, tol = 1e-9 }"
+# Every point runs to max_time_s (tol is never met): a fixed, short amount of work per point,
+# long enough (about 0.15 s wall) that a sweep killed after two journaled points (polled every
+# 0.1 s) still has points to run: at 0.12 s a point took 20 ms, and a sweep once ended first.
+FIXED = "{ window_s = 0.02, min_time_s = 0.04, max_time_s = 1.0, tol = 1e-9 }"
 # Long enough that the sweep cannot finish between its first point and the kill: at 0.8 s a point
 # took 0.2 s wall, and a loaded machine once let the rest of the sweep end first (exit 0, not 130).
 SLOW = "{ window_s = 0.05, min_time_s = 0.1, max_time_s = 5.0, tol = 1e-9 }"
