@@ -142,6 +142,13 @@ class Tire:
     m/s, which would otherwise turn on the lateral state (and 35-40 % more of the tire's
     cost) from its first step."""
 
+    MIRROR_ROUND_OFF = 1e-9
+    """With the lateral state off, a spin about the road normal whose slip at the
+    footprint's reach (m/s), and a camber (rad), below this count as none, so that
+    a car's straight run (yaw rates of 1e-14 rad/s, load shifts of 1e-15 per m)
+    keeps the mirrored rows (`TireParams.mirror_rows`).  What that leaves out is a
+    slip of 1e-9 m/s, a load shift of 1e-9 across the width."""
+
     # Arrays that evolve (state) and the kernel's scratch space.
     _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
               "_surface", "_road_ids", "_T_bin")
@@ -431,11 +438,17 @@ class Tire:
         self._prev_wheel = w
         load = max(w.normal_load_N, 0.0)
         L = self.footprint.length_scale_m(load)
+        spin_n, camber = w.spin_radps, w.camber_rad
         if not self._lateral:
             # Straight running needs no lateral state until something moves sideways by more
             # than round-off: in a car, vy and the yaw rate are never exactly zero.
             reach = max(L, 0.5 * self.params.lattice.tread_width_m)
-            self._lateral = max(abs(vsy), abs(ay) * dt, abs(w.spin_radps) * reach) > self.LATERAL_ON_MPS
+            self._lateral = max(abs(vsy), abs(ay) * dt, abs(spin_n) * reach) > self.LATERAL_ON_MPS
+            if self._mirror and not self._lateral:
+                if abs(spin_n) * reach <= self.MIRROR_ROUND_OFF:
+                    spin_n = 0.0
+                if abs(camber) <= self.MIRROR_ROUND_OFF:
+                    camber = 0.0
         # Columns are integrated from a pitch ahead of the footprint (a fresh one
         # starts at rest on the body) to a few pitches, or as many decay times of
         # their first mode as the tread asks for, behind it.
@@ -447,9 +460,9 @@ class Tire:
         # k_r (uniform across the width) by F_N / k_r + y sin(camber); the
         # rows' loads follow that, times the transfer factor.
         load_grad = 0.0
-        if w.camber_rad != 0.0 and load > 0.0:
+        if camber != 0.0 and load > 0.0:
             p = self.params
-            load_grad = p.footprint.camber_load_transfer * math.sin(w.camber_rad) * p.radial_stiffness_N_per_m / load
+            load_grad = p.footprint.camber_load_transfer * math.sin(camber) * p.radial_stiffness_N_per_m / load
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         return (n_body, self.params.body_substeps, self.params.dt_s,
                 self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
@@ -463,7 +476,7 @@ class Tire:
                 self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
                 self._n_p, self._ln_p_min, self._dln_p,
                 tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
-                vsx, vsy, ax, ay, v_R, w.spin_radps, load, load_grad,
+                vsx, vsy, ax, ay, v_R, spin_n, load, load_grad,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
                 R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirror, self._out)
 

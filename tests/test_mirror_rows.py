@@ -69,6 +69,22 @@ def test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows():
     assert abs(b[-1].fy_N) > 500.0
 
 
+def test_a_cars_round_off_yaw_and_camber_keep_the_mirror():
+    """A car's straight stop has yaw rates of 1e-14 rad/s and cambers of 1e-15 rad
+    (Tire.MIRROR_ROUND_OFF): mirrored, they are dropped, and the tire follows the
+    full one, which integrates them, to round-off."""
+    mirrored, full = pair()
+    wheel = dataclasses.replace(wheel_state(27.0, 0.06, 0.0, 3500.0, mirrored.rolling_radius_m),
+                                spin_radps=3e-14, camber_rad=-2e-15)
+    a, b = run(mirrored, wheel, 150), run(full, wheel, 150)
+    assert not mirrored._lateral
+    nt = mirrored._stress.shape[1]
+    assert np.array_equal(mirrored._stress[:, 0], mirrored._stress[:, nt - 1])  # mirrored
+    for fa, fb in zip(a, b):
+        assert fa.fx_N == pytest.approx(fb.fx_N, rel=1e-9)
+    assert abs(b[-1].mz_Nm) < 1e-6 and a[-1].mz_Nm == 0.0
+
+
 @pytest.mark.parametrize("case", ["camber", "turn slip", "slip angle", "mu split"])
 def test_where_the_mirror_does_not_hold_every_row_is_integrated(case):
     """Camber, spin about the normal, lateral slip, or different surfaces under a
