@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 from mjtire import Tire, TireParams
+from mjtire.lattice import kernels as K
 from mjtire.params import fast_tire
 from mjtire.rig import wheel_state
 
@@ -22,6 +23,16 @@ from mjtire.rig import wheel_state
 def pair(base: TireParams | None = None):
     base = base or TireParams()
     return Tire(dataclasses.replace(base, mirror_rows=True)), Tire(dataclasses.replace(base, mirror_rows=False))
+
+
+def live_slots(tire):
+    """The tread state's slots of the columns integrated in the last step
+    (the others are dead: a column re-entering the window starts afresh)."""
+    nt, nc = tire._last.shape
+    live = np.zeros(nt * nc, bool)
+    for jt, k in zip(*np.nonzero(tire._last == tire._step)):
+        live[K.column_index(k, jt, nt, nc)] = True
+    return live
 
 
 def run(tire, wheel, steps, dt=1e-3):
@@ -32,7 +43,13 @@ def run(tire, wheel, steps, dt=1e-3):
     return out
 
 
-@pytest.mark.parametrize("base", [TireParams(), fast_tire()], ids=["default", "fast (even rows, 4)"])
+def odd_rows() -> TireParams:
+    p = TireParams()
+    return p.replace(lattice=dataclasses.replace(p.lattice, ny_tread=5))
+
+
+@pytest.mark.parametrize("base", [TireParams(), fast_tire(), odd_rows()],
+                         ids=["default (6 rows)", "fast (4 rows)", "5 rows (a middle row)"])
 @pytest.mark.parametrize("slip", [0.05, 0.15])
 def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
     mirrored, full = pair(base)
@@ -45,7 +62,13 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
     nt = mirrored._stress.shape[1]
     scale = np.max(np.abs(full._stress))
     assert np.max(np.abs(mirrored._stress - full._stress)) < 1e-9 * scale
-    assert np.max(np.abs(mirrored._tu - full._tu)) < 1e-9 * np.max(np.abs(full._tu))
+    live = live_slots(full)
+    for key in ("_tu", "_tv", "_tu1", "_tv1"):
+        a_, b_ = getattr(mirrored, key)[..., live], getattr(full, key)[..., live]
+        assert np.max(np.abs(a_ - b_)) < 1e-9 * np.max(np.abs(b_)), key
+    for key in ("_r", "_nu", "_nu1", "_load"):
+        assert np.max(np.abs(getattr(mirrored, key) - getattr(full, key))) < 1e-9 * np.max(np.abs(getattr(full, key)))
+    assert np.array_equal(mirrored._last, full._last) and np.array_equal(mirrored._contact, full._contact)
     # Mirrored: each row is its mirror's copy, and the rows' aligning moments cancel exactly.
     for jt in range(nt // 2):
         assert np.array_equal(mirrored._stress[:, jt], mirrored._stress[:, nt - 1 - jt])
@@ -53,10 +76,11 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
     assert a[-1].fx_N == pytest.approx(b[-1].fx_N, rel=1e-9)
 
 
-def test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows():
+@pytest.mark.parametrize("rows", [6, 5])
+def test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows(rows):
     """Straight (mirrored), then sideways slip (every row): the mirror rows must
     carry the state copied into them, so the two tires go on together."""
-    mirrored, full = pair()
+    mirrored, full = pair(TireParams() if rows == 6 else odd_rows())
     straight = wheel_state(27.0, 0.08, 0.0, 2000.0, mirrored.rolling_radius_m)
     run(mirrored, straight, 150), run(full, straight, 150)
     turning = wheel_state(27.0, 0.08, math.radians(2.0), 2000.0, mirrored.rolling_radius_m)

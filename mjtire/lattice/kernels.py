@@ -124,14 +124,16 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
 def column_index(k, jt, nt, nc):
     """Index of column k of tread row jt in the tread state (and of window slot k
     in the scratch arrays): the rows jt < (nt + 1) // 2 first, rows innermost
-    (k * nh + jt), then the others, their mirrors, likewise.  So each half's
-    columns of a window are one contiguous run, across which the column sweeps
-    vectorize (with rows outside, 6 runs of 23 columns took a third longer),
-    and a mirrored step (`advance`) sweeps the first half alone."""
+    (k * nh + jt), then the others, their mirrors, in mirror order (row
+    nt - 1 - jt at nc * nh + k * (nt - nh) + jt).  So each half's columns of a
+    window are one contiguous run, across which the column sweeps vectorize
+    (with rows outside, 6 runs of 23 columns took a third longer), a mirrored
+    step (`advance`) sweeps the first half alone, and with nt even the second
+    half is the first's mirror shifted by nc * nh."""
     nh = (nt + 1) // 2
     if jt < nh:
         return k * nh + jt
-    return nc * nh + k * (nt - nh) + jt - nh
+    return nc * nh + k * (nt - nh) + nt - 1 - jt
 
 
 @njit(inline="always")
@@ -529,31 +531,51 @@ def surface_mirrored(surface):
 
 
 @njit(inline="always")
-def copy_to_mirrors(kk_from, kk_to, n_rows, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress):
-    """The state of columns kk_from..kk_to (every one the call integrated or
-    released) in rows jt < n_rows copied to their mirror rows nt - 1 - jt."""
-    nd, ns = tu.shape[0], tu.shape[1]
+def copy_to_mirrors(kk_from, kk_to, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load,
+                    stress):
+    """Each mirror row nt - 1 - jt takes the state of row jt < nt // 2 after a
+    mirrored call (x only: the lateral state is zero in every row): the columns'
+    own values for kk_from..kk_to (every column the call integrated or
+    released), the slices for the live columns, the last step's window
+    kk_lo..kk_lo + n_win - 1 (the others start afresh when they re-enter)."""
+    ns = tu.shape[1]
     nt, nc = last.shape[0], last.shape[1]
-    for jt in range(n_rows):
-        jm = nt - 1 - jt
-        if jm == jt:
-            continue
-        for kk in range(kk_from, min(kk_to, kk_from + nc - 1) + 1):
-            k = kk % nc
-            f, g = column_index(k, jt, nt, nc), column_index(k, jm, nt, nc)
-            for d in range(nd):
-                for l in range(ns):
-                    tu[d, l, g] = tu[d, l, f]
-                    tv[d, l, g] = tv[d, l, f]
-                    tu1[d, l, g] = tu1[d, l, f]
-                    tv1[d, l, g] = tv1[d, l, f]
-                stress[d, jm, k] = stress[d, jt, k]
+    nh = (nt + 1) // 2
+    nb = nt - nh
+    for kk in range(kk_from, min(kk_to, kk_from + nc - 1) + 1):
+        k = kk % nc
+        for jt in range(nb):
+            jm = nt - 1 - jt
+            stress[0, jm, k] = stress[0, jt, k]
+            stress[1, jm, k] = stress[1, jt, k]
             r[jm, k] = r[jt, k]
             nu_prev[jm, k] = nu_prev[jt, k]
             nu_prev2[jm, k] = nu_prev2[jt, k]
             last[jm, k] = last[jt, k]
             contact[jm, k] = contact[jt, k]
             load[jm, k] = load[jt, k]
+    k_start = kk_lo % nc
+    first = min(n_win, nc - k_start)
+    for seg in range(2):
+        ka, n, _, _ = window_run(seg, kk_lo, k_start, first, n_win)
+        if n <= 0:
+            continue
+        if nh == nb:  # the second half is the first's mirror shifted by nc * nh (`column_index`)
+            fa, fb, m = ka * nh, nc * nh + ka * nh, n * nh
+            for arr in (tu, tv, tu1, tv1):
+                for l in range(ns):
+                    src, dst = arr[0, l, fa:fa + m], arr[0, l, fb:fb + m]
+                    for q in range(m):
+                        dst[q] = src[q]
+        else:
+            for q in range(n):
+                for jt in range(nb):
+                    f, g = column_index(ka + q, jt, nt, nc), column_index(ka + q, nt - 1 - jt, nt, nc)
+                    for l in range(ns):
+                        tu[0, l, g] = tu[0, l, f]
+                        tv[0, l, g] = tv[0, l, f]
+                        tu1[0, l, g] = tu1[0, l, f]
+                        tv1[0, l, g] = tv1[0, l, f]
 
 
 @njit(_nrt=False)
@@ -649,6 +671,7 @@ def advance(n_body, body_substeps, dt,
     a_slip_x = a_car_x - radius * alpha
     swapped = False
     kk_first, kk_last = 1 << 62, -(1 << 62)  # the columns the window touched, with its margins
+    kk_lo, n_win = 0, 0
     for _ in range(n_body):
         if spin:
             if not math.isfinite(omega):  # stop before the column window's indices overflow
@@ -754,7 +777,8 @@ def advance(n_body, body_substeps, dt,
         if roll > circ or roll < 0.0:
             roll -= circ * math.floor(roll / circ)  # whole turns, however fast the spin
     if mirrored:
-        copy_to_mirrors(kk_first, kk_last, n_rows, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress)
+        copy_to_mirrors(kk_first, kk_last, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load,
+                        stress)
     if swapped:
         # An odd number of steps: the caller's arrays hold the pairs the other way round.
         swap_window(tu, tu1, tv, tv1, last, step)
