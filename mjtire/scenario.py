@@ -2,7 +2,7 @@
 
 Every scenario has a top-level `kind` ("sweep", "vehicle" or "car") and the tables
 `[tire]` (preset, or size such as "225/45 R17" with optional inflation_Pa;
-fidelity "full" or "fast"; temperature_C, and optionally dt_s, body_substeps and sub-tables lattice /
+fidelity "full" or "fast"; temperature_C, and optionally dt_s, body_substeps, mirror_rows and sub-tables lattice /
 tread overriding the preset or size), `[footprint]` (shape,
 width_m, pressure_Pa, trapezoid_ratio, inlet_gradient, pressure_map_csv)
 and `[friction]` (compound or branches_csv, D_m, r0_over_D).  Paths are
@@ -120,8 +120,8 @@ def tire_params(data: dict[str, Any], base_dir: Path, check_temperature: bool = 
     check_temperature is False (a run with the heat on: the tire then starts from
     [thermal] initial_C on its compound, which `thermal_setup.check_start` checks)."""
     tire = dict(check_keys(data.get("tire"), {"preset", "size", "inflation_Pa", "fidelity", "temperature_C", "dt_s",
-                                              "body_substeps", "lattice", "tread", "radial_stiffness_N_per_m",
-                                              "radial_damping_Ns_per_m"}, "tire"))
+                                              "body_substeps", "mirror_rows", "lattice", "tread",
+                                              "radial_stiffness_N_per_m", "radial_damping_Ns_per_m"}, "tire"))
     fidelity = tire.pop("fidelity", "full")
     if fidelity not in FIDELITIES:
         raise ScenarioError("tire.fidelity", f"must be one of {', '.join(FIDELITIES)}, got {fidelity!r}")
@@ -163,7 +163,8 @@ def tire_params(data: dict[str, Any], base_dir: Path, check_temperature: bool = 
         "friction": {**base.friction.to_dict(), **check_keys(fric, set(FrictionParams.__dataclass_fields__), "friction")},
         "footprint": {**base.footprint.to_dict(), **foot},
         # The preset's or size's own steps and radial spring, unless the table overrides them.
-        **{k: getattr(base, k) for k in ("dt_s", "body_substeps", "radial_stiffness_N_per_m", "radial_damping_Ns_per_m")},
+        **{k: getattr(base, k) for k in ("dt_s", "body_substeps", "mirror_rows", "radial_stiffness_N_per_m",
+                                         "radial_damping_Ns_per_m")},
     }
     try:
         params = TireParams.from_dict({**merged, **tire})
