@@ -172,7 +172,7 @@ MUTATIONS: list[Mutation] = [
        [("v_p[q] = (beta1 if restart else beta0) * u1 - g_l[q]", "v_p[q] = (u1 - tu[d, l, fa + q]) / h")],
        ["test_tread_scheme.py::test_free_column_under_a_prescribed_base_motion_converges_at_second_order"]),
     _m("a mirrored row's force not counted for its mirror", KERNELS,
-       [("w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0  # the row and its mirror",
+       [("w_row = 2.0 if mirror_of(jt, n_rows, nt) >= 0 else 1.0  # the row and its mirror",
          "w_row = 1.0")],
        ["test_mirror_rows.py::test_the_mirrored_rows_follow_the_full_tire_to_round_off"]),
     _m("the mirror rows not given the computed rows' state", KERNELS,

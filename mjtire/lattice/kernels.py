@@ -149,6 +149,13 @@ def half_run(half, ka, q0, n, nt, nc):
 
 
 @njit(inline="always")
+def mirror_of(jt, n_rows, nt):
+    """The row whose force row jt's also gives when only rows < n_rows are
+    integrated (n_rows < nt: mirrored, `advance`), else -1 (none, or the middle row)."""
+    return nt - 1 - jt if n_rows < nt and 2 * jt + 1 < nt else -1
+
+
+@njit(inline="always")
 def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profiles, row):
     """Normal-load weight of a tread column at x_col (m) in a row [c - a, c + a].
 
@@ -192,7 +199,8 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
     nt, nc = last.shape[0], last.shape[1]
     for jt in range(n_rows):
         jb = tread_rows[jt]
-        jm = tread_rows[nt - 1 - jt] if n_rows < nt and 2 * jt + 1 < nt else -1
+        mt = mirror_of(jt, n_rows, nt)
+        jm = tread_rows[mt] if mt >= 0 else -1  # the mirror's body row
         for kk in range(kk_from, kk_to + 1):
             k = kk % nc
             if last[jt, k] != step - 1:
@@ -201,11 +209,11 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
             i0 = att_i0[k]
             i1 = i0 + 1 if i0 + 1 < nx else 0
             w1 = att_w[k]
+            f = column_index(k, jt, nt, nc)
             for d in range(nd):
                 vb = (1.0 - w1) * bv[d, i0, jb] + w1 * bv[d, i1, jb]
                 p = 0.0
                 for l in range(ns):
-                    f = column_index(k, jt, nt, nc)
                     p += t_mass[l] * (1.5 * tv[d, l, f] - 0.5 * tv1[d, l, f] - vb)
                 f_tread[d, i0, jb] += (1.0 - w1) * p / hb
                 f_tread[d, i1, jb] += w1 * p / hb
@@ -388,10 +396,10 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                         column_restart(d, fa + q, o + q, h, a_in, s_ub[d, o + q], s_vb[d, o + q], tu, tv,
                                        t_mass, t_k, t_c, t_sub, t_fac_c, t_fac_inv, s_u, s_g)
     # Friction on the bottom slices in contact.
+    mirrored = n_rows < nt
     for jt in range(n_rows):
         y_row = row_y[jt]
-        mirrored = n_rows < nt
-        w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0  # the row and its mirror
+        w_row = 2.0 if mirror_of(jt, n_rows, nt) >= 0 else 1.0  # the row and its mirror
         for seg in range(2):
             ka, n, q0, kk0 = window_run(seg, kk_lo, k_start, first, n_win)
             for q in range(n):
@@ -482,7 +490,8 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     for d in range(nd):
         for jt in range(n_rows):
             jb = tread_rows[jt]
-            jm = tread_rows[nt - 1 - jt] if n_rows < nt and 2 * jt + 1 < nt else -1
+            mt = mirror_of(jt, n_rows, nt)
+            jm = tread_rows[mt] if mt >= 0 else -1  # the mirror's body row
             for seg in range(2):
                 ka, n, q0, _ = window_run(seg, kk_lo, k_start, first, n_win)
                 for q in range(n):
@@ -633,7 +642,7 @@ def advance(n_body, body_substeps, dt,
     the rows jt < (nt + 1) / 2 are integrated: each one's force also acts
     for its mirror, whose state is copied from it at the end.  Unmirrored,
     the two rows agree to round-off (1e-14 relative, at slips up to 0.15;
-    a locked wheel's stick-slip amplifies it to 1e-4).
+    a locked wheel's stick-slip amplifies it to 5e-4).
     """
     nx, ny = bu.shape[1], bu.shape[2]
     nt, nc = r.shape[0], r.shape[1]
@@ -694,7 +703,7 @@ def advance(n_body, body_substeps, dt,
             # Pass 1: raw loads, to rescale so that the total is F_N exactly.
             total = 0.0
             for jt in range(n_rows):
-                w_row = 2.0 if mirrored and 2 * jt + 1 < nt else 1.0
+                w_row = 2.0 if mirror_of(jt, n_rows, nt) >= 0 else 1.0
                 a = fp_alpha[jt] * length_scale
                 cm = fp_centre[jt] * length_scale
                 shift = max(1.0 + load_grad * row_y[jt], 0.0)
