@@ -74,6 +74,11 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
         assert np.array_equal(mirrored._stress[:, jt], mirrored._stress[:, nt - 1 - jt])
     assert a[-1].mz_Nm == 0.0
     assert a[-1].fx_N == pytest.approx(b[-1].fx_N, rel=1e-9)
+    # What the footprint sums: each mirrored row's friction counts for its mirror too.
+    assert [f.road_fx_N for f in a] == pytest.approx([f.road_fx_N for f in b], rel=1e-9)
+    assert mirrored.contact_columns == pytest.approx(full.contact_columns, rel=1e-12)
+    assert mirrored.sliding_fraction == pytest.approx(full.sliding_fraction, rel=1e-12)
+    assert mirrored.energy.friction_J == pytest.approx(full.energy.friction_J, rel=1e-9)
 
 
 @pytest.mark.parametrize("rows", [6, 5])

@@ -176,7 +176,8 @@ MUTATIONS: list[Mutation] = [
          "w_row = 1.0")],
        ["test_mirror_rows.py::test_the_mirrored_rows_follow_the_full_tire_to_round_off"]),
     _m("the mirror rows not given the computed rows' state", KERNELS,
-       [("        copy_to_mirrors(kk_first", "        pass  # copy_to_mirrors(kk_first")],
+       [("copy_to_mirrors(kk_first, kk_last, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load,\n"
+         "                        stress)", "pass")],
        ["test_mirror_rows.py::test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows"]),
     _m("rows mirrored over different road surfaces", KERNELS,
        [("load_grad == 0.0 and surface_mirrored(surface)", "load_grad == 0.0")],
