@@ -199,13 +199,15 @@ def test_mu_max_converges_under_step_and_mesh_refinement():
         assert abs(value - mu_max["base"]) < 0.01 * mu_max["base"], mu_max
 
 
-def test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically(tire):
+@pytest.mark.parametrize("slip_angle_deg", [0.0, 1.0], ids=["straight (mirrored rows)", "cornering (every row)"])
+def test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically(tire, slip_angle_deg):
     """The kernel writes each tread step's state over the history and swaps
     the arrays' names; after an odd number of steps (1.5 ms: 15) it swaps the
     live columns' values back.  Four 1.5 ms calls and six 1 ms calls (even)
     must leave the same state in every column integrated last (the others
     are dead: a column re-entering the window starts afresh)."""
-    steady_state(tire, 20.0, 0.05, math.radians(1.0), 2000.0, QUICK, fresh=True)
+    steady_state(tire, 20.0, 0.05, math.radians(slip_angle_deg), 2000.0, QUICK, fresh=True)
+    assert tire._lateral == (slip_angle_deg != 0.0)
     fork = tire.copy()
     for _ in range(4):
         tire.advance(1.5e-3)
