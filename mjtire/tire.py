@@ -467,7 +467,7 @@ class Tire:
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         return (n_body, self.params.body_substeps, self.params.dt_s,
                 self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
-                op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last,
+                op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
                 self._f_tread, self._f_int, self._rhs, self._dv, self._work,
                 self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
                 self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,

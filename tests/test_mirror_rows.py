@@ -142,3 +142,32 @@ def test_an_asymmetric_footprint_is_never_mirrored(tmp_path):
     p = p.replace(footprint=dataclasses.replace(p.footprint, shape="map", pressure_map_csv=str(path)))
     assert not Tire(p)._mirror
     assert Tire()._mirror
+
+
+def test_the_body_solve_is_exact_and_an_even_load_needs_the_even_modes_alone():
+    """kernels.body_solve against a dense solve of A = I (x) B + L (x) D (the
+    trapezoidal step's matrix, layout's module docstring): every mode for any
+    load; the even modes alone (a mirrored step) for a load even across the
+    width, and nothing of an odd one."""
+    from mjtire.lattice.layout import _tridiag
+
+    tire = Tire()
+    b, op, nx = tire.body, tire._op, tire.params.lattice.nx
+    ny = len(b.mass)
+    a, bb = 0.5 * tire.body_dt, 0.25 * tire.body_dt ** 2
+    rng = np.random.default_rng(1)
+    work, out = np.zeros((nx, ny)), np.zeros((nx, ny))
+    for d in range(2):
+        B = np.diag(b.mass) + a * _tridiag(b.c_link[d]) + bb * _tridiag(b.k_link[d])
+        D = a * b.c_row[d] + bb * b.k_row[d]
+        L = 2.0 * np.eye(nx) - np.roll(np.eye(nx), 1, axis=0) - np.roll(np.eye(nx), -1, axis=0)
+        A = np.kron(np.eye(nx), B) + np.kron(L, np.diag(D))
+        args = (op.P[d], op.cyc_c[d], op.cyc_inv[d], op.cyc_q[d], op.cyc_fac[d], op.cyc_v_last[d])
+        n_even = int(op.n_even[d])
+        assert n_even == ny // 2
+        r = rng.standard_normal((nx, ny))
+        even, odd = 0.5 * (r + r[:, ::-1]), 0.5 * (r - r[:, ::-1])
+        for rhs, n_modes, expect in ((r, ny, r), (even, n_even, even), (odd, n_even, 0.0 * odd)):
+            K.body_solve(np.ascontiguousarray(rhs), *args, n_modes, work, out)
+            exact = np.linalg.solve(A, np.ravel(expect)).reshape(nx, ny)
+            assert np.max(np.abs(out - exact)) < 1e-10 * np.max(np.abs(np.linalg.solve(A, np.ravel(r))))

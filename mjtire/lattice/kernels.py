@@ -82,40 +82,43 @@ def damping_power(v, c_row, c_link):
 
 
 @njit
-def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, work, out):
-    """out = A^-1 rhs for one direction (see layout.body_operator).
+def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_modes, work, out):
+    """out = A^-1 rhs for one direction (see layout.body_operator), through the
+    j-modes 0..n_modes - 1 alone: all of them (n_modes = Ny), or the even ones
+    for a load even across the width (`advance`'s mirrored step; the odd
+    modes' share is then round-off).
 
-    The sweeps along i carry all modes at once (independent recurrences,
+    The sweeps along i carry the modes at once (independent recurrences,
     contiguous in memory).
     """
     nx, ny = rhs.shape
     # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j].
     for i in range(nx):
-        for m in range(ny):
+        for m in range(n_modes):
             s = 0.0
             for j in range(ny):
                 s += P[m, j] * rhs[i, j]
             work[i, m] = s
     # Periodic tridiagonal solve along i for each mode (Thomas + Sherman-Morrison).
-    for m in range(ny):
+    for m in range(n_modes):
         work[0, m] *= cyc_inv[0, m]
     for i in range(1, nx):
-        for m in range(ny):
+        for m in range(n_modes):
             work[i, m] = (work[i, m] + work[i - 1, m]) * cyc_inv[i, m]
     for i in range(nx - 2, -1, -1):
-        for m in range(ny):
+        for m in range(n_modes):
             work[i, m] -= cyc_c[i, m] * work[i + 1, m]
-    for m in range(ny):
+    for m in range(n_modes):
         # The Sherman-Morrison correction's factor, per mode (kept in out's first row).
         out[0, m] = (work[0, m] + cyc_vl[m] * work[nx - 1, m]) * cyc_fac[m]
     for i in range(nx):
-        for m in range(ny):
+        for m in range(n_modes):
             work[i, m] -= out[0, m] * cyc_q[i, m]
     # Back: out[i, j] = sum_m P[m, j] work[i, m].
     for i in range(nx):
         for j in range(ny):
             s = 0.0
-            for m in range(ny):
+            for m in range(n_modes):
                 s += P[m, j] * work[i, m]
             out[i, j] = s
 
@@ -590,7 +593,7 @@ def copy_to_mirrors(kk_from, kk_to, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, 
 @njit(_nrt=False)
 def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
-            P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl,
+            P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_even,
             f_tread, f_int, rhs, dv, work,
             tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f, s_sch,
             t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
@@ -648,6 +651,8 @@ def advance(n_body, body_substeps, dt,
     nt, nc = r.shape[0], r.shape[1]
     mirrored = mirror and nd == 1 and omega_n == 0.0 and load_grad == 0.0 and surface_mirrored(surface)
     n_rows = (nt + 1) // 2 if mirrored else nt
+    # The body's load is then even across its width: its even modes carry it (layout._modes).
+    n_modes = n_even[0] if mirrored and n_even[0] > 0 else ny
     circ = nx * dx
     h = dt
     hb = dt * body_substeps
@@ -755,7 +760,7 @@ def advance(n_body, body_substeps, dt,
             for i in range(nx):
                 for j in range(ny):
                     rhs[i, j] = hb * (f_tread[d, i, j] - mass[j] * a_in + f_int[i, j])
-            body_solve(rhs, P[d], cyc_c[d], cyc_inv[d], cyc_q[d], cyc_fac[d], cyc_vl[d], work, dv)
+            body_solve(rhs, P[d], cyc_c[d], cyc_inv[d], cyc_q[d], cyc_fac[d], cyc_vl[d], n_modes, work, dv)
             rim = 0.0
             for i in range(nx):
                 for j in range(ny):

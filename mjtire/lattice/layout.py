@@ -17,7 +17,9 @@ in j, D diagonal in j, L the periodic second difference in i.  With
 D^-1/2 B D^-1/2 = Q Lambda Q^T, A is diagonalized in j by P = Q^T D^-1/2,
 leaving for every j-mode m a constant periodic tridiagonal system in i,
 (Lambda_m + 2) z_i - z_(i-1) - z_(i+1) = g_i, solved in O(Nx) with
-Sherman-Morrison.  Cost per solve: 2 Nx Ny^2 + 8 Nx Ny flops.
+Sherman-Morrison.  Cost per solve: 2 Nx Ny^2 + 8 Nx Ny flops.  A symmetric
+body's modes are even or odd across the width (`_modes`, even first): a
+mirrored step's load is even, and it solves the even modes alone.
 
 Tread columns (MODEL.md section 5): slices l = 0 (top, joined to the body)
 .. n-1 (bottom, on the road); spring l joins slice l-1 (or the body) to
@@ -114,6 +116,7 @@ class BodyOperator:
     cyc_q: np.ndarray  # (2, Nx, Ny) Sherman-Morrison vector
     cyc_fac: np.ndarray  # (2, Ny) 1 / (1 + v.q)
     cyc_v_last: np.ndarray  # (2, Ny) v[n-1]
+    n_even: np.ndarray  # (2,) modes 0..n_even-1 are even across the width, the rest odd (0: not sorted)
 
 
 def body_operator(b: BodyLayout, nx: int, dt: float) -> BodyOperator:
@@ -125,16 +128,41 @@ def body_operator(b: BodyLayout, nx: int, dt: float) -> BodyOperator:
     cyc_q = np.zeros((2, nx, ny))
     cyc_fac = np.zeros((2, ny))
     cyc_vl = np.zeros((2, ny))
+    n_even = np.zeros(2, np.int64)
     for d in range(2):
         B = np.diag(b.mass) + a * _tridiag(b.c_link[d]) + bb * _tridiag(b.k_link[d])
         D = a * b.c_row[d] + bb * b.k_row[d]
         s = 1.0 / np.sqrt(D)
-        lam, Q = np.linalg.eigh(s[:, None] * B * s[None, :])
+        lam, Q, n_even[d] = _modes(s[:, None] * B * s[None, :])
         P[d] = Q.T * s[None, :]
         for m in range(ny):
             c, inv, q, fac, vl = _cyclic_factor(lam[m] + 2.0, -1.0, nx)
             cyc_c[d, :, m], cyc_inv[d, :, m], cyc_q[d, :, m], cyc_fac[d, m], cyc_vl[d, m] = c, inv, q, fac, vl
-    return BodyOperator(P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl)
+    return BodyOperator(P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_even)
+
+
+def _modes(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
+    """(eigenvalues, eigenvectors as columns, n_even) of the symmetric M.  When M
+    is its own mirror across the width (a symmetric body), the modes are found
+    apart in the even and the odd subspace, the n_even even ones first: a load
+    even across the width moves those alone, so that a mirrored step
+    (`kernels.advance`) solves only them.  (One eigh over all of M mixes the
+    two sidewalls' nearly equal modes into one-sided ones.)  n_even = 0 when
+    M is not symmetric."""
+    ny = len(M)
+    if not np.array_equal(M, M[::-1, ::-1]):
+        lam, Q = np.linalg.eigh(M)
+        return lam, Q, 0
+    h = ny // 2
+    even, odd = np.zeros((ny, ny - h)), np.zeros((ny, h))
+    for j in range(h):
+        even[j, j] = even[ny - 1 - j, j] = odd[j, j] = math.sqrt(0.5)
+        odd[ny - 1 - j, j] = -math.sqrt(0.5)
+    if ny % 2:
+        even[h, h] = 1.0
+    lam_e, v_e = np.linalg.eigh(even.T @ M @ even)
+    lam_o, v_o = np.linalg.eigh(odd.T @ M @ odd)
+    return np.concatenate([lam_e, lam_o]), np.hstack([even @ v_e, odd @ v_o]), ny - h
 
 
 def _cyclic_factor(diag: float, off: float, n: int):
