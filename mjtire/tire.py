@@ -139,7 +139,7 @@ class Tire:
     reach) from which the tire integrates its lateral state; once on, it stays on until
     `reset`.  Below it the lateral force is left at zero: C_alpha vy / vx, about 2 mN
     at 27 m/s.  A car's straight run has vy and yaw rates of round-off, 1e-24 to 1e-14
-    m/s, which would otherwise turn on the lateral state from its first step (and 2.3
+    m/s, which would otherwise turn on the lateral state from its first step (and 2.4
     times the tire's cost: both directions, and every tread row, where straight
     running mirrors half of them)."""
 
