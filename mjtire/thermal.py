@@ -454,8 +454,10 @@ class TireHeat:
     def temperatures_C(self) -> dict[str, float]:
         """Means over the ring: surface, bulk; the carcass and gas."""
         r = self.ring
-        out = {"surface_C": float(r.surface_C.mean()), "surface_max_C": float(r.surface_C.max()),
-               "bulk_C": float(r.bulk_C.mean()), "carcass_C": r.carcass_C}
+        ts, tb = r.surface_C, r.bulk_C
+        # sum / size is the mean's value at a third of its cost (a vehicle's every row).
+        out = {"surface_C": float(ts.sum()) / ts.size, "surface_max_C": float(ts.max()),
+               "bulk_C": float(tb.sum()) / tb.size, "carcass_C": r.carcass_C}
         if r.gas_C is not None:
             out["gas_C"] = r.gas_C
         return out
