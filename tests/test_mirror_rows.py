@@ -58,7 +58,7 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
     a, b = run(mirrored, wheel, 250), run(full, wheel, 250)
     fx_a, fx_b = np.array([f.fx_N for f in a]), np.array([f.fx_N for f in b])
     assert np.max(np.abs(fx_a - fx_b)) < 1e-9 * np.max(np.abs(fx_b))
-    assert np.max(np.abs(fx_b)) > 0.5 * slip / 0.15 * 2000.0 * 0.5  # it brakes: a real comparison
+    assert np.max(np.abs(fx_b)) > 500.0 * slip / 0.15  # it brakes: a real comparison
     nt = mirrored._stress.shape[1]
     scale = np.max(np.abs(full._stress))
     assert np.max(np.abs(mirrored._stress - full._stress)) < 1e-9 * scale
@@ -119,9 +119,9 @@ def test_where_the_mirror_does_not_hold_every_row_is_integrated(case):
     """Camber, spin about the normal, lateral slip, or different surfaces under a
     row and its mirror: mirror_rows must change nothing (the same bits)."""
     mirrored, full = pair()
-    kw = {"camber": dict(camber_rad=math.radians(3.0)), "turn slip": dict(turn_slip_per_m=0.05),
-          "slip angle": dict(slip_angle_rad=math.radians(1.0)), "mu split": {}}[case]
-    wheel = wheel_state(20.0, 0.05, kw.pop("slip_angle_rad", 0.0), 2500.0, mirrored.rolling_radius_m, **kw)
+    angle, kw = {"camber": (0.0, dict(camber_rad=math.radians(3.0))), "turn slip": (0.0, dict(turn_slip_per_m=0.05)),
+                 "slip angle": (math.radians(1.0), {}), "mu split": (0.0, {})}[case]
+    wheel = wheel_state(20.0, 0.05, angle, 2500.0, mirrored.rolling_radius_m, **kw)
     if case == "mu split":
         for t in (mirrored, full):
             t.set_surfaces([t.friction, t.friction.scaled(0.5)])

@@ -190,7 +190,7 @@ MUTATIONS: list[Mutation] = [
          "    lam, Q = np.linalg.eigh(M)\n    return lam, Q, ny - h")],
        ["test_mirror_rows.py::test_the_body_solve_is_exact_and_an_even_load_needs_the_even_modes_alone"]),
     _m("the history's arrays not swapped back after an odd number of tread steps", KERNELS,
-       [("        swap_window(tu, tu1, tv, tv1, last, step)", "        pass")],
+       [("        swap_window(kk_lo, n_win, nd, tu, tu1, tv, tv1, nt, nc)", "        pass")],
        ["test_tire.py::test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically"]),
     # -- turn slip and road surfaces ------------------------------------------------
     _m("turn slip shears the footprint instead of turning it", KERNELS,

@@ -514,21 +514,25 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
 
 
 @njit(inline="always")
-def swap_window(tu, tu1, tv, tv1, last, step):
-    """Exchange the values of the two pairs for the columns integrated at `step`
-    (the others are dead: a column re-entering the window starts afresh)."""
-    nd, ns = tu.shape[0], tu.shape[1]
-    nt, nc = last.shape[0], last.shape[1]
-    for k in range(nc):
-        for jt in range(nt):
-            if last[jt, k] != step:
-                continue
-            f = column_index(k, jt, nt, nc)
+def swap_window(kk_lo, n_win, nd, tu, tu1, tv, tv1, nt, nc):
+    """Exchange the two pairs' values for the columns of the last step's window
+    kk_lo..kk_lo + n_win - 1, every row: the live columns (the others are dead:
+    a column re-entering the window starts afresh), in contiguous runs per half
+    of the rows (`half_run`).  Directions d >= nd hold zeros in both pairs."""
+    ns = tu.shape[1]
+    k_start = kk_lo % nc
+    first = min(n_win, nc - k_start)
+    for seg in range(2):
+        ka, n, _, _ = window_run(seg, kk_lo, k_start, first, n_win)
+        for half in range(2 if n > 0 else 0):
+            fa, _, m = half_run(half, ka, 0, n, nt, nc)
             for d in range(nd):
                 for l in range(ns):
-                    a, b = tu[d, l, f], tv[d, l, f]
-                    tu[d, l, f], tv[d, l, f] = tu1[d, l, f], tv1[d, l, f]
-                    tu1[d, l, f], tv1[d, l, f] = a, b
+                    u, u1, v, v1 = tu[d, l, fa:fa + m], tu1[d, l, fa:fa + m], tv[d, l, fa:fa + m], tv1[d, l, fa:fa + m]
+                    for q in range(m):
+                        x, y = u[q], v[q]
+                        u[q], v[q] = u1[q], v1[q]
+                        u1[q], v1[q] = x, y
 
 
 @njit(inline="always")
@@ -795,7 +799,7 @@ def advance(n_body, body_substeps, dt,
                         stress)
     if swapped:
         # An odd number of steps: the caller's arrays hold the pairs the other way round.
-        swap_window(tu, tu1, tv, tv1, last, step)
+        swap_window(kk_lo, n_win, nd, tu, tu1, tv, tv1, nt, nc)
     n_tread = n_body * body_substeps
     out[OUT_RIM_X] = sum_rim_x / n_body
     out[OUT_RIM_Y] = sum_rim_y / n_body
