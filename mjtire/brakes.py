@@ -127,6 +127,12 @@ class Brake(Installable):
         self.joint_id, self.dof, self.qadr = j, int(model.jnt_dofadr[j]), int(model.jnt_qposadr[j])
         self.gear = float(model.actuator_gear[actuator_id, 0])
         self.motors = [a for a in joint_actuators(model, j) if a != actuator_id and is_motor(model, a)]
+        # Views of the model's and the data's arrays, read at each evaluation: an attribute of
+        # MjModel / MjData costs 0.1-0.3 us per access, ten of them per step.
+        self._opt, self._ctrl, self._qvel, self._qpos = model.opt, data.ctrl, data.qvel, data.qpos
+        self._passive, self._bias, self._applied = data.qfrc_passive, data.qfrc_bias, data.qfrc_applied
+        self._limited, self._range = model.actuator_ctrllimited, model.actuator_ctrlrange
+        self._gear, self._gain = model.actuator_gear, model.actuator_gainprm
         self._unit = np.zeros((1, model.nv))
         self._x = np.zeros((1, model.nv))
         self._installed = False
@@ -152,21 +158,26 @@ class Brake(Installable):
 
     @property
     def command_Nm(self) -> float:
-        m, d, a = self.model, self.data, self.actuator_id
-        T = float(d.ctrl[a])
-        if m.actuator_ctrllimited[a]:
-            T = min(max(T, float(m.actuator_ctrlrange[a, 0])), float(m.actuator_ctrlrange[a, 1]))
-        return max(T, 0.0)
+        return max(self._command(self.actuator_id), 0.0)
+
+    def _command(self, a: int) -> float:
+        """Actuator a's control, clamped to its range when limited."""
+        c = float(self._ctrl[a])
+        if self._limited[a]:
+            lo, hi = self._range[a].tolist()
+            c = min(max(c, lo), hi)
+        return c
 
     def evaluate(self, m: mujoco.MjModel, d: mujoco.MjData) -> float:
-        """The actuator force (generalized force / gear) for this evaluation."""
+        """The actuator force (generalized force / gear) for this evaluation (m and d: this
+        brake's model and data, as MuJoCo's callback passes them)."""
         t = float(d.time)
         if self._t is None or t != self._t:
             self._hold = None if (self._t is not None and t < self._t) else self._hold_next
             self._t = t
-        dof, dt, g = self.dof, float(m.opt.timestep), self.gear
+        dof, dt, g = self.dof, float(self._opt.timestep), self.gear
         T = self.command_Nm * abs(g)
-        w, q = float(d.qvel[dof]), float(d.qpos[self.qadr])
+        w, q = float(self._qvel[dof]), float(self._qpos[self.qadr])
         if T <= 0.0:
             self._hold_next, self.sticking, tau = None, False, 0.0
         else:
@@ -174,12 +185,9 @@ class Brake(Installable):
             mujoco.mj_solveM(m, d, self._x, self._unit)
             self._unit[0, dof] = 0.0
             inertia = 1.0 / float(self._x[0, dof])
-            f = float(d.qfrc_passive[dof] - d.qfrc_bias[dof] + d.qfrc_applied[dof])
+            f = float(self._passive[dof] - self._bias[dof] + self._applied[dof])
             for a in self.motors:
-                ctrl = float(d.ctrl[a])
-                if m.actuator_ctrllimited[a]:
-                    ctrl = min(max(ctrl, float(m.actuator_ctrlrange[a, 0])), float(m.actuator_ctrlrange[a, 1]))
-                f += float(m.actuator_gear[a, 0]) * float(m.actuator_gainprm[a, 0]) * ctrl
+                f += float(self._gear[a, 0]) * float(self._gain[a, 0]) * self._command(a)
             hold = q if self._hold is None else self._hold
             tau_stick = -(w + HOLD_FRACTION * (q - hold) / dt) * inertia / dt - f
             if abs(tau_stick) <= T:

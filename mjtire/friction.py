@@ -148,17 +148,86 @@ def load_branches(path: str | os.PathLike) -> Branches:
     path = Path(path)
     if not path.is_file():
         raise ParameterError("friction.branches_csv", f"no such file: {path}")
+    text = read_text_file(path, "friction.branches_csv")
+    # numpy's parser reads a good file in a tenth of the time of the line-by-line check, which
+    # reads a file that numpy refuses or whose numbers are out of range (and names its line).
+    parsed = _parse_fast(text)
+    meta, header, data = parsed if parsed is not None else _parse_checked(path, text)
+    fl = lambda k: float(meta[k]) if k in meta else None  # noqa: E731
+    if header == _HEADER_P:
+        return _pressure_branches(path, data, meta, fl)
+    temps = np.unique(data[:, 0])
+    grid = np.log10(data[data[:, 0] == temps[0], 1])
+    if len(grid) < 2:
+        raise ParameterError("friction.branches_csv", f"{path}: need at least 2 speeds per temperature, got {len(grid)}")
+    if np.any(np.diff(grid) <= 0):
+        raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within each temperature")
+    cold, hot = [], []
+    for T in temps:
+        block = data[data[:, 0] == T]
+        x = np.log10(block[:, 1])
+        if np.any(np.diff(x) <= 0):
+            raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within T = {T:g} C")
+        cold.append(np.interp(grid, x, block[:, 2]))
+        hot.append(np.interp(grid, x, block[:, 3]))
+    try:
+        return Branches(temps, grid, np.array(cold), np.array(hot), D_m=fl("D_m"), T_ref_C=fl("T_ref_C"),
+                        wlf_C1=fl("wlf_C1"), wlf_C2=fl("wlf_C2"), source=meta.get("source", str(path)))
+    except ValueError as exc:
+        raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
+
+
+def _meta(line: str, meta: dict[str, str]) -> None:
+    """A '# key = value' line's pair into meta (other comments are ignored)."""
+    if "=" in line:
+        key, _, value = line[1:].partition("=")
+        meta[key.strip()] = value.strip()
+
+
+def _parse_fast(text: str) -> tuple[dict[str, str], list[str], np.ndarray] | None:
+    """(meta, header, rows) of a well-formed branches CSV; None for anything else."""
+    meta: dict[str, str] = {}
+    lines = text.splitlines()
+    header, body = None, len(lines)
+    for i, raw in enumerate(lines):
+        line = raw.strip()
+        if line.startswith("#"):
+            _meta(line, meta)
+        elif line:
+            header, body = [c.strip() for c in line.split(",")], i + 1
+            break
+    if header not in (_HEADER, _HEADER_P):
+        return None
+    rows = []
+    for raw in lines[body:]:
+        line = raw.strip()
+        if line.startswith("#"):
+            _meta(line, meta)
+        elif line:
+            rows.append(line)
+    try:
+        data = np.loadtxt(rows, delimiter=",", comments=None, ndmin=2) if rows else None
+    except ValueError:
+        return None
+    if data is None or data.shape[1] != len(header) or not np.all(np.isfinite(data)):
+        return None
+    v, c, h = data[:, -3], data[:, -2], data[:, -1]
+    if not (np.all(v > 0) and np.all(c >= 0) and np.all(h >= 0)) or (header == _HEADER_P and not np.all(data[:, 1] > 0)):
+        return None
+    return meta, header, data
+
+
+def _parse_checked(path: Path, text: str) -> tuple[dict[str, str], list[str], np.ndarray]:
+    """(meta, header, rows), checking each line; raises naming the first bad one."""
     meta: dict[str, str] = {}
     rows: list[tuple[float, ...]] = []
     header: list[str] | None = None
-    for n, raw in enumerate(read_text_file(path, "friction.branches_csv").splitlines(), start=1):
+    for n, raw in enumerate(text.splitlines(), start=1):
         line = raw.strip()
         if not line:
             continue
         if line.startswith("#"):
-            if "=" in line:
-                key, _, value = line[1:].partition("=")
-                meta[key.strip()] = value.strip()
+            _meta(line, meta)
             continue
         cells = [c.strip() for c in line.split(",")]
         if header is None:
@@ -182,29 +251,7 @@ def load_branches(path: str | os.PathLike) -> Branches:
         rows.append(values)
     if not rows:
         raise ParameterError("friction.branches_csv", f"{path}: no data rows")
-    fl = lambda k: float(meta[k]) if k in meta else None  # noqa: E731
-    if header == _HEADER_P:
-        return _pressure_branches(path, np.array(rows), meta, fl)
-    data = np.array(rows)
-    temps = np.unique(data[:, 0])
-    grid = np.log10(data[data[:, 0] == temps[0], 1])
-    if len(grid) < 2:
-        raise ParameterError("friction.branches_csv", f"{path}: need at least 2 speeds per temperature, got {len(grid)}")
-    if np.any(np.diff(grid) <= 0):
-        raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within each temperature")
-    cold, hot = [], []
-    for T in temps:
-        block = data[data[:, 0] == T]
-        x = np.log10(block[:, 1])
-        if np.any(np.diff(x) <= 0):
-            raise ParameterError("friction.branches_csv", f"{path}: v_mps must increase within T = {T:g} C")
-        cold.append(np.interp(grid, x, block[:, 2]))
-        hot.append(np.interp(grid, x, block[:, 3]))
-    try:
-        return Branches(temps, grid, np.array(cold), np.array(hot), D_m=fl("D_m"), T_ref_C=fl("T_ref_C"),
-                        wlf_C1=fl("wlf_C1"), wlf_C2=fl("wlf_C2"), source=meta.get("source", str(path)))
-    except ValueError as exc:
-        raise ParameterError("friction.branches_csv", f"{path}: bad metadata: {exc}") from None
+    return meta, header, np.array(rows)
 
 
 _HEADER = ["T_C", "v_mps", "mu_cold", "mu_hot"]
@@ -294,12 +341,23 @@ GRID_N = 801
 def table_kink(table: np.ndarray, dlog10v: float) -> np.ndarray:
     """(n,): per cell of a (2, n) table, the largest change of d mu / d ln v at
     its two ends, over both branches (for the residual bound in `sliding_speed`)."""
-    slope = np.diff(table, axis=1) / (dlog10v * math.log(10.0))
-    jump = np.max(np.abs(np.diff(slope, axis=1)), axis=0)  # at the inner nodes 1..n-2
     kink = np.zeros(table.shape[1])
-    kink[:-2] = np.maximum(kink[:-2], jump)  # cell i's right end is node i + 1
-    kink[1:-1] = np.maximum(kink[1:-1], jump)  # cell i's left end is node i
+    _kink_into(np.ascontiguousarray(table, dtype=np.float64), dlog10v * math.log(10.0), kink)
     return kink
+
+
+@njit(fastmath=False)  # true divisions: the same bits as numpy's
+def _kink_into(table, dln_v, kink):
+    # Compiled: a T0 field builds some 300 laws, 40 us each in numpy, 2 us here.
+    n = table.shape[1]
+    for i in range(1, n - 1):  # the inner nodes: the slope's jump there
+        jump = 0.0
+        for b in range(2):
+            left = (table[b, i] - table[b, i - 1]) / dln_v
+            right = (table[b, i + 1] - table[b, i]) / dln_v
+            jump = max(jump, abs(right - left))
+        kink[i - 1] = max(kink[i - 1], jump)  # cell i - 1's right end is node i
+        kink[i] = max(kink[i], jump)  # cell i's left end is node i
 
 
 # Resampled pressure grid: this many nodes per interval of the file's, uniform in ln p.

@@ -144,6 +144,31 @@ def test_bad_branches_file_names_the_problem(tmp_path, text, fragment):
     assert err.value.field == "friction.branches_csv" and fragment in str(err.value)
 
 
+@pytest.mark.parametrize("compound", ["passenger", "passenger_p", "placeholder"])
+def test_the_fast_csv_reader_reads_what_the_line_checker_reads(compound):
+    """numpy's parse of a shipped compound equals the line-by-line one, bit for bit, meta included."""
+    from mjtire.friction import _parse_checked, _parse_fast, compound_path
+
+    path = compound_path(compound)
+    text = path.read_text()
+    (m1, h1, d1), (m2, h2, d2) = _parse_fast(text), _parse_checked(path, text)
+    assert (m1, h1) == (m2, h2) and d1.shape == d2.shape and np.array_equal(d1, d2)
+
+
+@pytest.mark.parametrize("line", ["80,1,1,1 # note", "80,1,1", "80,1,-1,1", "80,1,1,nan", "80,1,1,1,"])
+def test_the_fast_csv_reader_leaves_a_bad_line_to_the_line_checker(tmp_path, line):
+    """A line the checker refuses is refused by the fast reader too (None), so that the error
+    names it: a trailing comment, a missing or negative mu, a NaN, an extra comma."""
+    from mjtire.friction import _parse_fast
+
+    text = f"# D_m = 0.005\nT_C,v_mps,mu_cold,mu_hot\n80,0.5,1,1\n{line}\n"
+    assert _parse_fast(text) is None
+    p = tmp_path / "bad.csv"
+    p.write_text(text)
+    with pytest.raises(ParameterError, match=":4:"):
+        load_branches(p)
+
+
 def test_parameter_errors_survive_pickling():
     """Worker processes report them to the CLI (concurrent.futures pickles exceptions)."""
     import pickle
