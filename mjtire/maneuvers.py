@@ -438,6 +438,7 @@ class Car:
         # Each wheel's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows its tread's surface.
         self.heat = {w: make_heat(self.tires[w].tire, setup.thermal) for w in WHEELS}
         self.heat_initial = {w: h.temperatures_C() if h is not None else None for w, h in self.heat.items()}
+        self.heat_rows = {w: () for w in WHEELS}  # each wheel's HEAT_COLUMNS as of its ring's last step
 
     # -- drivers ---------------------------------------------------------------
     def _build_drivers(self) -> None:
@@ -640,6 +641,7 @@ class Car:
             self.tire_work0[w] = (tire.energy.friction_J, tire.energy.body_damping_J)
             if self.heat[w] is not None:
                 self.heat[w].start(tire)
+                self.heat_rows[w] = heat_columns(self.heat[w])
 
     def control(self, t: float | None) -> None:
         d = self.data
@@ -704,8 +706,8 @@ class Car:
 
     def after_step(self) -> None:
         for w, h in self.heat.items():
-            if h is not None:
-                h.after_advance(self.tires[w].tire, self.dt)
+            if h is not None and h.after_advance(self.tires[w].tire, self.dt):
+                self.heat_rows[w] = heat_columns(h)  # they change only at the ring's steps
 
     def speed_mps(self) -> float:
         """The CG's speed over the ground (a car sliding sideways is not at rest)."""
@@ -730,8 +732,7 @@ class Car:
             out += [sl.slip_ratio, math.degrees(sl.slip_angle_rad), f.fx_N, f.fy_N, f.fz_N, f.mz_Nm, b.torque_Nm,
                     self.drive[w], float(d.qvel[self.spin_dof[w]])]
         for w in WHEELS:
-            if self.heat[w] is not None:
-                out += heat_columns(self.heat[w])
+            out += self.heat_rows[w]
         return tuple(float(x) for x in out)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:

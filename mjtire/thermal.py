@@ -415,15 +415,18 @@ class TireHeat:
         self._friction_J, self._damping_J = tire.energy.friction_J, tire.energy.body_damping_J
         self._elapsed = self._angle_rad = 0.0
 
-    def after_advance(self, tire, dt: float) -> None:
+    def after_advance(self, tire, dt: float) -> bool:
+        """Count the tire's last advance by dt (s); True when the ring took its step (only then
+        do its temperatures change)."""
         e = tire.energy
         if self._friction_J is None:
             self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
         self._elapsed += dt
         self._angle_rad += tire.wheel.omega_radps * dt
         if self._elapsed < self.step_s - 1e-12:
-            return
+            return False
         self._step(tire)
+        return True
 
     def flush(self, tire) -> None:
         """Advance the ring over the time since its last step (the end of a run), so that

@@ -455,6 +455,7 @@ class QuarterCar(Plant):
         self.min_speed = float(setup.abs.get("min_speed_mps", 0.0))
         self.n_pre = int(round(setup.pre_roll_s / self.dt))
         self.brake_work, self.lockups, self._above = 0.0, 0, False
+        self.heat_row: tuple[float, ...] = ()  # HEAT_COLUMNS as of the ring's last step (heat on)
         self.command, self.held = 0.0, None
         # The tire's heat (mjtire.thermal_setup): fed from t = 0 on, T0 follows the tread's surface.
         self.heat = make_heat(self.tire, setup.thermal)
@@ -493,6 +494,7 @@ class QuarterCar(Plant):
         self.ke0 = _kinetic(self.model, self.data)
         if self.heat is not None:
             self.heat.start(self.tire)
+            self.heat_row = heat_columns(self.heat)
 
     def speed_mps(self) -> float:
         return float(self.data.qvel[self.x_dof])
@@ -537,8 +539,10 @@ class QuarterCar(Plant):
             self.lockups += 1
         self._above = s > LOCKUP_SLIP
         self._w_after = w_after
-        if self.heat is not None:
-            self.heat.after_advance(self.tire, self.dt)
+        # The ring's temperatures change only at its own steps: the row's columns are taken then
+        # (their means cost 10 us, a fifth of the loop's Python, when taken every row).
+        if self.heat is not None and self.heat.after_advance(self.tire, self.dt):
+            self.heat_row = heat_columns(self.heat)
 
     def row(self, t_now: float) -> tuple:
         last = self.element.last
@@ -550,7 +554,7 @@ class QuarterCar(Plant):
         return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
                 float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
                 self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road,
-                *(heat_columns(self.heat) if self.heat is not None else ()))
+                *self.heat_row)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
         m, d, setup, tire = self.model, self.data, self.setup, self.tire
