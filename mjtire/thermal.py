@@ -197,9 +197,10 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
             # (a cell to spare at each end); the others' overlap is 0 without testing.
             j0 = int(math.floor(lo / width)) - 1
             n_fp = int(math.floor(hi / width)) + 1 - j0
+            ahead = (-j0) % n_cells  # (j - j0) mod n_cells, counted up (an integer modulo per cell cost a third)
             for j in range(n_cells):
                 ov = 0.0
-                if (j - j0) % n_cells <= n_fp:
+                if ahead <= n_fp:
                     c0 = j * width
                     # The footprint may wrap past 0 or 2 pi: test the cell at its three images.
                     ov = (_overlap(c0, c0 + width, lo, hi) + _overlap(c0 + 2.0 * math.pi, c0 + width + 2.0 * math.pi, lo, hi)
@@ -219,6 +220,7 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
                 e_damp += q_in_b
                 e_air += q_air
                 e_road += q_road
+                ahead = ahead + 1 if ahead + 1 < n_cells else 0
         q_c_air = g_c_air * (tc - t_air)
         q_cg = g_cg * (tc - tg) if gas_on else 0.0
         lump[0] = tc + h * (flow_c - q_c_air - q_cg) / cap_c
