@@ -44,14 +44,15 @@ car speed are used by (a) and (b) only through the slip the caller derives;
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+
+from ._records import record
 
 
 class AbsError(ValueError):
     """A controller parameter is wrong (the message names it)."""
 
 
-@dataclass(frozen=True)
+@record
 class AbsMeasurement:
     """What an ABS may see at one instant.
 

@@ -85,12 +85,12 @@ wheel-frame `TireForce` and the world wrench applied, for logging.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from ._hooks import Hook, Installable
+from ._records import record
 from .lattice import kernels as K
 from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
@@ -110,7 +110,7 @@ class TireElementError(ValueError):
     """The model or its options cannot carry the tire (the message says what to change)."""
 
 
-@dataclass(frozen=True)
+@record
 class WheelKinematics:
     """What the element read from MuJoCo at time t_s (world frame unless said).
 
@@ -158,7 +158,7 @@ class WheelKinematics:
         return math.atan2(self.v_y_mps, abs(self.v_x_mps)) if self.v_c_mps > 1e-3 else 0.0
 
 
-@dataclass(frozen=True)
+@record
 class ElementState:
     """The last wrench and what it came from (for logging; immutable)."""
 

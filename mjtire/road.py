@@ -45,11 +45,11 @@ casting.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
+from ._records import record
 from .plane_contact import plane_contact
 
 _Z = np.array([0.0, 0.0, 1.0])
@@ -69,7 +69,7 @@ def norm(v) -> float:
     return math.sqrt(float(v @ v))
 
 
-@dataclass(frozen=True)
+@record
 class RoadContact:
     """The road under a wheel (world frame, SI).
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._records import record
 from .footprint import footprint_geometry
 from .friction import FrictionLaw
 from .lattice import kernels as K
@@ -36,7 +37,7 @@ class TireError(RuntimeError):
     """The simulation went wrong (non-finite state); the message says where and when."""
 
 
-@dataclass(frozen=True)
+@record
 class WheelState:
     """Kinematics and load of a wheel, in the wheel frame.
 
@@ -62,7 +63,7 @@ class WheelState:
     camber_rad: float = 0.0
 
 
-@dataclass(frozen=True)
+@record
 class TireForce:
     """Mean force on the rim over the last advance (wheel frame, N and N m).
 
@@ -87,7 +88,7 @@ class TireForce:
         return -self.fy_N / self.fz_N if self.fz_N > 0 else 0.0
 
 
-@dataclass(frozen=True)
+@record
 class Slip:
     """Slip quantities derived for output and control (never used inside the model).
 
@@ -106,7 +107,7 @@ class Slip:
     slip_angle_rad: float
 
 
-@dataclass(frozen=True)
+@record
 class SpinCoupling:
     """The wheel's spin dynamics, for `Tire.advance` to integrate with the tire.
 
