@@ -272,6 +272,7 @@ class Tire:
         other = copy.copy(self)
         for k in self._STATE + self._SCRATCH:
             setattr(other, k, getattr(self, k).copy())
+        other._kernel_groups = None
         other.energy = copy.copy(self.energy)
         return other
 
@@ -294,6 +295,7 @@ class Tire:
         if any((law.ln_p_min, law.dln_p, law.n_pressures) != grid for law in over_p):
             raise ValueError("the surfaces' friction laws over pressure must share one pressure grid")
         self.surfaces = laws
+        self._kernel_groups = None
         if self._T_grid is not None:  # each road law as a family over the T0 grid
             _check_temperature_grid(laws, self._T_grid)
             laws = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)]
@@ -384,8 +386,9 @@ class Tire:
     # -- the three phases ------------------------------------------------
     def synchronize(self, t: float, wheel: WheelState) -> None:
         """Take the wheel's kinematics and load for the coming advance."""
-        if not all(math.isfinite(x) for x in (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N,
-                                              wheel.spin_radps, wheel.camber_rad)):
+        fin = math.isfinite
+        if not (fin(wheel.vx_mps) and fin(wheel.vy_mps) and fin(wheel.omega_radps) and fin(wheel.normal_load_N)
+                and fin(wheel.spin_radps) and fin(wheel.camber_rad)):
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
         self.wheel = wheel
 
@@ -465,22 +468,29 @@ class Tire:
         if camber != 0.0 and load > 0.0:
             p = self.params
             load_grad = p.footprint.camber_load_transfer * math.sin(camber) * p.radial_stiffness_N_per_m / load
-        fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
-        return (n_body, self.params.body_substeps, self.params.dt_s,
-                self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
-                op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
-                self._f_tread, self._f_int, self._rhs, self._dv, self._work,
-                self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
-                self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
-                tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
-                self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
-                fp.alpha, fp.centre, fp.cover, fp.profile, L,
-                self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
-                self._n_p, self._ln_p_min, self._dln_p,
-                tl.pitch_m, b.dx_m, tl.area_m2, relax, pitch,
-                vsx, vsy, ax, ay, v_R, spin_n, load, load_grad,
+        layout, tables = self._kernel_groups or self._bind_kernel_groups()
+        return (n_body, self.params.body_substeps, self.params.dt_s, *layout, L, *tables,
+                relax, pitch, vsx, vsy, ax, ay, v_R, spin_n, load, load_grad,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
                 R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirror, self._out)
+
+    def _bind_kernel_groups(self) -> tuple[tuple, tuple]:
+        """The kernel's arguments that stay between calls: the state and scratch arrays and
+        the layout, then the friction tables (rebound by `set_surfaces` and `copy`)."""
+        fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
+        layout = (self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
+                  op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
+                  self._f_tread, self._f_int, self._rhs, self._dv, self._work,
+                  self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
+                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
+                  tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
+                  self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
+                  fp.alpha, fp.centre, fp.cover, fp.profile)
+        tables = (self._tables, fl.log10v_min, fl.dlog10v, self._r0s, self._kinks, self._surface,
+                  self._n_p, self._ln_p_min, self._dln_p,
+                  tl.pitch_m, b.dx_m, tl.area_m2)
+        self._kernel_groups = (layout, tables)
+        return self._kernel_groups
 
     def _take_kernel_output(self) -> None:
         """State and force from the kernel's `out` after `_kernel_args`' call."""
