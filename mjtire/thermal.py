@@ -199,14 +199,25 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
             n_fp = int(math.floor(hi / width)) + 1 - j0
             ahead = (-j0) % n_cells  # (j - j0) mod n_cells, counted up (an integer modulo per cell cost a third)
             for j in range(n_cells):
+                s, b = ts[i, j], tb[i, j]
                 ov = 0.0
                 if ahead <= n_fp:
                     c0 = j * width
                     # The footprint may wrap past 0 or 2 pi: test the cell at its three images.
                     ov = (_overlap(c0, c0 + width, lo, hi) + _overlap(c0 + 2.0 * math.pi, c0 + width + 2.0 * math.pi, lo, hi)
                           + _overlap(c0 - 2.0 * math.pi, c0 + width - 2.0 * math.pi, lo, hi))
+                ahead = ahead + 1 if ahead + 1 < n_cells else 0
+                if ov == 0.0:
+                    # Out of the footprint (most cells): the terms below with f = 0, less the zeros.
+                    q_air = h_air * a_cell * (s - t_air)
+                    q_sb = g_sb * (s - b)
+                    q_bc = g_bc * (b - tc)
+                    ts[i, j] = s + h * (-q_air - q_sb) / cap_s
+                    tb[i, j] = b + h * (q_sb - q_bc) / cap_b
+                    flow_c += q_bc
+                    e_air += q_air
+                    continue
                 f = ov / width  # the cell's share under the footprint
-                s, b = ts[i, j], tb[i, j]
                 q_in_s = q_fric[i] * ov / span if span > 0.0 else 0.0
                 q_in_b = q_damp * ov / fp_total if fp_total > 0.0 else 0.0
                 q_air = h_air * a_cell * (1.0 - f) * (s - t_air)
@@ -220,7 +231,6 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
                 e_damp += q_in_b
                 e_air += q_air
                 e_road += q_road
-                ahead = ahead + 1 if ahead + 1 < n_cells else 0
         q_c_air = g_c_air * (tc - t_air)
         q_cg = g_cg * (tc - tg) if gas_on else 0.0
         lump[0] = tc + h * (flow_c - q_c_air - q_cg) / cap_c
