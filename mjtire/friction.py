@@ -339,25 +339,28 @@ GRID_N = 801
 
 
 def table_kink(table: np.ndarray, dlog10v: float) -> np.ndarray:
-    """(n,): per cell of a (2, n) table, the largest change of d mu / d ln v at
-    its two ends, over both branches (for the residual bound in `sliding_speed`)."""
-    kink = np.zeros(table.shape[1])
-    _kink_into(np.ascontiguousarray(table, dtype=np.float64), dlog10v * math.log(10.0), kink)
+    """(..., n): per cell of each (2, n) table of `table` (..., 2, n), the largest
+    change of d mu / d ln v at its two ends, over both branches (for the
+    residual bound in `sliding_speed`)."""
+    t = np.ascontiguousarray(table, dtype=np.float64)
+    kink = np.zeros(t.shape[:-2] + t.shape[-1:])
+    _kinks_into(t.reshape(-1, 2, t.shape[-1]), dlog10v * math.log(10.0), kink.reshape(-1, t.shape[-1]))
     return kink
 
 
 @njit(fastmath=False)  # true divisions: the same bits as numpy's
-def _kink_into(table, dln_v, kink):
-    # Compiled: a T0 field builds some 300 laws, 40 us each in numpy, 2 us here.
-    n = table.shape[1]
-    for i in range(1, n - 1):  # the inner nodes: the slope's jump there
-        jump = 0.0
-        for b in range(2):
-            left = (table[b, i] - table[b, i - 1]) / dln_v
-            right = (table[b, i + 1] - table[b, i]) / dln_v
-            jump = max(jump, abs(right - left))
-        kink[i - 1] = max(kink[i - 1], jump)  # cell i - 1's right end is node i
-        kink[i] = max(kink[i], jump)  # cell i's left end is node i
+def _kinks_into(tables, dln_v, kinks):
+    # Compiled: a T0 field's 300 laws took 40 us each in numpy.
+    n = tables.shape[2]
+    for t in range(tables.shape[0]):
+        for i in range(1, n - 1):  # the inner nodes: the slope's jump there
+            jump = 0.0
+            for b in range(2):
+                left = (tables[t, b, i] - tables[t, b, i - 1]) / dln_v
+                right = (tables[t, b, i + 1] - tables[t, b, i]) / dln_v
+                jump = max(jump, abs(right - left))
+            kinks[t, i - 1] = max(kinks[t, i - 1], jump)  # cell i - 1's right end is node i
+            kinks[t, i] = max(kinks[t, i], jump)  # cell i's left end is node i
 
 
 # Resampled pressure grid: this many nodes per interval of the file's, uniform in ln p.
@@ -419,7 +422,7 @@ class FrictionLaw:
 
     def __post_init__(self):
         object.__setattr__(self, "kink", table_kink(self.table, self.dlog10v))
-        pk = None if self.p_tables is None else np.stack([table_kink(t, self.dlog10v) for t in self.p_tables])
+        pk = None if self.p_tables is None else table_kink(self.p_tables, self.dlog10v)
         object.__setattr__(self, "p_kinks", pk)
 
     @property
@@ -516,15 +519,35 @@ class FrictionLaw:
         """`at_temperature` at each of `temperatures_C`: the same laws, for a law
         independent of pressure resampled onto the grid in one go (a tire's
         T0 field of 300 nodes: 0.3 s one by one)."""
+        grid = self._tables_on_temperatures(temperatures_C)
+        if grid is None:
+            return [self.at_temperature(T) for T in temperatures_C]
+        T, tables, D = grid
+        laws = [FrictionLaw._one_pressure(table, self.branches, dataclasses.replace(self.params, temperature_C=t), D)
+                for table, t in zip(tables, T)]
+        return laws if self.scale == 1.0 else [law.scaled(self.scale) for law in laws]
+
+    def tables_at_temperatures(self, temperatures_C) -> tuple[np.ndarray, np.ndarray, float] | None:
+        """What a tire's kernel takes of `at_temperatures`' laws, without building them:
+        their tables (n_T, 2, GRID_N), kinks (n_T, GRID_N) and r0_m (one for all); None
+        for a law over pressure or one not built from branches."""
+        grid = self._tables_on_temperatures(temperatures_C)
+        if grid is None:
+            return None
+        _, tables, D = grid
+        if self.scale != 1.0:
+            tables = tables * float(self.scale)
+        return tables, table_kink(tables, self.dlog10v), self.params.r0_over_D * D
+
+    def _tables_on_temperatures(self, temperatures_C):
+        """(T, tables (n_T, 2, GRID_N) unscaled, D_m) of a pressure-independent law from
+        branches at each T0, or None."""
         b, p = self.branches, self.params
         if b is None or p is None or b.pressures_Pa is not None or (p.D_m is None and b.D_m is None):
-            return [self.at_temperature(T) for T in temperatures_C]
+            return None
         T = [float(t) for t in temperatures_C]
         cold, hot = zip(*(b.at(t) for t in T))
-        D = p.D_m if p.D_m is not None else b.D_m
-        laws = [FrictionLaw._one_pressure(table, b, dataclasses.replace(p, temperature_C=t), D)
-                for table, t in zip(_on_grid(b.log10_v, np.array(cold), np.array(hot)), T)]
-        return laws if self.scale == 1.0 else [law.scaled(self.scale) for law in laws]
+        return T, _on_grid(b.log10_v, np.array(cold), np.array(hot)), p.D_m if p.D_m is not None else b.D_m
 
     def mu(self, v_mps, r_m=np.inf, pressure_Pa: float | None = None):
         """mu(v, r) (vectorized, for tests and figures), at `pressure_Pa` for a

@@ -296,11 +296,18 @@ class Tire:
             raise ValueError("the surfaces' friction laws over pressure must share one pressure grid")
         self.surfaces = laws
         self._kernel_groups = None
+        self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
+        families = None
         if self._T_grid is not None:  # each road law as a family over the T0 grid
             _check_temperature_grid(laws, self._T_grid)
-            laws = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)]
-        self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
-        if n_p == 1:
+            families = [law.tables_at_temperatures(self._T_grid) for law in laws]
+            if n_p > 1 or any(f is None for f in families):
+                laws, families = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)], None
+        if families is not None:  # the families' arrays as they are, not 300 laws' restacked
+            self._tables = np.ascontiguousarray(np.concatenate([f[0] for f in families]))
+            self._kinks = np.ascontiguousarray(np.concatenate([f[1] for f in families]))
+            self._r0s = np.concatenate([np.full(len(f[0]), f[2]) for f in families])
+        elif n_p == 1:
             self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
             self._kinks = np.ascontiguousarray(np.stack([law.kink for law in laws]))
             self._r0s = np.array([law.r0_m for law in laws])

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from mjtire.friction import SLIDING_TOL, Branches, FrictionLaw, load_branches, placeholder_branches, sliding_speed
-from mjtire.params import FrictionParams, ParameterError
+from mjtire.params import FrictionParams, ParameterError, TireParams
 
 
 @pytest.fixture(scope="module")
@@ -119,6 +119,26 @@ def test_a_temperature_family_built_at_once_is_the_laws_built_one_by_one(compoun
         assert (one.r0_m, one.D_m, one.temperature_C, one.scale) == (family.r0_m, family.D_m, family.temperature_C,
                                                                      family.scale)
         assert one.p_tables is None and family.p_tables is None or np.array_equal(one.p_tables, family.p_tables)
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.6])
+def test_a_tires_temperature_field_holds_the_families_laws(scale):
+    """What `Tire.enable_temperature_field` stacks for the kernel from `tables_at_temperatures`
+    (no law built per node) equals the stack of `at_temperature`'s laws, bit for bit, for the
+    tire's own law and a scaled road surface (a wet patch)."""
+    from mjtire.tire import Tire
+
+    tire = Tire(TireParams(friction=FrictionParams(compound="passenger_wide")))
+    tire.set_surfaces([tire.friction, tire.friction.scaled(scale)])
+    grid = np.arange(60.0, 101.0, 1.0)
+    tire.enable_temperature_field(grid)
+    laws = [law.at_temperature(T) for law in tire.surfaces for T in grid]
+    assert tire._tables.shape == (2 * len(grid), 2, laws[0].table.shape[1]) and tire._tables.flags["C_CONTIGUOUS"]
+    assert np.array_equal(tire._tables, np.stack([law.table for law in laws]))
+    assert np.array_equal(tire._kinks, np.stack([law.kink for law in laws]))
+    assert np.array_equal(tire._r0s, [law.r0_m for law in laws])
+    assert tire.friction.scaled(0.5).tables_at_temperatures(grid)[0].shape == (len(grid), 2, laws[0].table.shape[1])
+    assert FrictionLaw.from_params(FrictionParams(compound="passenger_p")).tables_at_temperatures(grid) is None
 
 
 def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
