@@ -99,6 +99,7 @@ from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 _Z = np.array([0.0, 0.0, 1.0])
 # An int for the per-step check: comparing with a MuJoCo enum member costs 2.5 us, an int 0.4 us.
 _RK4 = int(mujoco.mjtIntegrator.mjINT_RK4)
+_XBODY = int(mujoco.mjtObj.mjOBJ_XBODY)
 RADIUS_TOLERANCE = 0.05  # tire and wheel geometry radii further apart than this are refused
 
 
@@ -417,17 +418,8 @@ class TireElement(Installable):
     def kinematics(self, data: mujoco.MjData | None = None) -> WheelKinematics:
         """The wheel's kinematics and normal load from data (positions and velocities
         must be current, e.g. after mj_forward or inside the passive callback)."""
-        m, d = self.model, data if data is not None else self.data
-        mujoco.mj_objectVelocity(m, d, mujoco.mjtObj.mjOBJ_XBODY, self.body_id, self._vel6, 0)
-        # 3-vectors as Python floats: numpy costs ~1 us per operation on them.
-        wx, wy, wz, vx, vy, vz = self._vel6.tolist()
-        centre = d.xpos[self.body_id]
-        axis = d.xaxis[self.joint_id]
-        try:
-            contact = self.road.query(d, centre, axis)
-        except ValueError:
-            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
-        self.contact = contact
+        d = data if data is not None else self.data
+        contact, centre, axis, (wx, wy, wz, vx, vy, vz) = self._road_motion(d)
         nx, ny, nz = n = tuple(contact.normal.tolist())
         ax, ay, az = a = tuple(axis.tolist())
         hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx  # h = a x n
@@ -437,17 +429,41 @@ class TireElement(Installable):
         hx, hy, hz = hx / nh, hy / nh, hz / nh
         lx, ly, lz = ny * hz - nz * hy, nz * hx - nx * hz, nx * hy - ny * hx  # l = n x h
         camber = math.asin(max(-1.0, min(1.0, ax * nx + ay * ny + az * nz)))
-        if contact.in_contact and contact.body_id > 0:
-            v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
-            vx, vy, vz = vx - float(v_road[0]), vy - float(v_road[1]), vz - float(v_road[2])
-            wx, wy, wz = wx - float(w_road[0]), wy - float(w_road[1]), wz - float(w_road[2])
-        comp = contact.depth_m if contact.in_contact else 0.0
-        rate = -(vx * nx + vy * ny + vz * nz)
-        fn = max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0
+        comp, rate, fn = self._radial(contact, n, vx, vy, vz)
         return WheelKinematics(float(d.time), tuple(centre.tolist()), (hx, hy, hz), (lx, ly, lz), a,
                                vx * hx + vy * hy + vz * hz, vx * lx + vy * ly + vz * lz, -rate,
                                wx * ax + wy * ay + wz * az, camber, float(contact.height_m), comp, rate, fn, n,
                                tuple(contact.point_m.tolist()), contact.geom_id, wx * nx + wy * ny + wz * nz)
+
+    def normal_load_N(self, data: mujoco.MjData | None = None) -> float:
+        """`kinematics(data).normal_load_N` alone, at a third of its cost (settling a car)."""
+        contact, _, _, (_, _, _, vx, vy, vz) = self._road_motion(data if data is not None else self.data)
+        return self._radial(contact, tuple(contact.normal.tolist()), vx, vy, vz)[2]
+
+    def _road_motion(self, d: mujoco.MjData):
+        """(contact, centre, spin axis, (w, v)): the road under the wheel (also kept as
+        `self.contact`) and the wheel body's angular and linear velocity over the road's."""
+        mujoco.mj_objectVelocity(self.model, d, _XBODY, self.body_id, self._vel6, 0)
+        # 3-vectors as Python floats: numpy costs ~1 us per operation on them.
+        wx, wy, wz, vx, vy, vz = self._vel6.tolist()
+        centre = d.xpos[self.body_id]
+        axis = d.xaxis[self.joint_id]
+        try:
+            contact = self.road.query(d, centre, axis)
+        except ValueError:
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
+        self.contact = contact
+        if contact.in_contact and contact.body_id > 0:
+            v_road, w_road = point_velocity(self.model, d, contact.body_id, contact.point_m, self._road6)
+            vx, vy, vz = vx - float(v_road[0]), vy - float(v_road[1]), vz - float(v_road[2])
+            wx, wy, wz = wx - float(w_road[0]), wy - float(w_road[1]), wz - float(w_road[2])
+        return contact, centre, axis, (wx, wy, wz, vx, vy, vz)
+
+    def _radial(self, contact: RoadContact, n, vx: float, vy: float, vz: float) -> tuple[float, float, float]:
+        """(compression, its rate, the radial spring-damper's normal force) at the contact."""
+        comp = contact.depth_m if contact.in_contact else 0.0
+        rate = -(vx * n[0] + vy * n[1] + vz * n[2])
+        return comp, rate, (max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:

@@ -304,13 +304,12 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
         t_end = d.time + max_time_s
         while d.time < t_end:
             mujoco.mj_forward(m, d)
-            kin = element.kinematics(d)
             d.qfrc_applied[:] = 0
-            force[2] = kin.normal_load_N
-            mujoco.mj_applyFT(m, d, force, torque, np.asarray(kin.centre_m), element.body_id, d.qfrc_applied)
+            force[2] = element.normal_load_N(d)
+            mujoco.mj_applyFT(m, d, force, torque, d.xpos[element.body_id], element.body_id, d.qfrc_applied)
             mujoco.mj_step(m, d)
             d.qvel[others] = 0
-            if d.time - saved_time > 0.2 and np.max(np.abs(d.qvel[zd])) < 1e-7:
+            if d.time - saved_time > 0.2 and all(abs(v) < 1e-7 for v in d.qvel[zd].tolist()):
                 break
     finally:
         m.dof_damping[:] = saved_damp
