@@ -46,9 +46,13 @@ def test_kinematics_and_load(tire):
     assert k.omega_radps == pytest.approx(0.9 * 20.0 / el.tire.rolling_radius_m)
     assert k.camber_rad == pytest.approx(0.0)
     assert k.normal_load_N == pytest.approx(360 * 9.81, rel=1e-9)
+    d.qvel[1] = -0.3  # compressing: the damper adds to the spring
+    mujoco.mj_forward(m, d)
+    k = el.kinematics()
+    assert k.normal_load_N > 360 * 9.81 and el.normal_load_N() == k.normal_load_N  # the lean path, bit for bit
     d.qpos[1] = 0.01  # lifted off: airborne
     mujoco.mj_forward(m, d)
-    assert el.kinematics().normal_load_N == 0.0
+    assert el.kinematics().normal_load_N == 0.0 and el.normal_load_N() == 0.0
 
 
 def test_braking_force_acts_backwards_and_spins_wheel_up(tire):
