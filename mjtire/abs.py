@@ -129,8 +129,11 @@ class AbsController:
         if self._t_next is None:
             self._t0 = float(t)
             self._t_next = float(t)
-        for i, x in enumerate((m.slip, m.braking_force_N, m.omega_radps, m.car_speed_mps or 0.0)):
-            self._sums[i] += x
+        sums = self._sums
+        sums[0] += m.slip
+        sums[1] += m.braking_force_N
+        sums[2] += m.omega_radps
+        sums[3] += m.car_speed_mps or 0.0
         self._count += 1
         if t >= self._t_next - 1e-9 * self.period_s - 1e-12:
             new = self._decide(t, self._sampled(m))

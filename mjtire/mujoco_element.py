@@ -179,9 +179,10 @@ def _passive_factory(hook: Hook):
         if hook.previous is not None:
             hook.previous(m, d)
         els = hook.registry.get(d, ())
-        pool = next((el.executor for el in els if el.executor is not None), None)
-        if pool is not None and len(els) > 1:
-            _advance_together(els, m, d, pool)
+        if len(els) > 1:
+            pool = next((el.executor for el in els if el.executor is not None), None)
+            if pool is not None:
+                _advance_together(els, m, d, pool)
         for el in els:
             el._on_passive(m, d)
     return _dispatch
