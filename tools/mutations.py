@@ -205,6 +205,9 @@ MUTATIONS: list[Mutation] = [
        ["test_tire.py::test_road_surfaces_switch_friction_per_column"]),
     # -- the heat ------------------------------------------------------------------
     _m("the ring's footprint cells not wrapped past its seam", THERMAL,
-       [("if (j - j0) % n_cells <= n_fp:", "if 0 <= j - j0 <= n_fp:")],
+       [("ahead = ahead + 1 if ahead + 1 < n_cells else 0", "ahead = ahead + 1")],
        ["test_thermal.py::test_a_footprint_across_the_rings_seam_heats_as_one_away_from_it"]),
+    _m("the surface out of the footprint cut off from its bulk", THERMAL,
+       [("ts[i, j] = s + h * (-q_air - q_sb) / cap_s", "ts[i, j] = s + h * (-q_air) / cap_s")],
+       ["test_thermal.py::test_energy_ledger_balances_while_rolling_braking_and_cooling"]),
 ]
