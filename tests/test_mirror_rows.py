@@ -74,6 +74,10 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
         assert np.array_equal(mirrored._stress[:, jt], mirrored._stress[:, nt - 1 - jt])
     assert a[-1].mz_Nm == 0.0
     assert a[-1].fx_N == pytest.approx(b[-1].fx_N, rel=1e-9)
+    # The body too, stepped in its first half of rows: it follows the full one and is even.
+    assert np.max(np.abs(mirrored._bu - full._bu)) < 1e-9 * np.max(np.abs(full._bu))
+    assert np.array_equal(mirrored._bu, mirrored._bu[:, :, ::-1]) and np.array_equal(mirrored._bv, mirrored._bv[:, :, ::-1])
+    assert mirrored.energy.body_damping_J == pytest.approx(full.energy.body_damping_J, rel=1e-9)
     # What the footprint sums: each mirrored row's friction counts for its mirror too.
     assert [f.road_fx_N for f in a] == pytest.approx([f.road_fx_N for f in b], rel=1e-9)
     assert mirrored.contact_columns == pytest.approx(full.contact_columns, rel=1e-12)
@@ -168,6 +172,6 @@ def test_the_body_solve_is_exact_and_an_even_load_needs_the_even_modes_alone():
         r = rng.standard_normal((nx, ny))
         even, odd = 0.5 * (r + r[:, ::-1]), 0.5 * (r - r[:, ::-1])
         for rhs, n_modes, expect in ((r, ny, r), (even, n_even, even), (odd, n_even, 0.0 * odd)):
-            K.body_solve(np.ascontiguousarray(rhs), *args, n_modes, work, out)
+            K.body_solve(np.ascontiguousarray(rhs), *args, n_modes, ny, work, out)
             exact = np.linalg.solve(A, np.ravel(expect)).reshape(nx, ny)
             assert np.max(np.abs(out - exact)) < 1e-10 * np.max(np.abs(np.linalg.solve(A, np.ravel(r))))

@@ -33,8 +33,9 @@ ERR_NONE, ERR_FRICTION, ERR_BODY, ERR_SPIN = 0, 1, 2, 3
 
 
 @njit
-def body_internal_force(u, v, k_row, c_row, k_link, c_link, out):
-    """out = -(K u + C v) for one direction: (Nx, Ny) arrays.
+def body_internal_force(u, v, k_row, c_row, k_link, c_link, j_end, out):
+    """out = -(K u + C v) for one direction: (Nx, Ny) arrays, in the rows j < j_end
+    (Ny: all of them; a mirrored step's first half, u and v being even).
 
     The rim (j = 0) and the top (j = Ny - 1) rows are written apart, so that
     the inner loop over the interior rows has no branch and vectorizes."""
@@ -44,6 +45,8 @@ def body_internal_force(u, v, k_row, c_row, k_link, c_link, out):
         im = i - 1 if i > 0 else nx - 1
         ui, vi, up, vp, um, vm, fo = u[i], v[i], u[ip], v[ip], u[im], v[im], out[i]
         for j in (0, ny - 1):
+            if j >= j_end:
+                continue
             f = k_row[j] * (up[j] + um[j] - 2.0 * ui[j]) + c_row[j] * (vp[j] + vm[j] - 2.0 * vi[j])
             below_u = ui[j - 1] if j > 0 else 0.0
             below_v = vi[j - 1] if j > 0 else 0.0
@@ -52,7 +55,7 @@ def body_internal_force(u, v, k_row, c_row, k_link, c_link, out):
             f += k_link[j] * (below_u - ui[j]) + c_link[j] * (below_v - vi[j])
             f += k_link[j + 1] * (above_u - ui[j]) + c_link[j + 1] * (above_v - vi[j])
             fo[j] = f
-        for j in range(1, ny - 1):
+        for j in range(1, min(j_end, ny - 1)):
             f = k_row[j] * (up[j] + um[j] - 2.0 * ui[j]) + c_row[j] * (vp[j] + vm[j] - 2.0 * vi[j])
             f += k_link[j] * (ui[j - 1] - ui[j]) + c_link[j] * (vi[j - 1] - vi[j])
             f += k_link[j + 1] * (ui[j + 1] - ui[j]) + c_link[j + 1] * (vi[j + 1] - vi[j])
@@ -82,22 +85,32 @@ def damping_power(v, c_row, c_link):
 
 
 @njit
-def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_modes, work, out):
+def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_modes, j_end, work, out):
     """out = A^-1 rhs for one direction (see layout.body_operator), through the
     j-modes 0..n_modes - 1 alone: all of them (n_modes = Ny), or the even ones
     for a load even across the width (`advance`'s mirrored step; the odd
-    modes' share is then round-off).
+    modes' share is then round-off: only the rows j < j_end of rhs are read
+    and of out written, the others being their mirrors).
 
     The sweeps along i carry the modes at once (independent recurrences,
     contiguous in memory).
     """
     nx, ny = rhs.shape
-    # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j].
+    # Into the j-modes: work[i, m] = sum_j P[m, j] rhs[i, j]; with j_end < Ny the load
+    # and the (even) modes are even, and the first half of the rows counts twice.
+    n_pairs = ny - j_end
     for i in range(nx):
         for m in range(n_modes):
             s = 0.0
-            for j in range(ny):
-                s += P[m, j] * rhs[i, j]
+            if n_pairs > 0:
+                for j in range(n_pairs):
+                    s += P[m, j] * rhs[i, j]
+                s *= 2.0
+                for j in range(n_pairs, j_end):  # the middle row of an odd Ny
+                    s += P[m, j] * rhs[i, j]
+            else:
+                for j in range(ny):
+                    s += P[m, j] * rhs[i, j]
             work[i, m] = s
     # Periodic tridiagonal solve along i for each mode (Thomas + Sherman-Morrison).
     for m in range(n_modes):
@@ -116,11 +129,20 @@ def body_solve(rhs, P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_modes, work, ou
             work[i, m] -= out[0, m] * cyc_q[i, m]
     # Back: out[i, j] = sum_m P[m, j] work[i, m].
     for i in range(nx):
-        for j in range(ny):
+        for j in range(j_end):
             s = 0.0
             for m in range(n_modes):
                 s += P[m, j] * work[i, m]
             out[i, j] = s
+
+
+@njit(inline="always")
+def mirror_body_rows(a, j_end):
+    """a[i, Ny - 1 - j] = a[i, j] for the rows j a mirrored body step left out (j < Ny - j_end)."""
+    nx, ny = a.shape
+    for i in range(nx):
+        for j in range(ny - j_end):
+            a[i, ny - 1 - j] = a[i, j]
 
 
 @njit(inline="always")
@@ -657,6 +679,7 @@ def advance(n_body, body_substeps, dt,
     n_rows = (nt + 1) // 2 if mirrored else nt
     # The body's load is then even across its width: its even modes carry it (layout._modes).
     n_modes = n_even[0] if mirrored and n_even[0] > 0 else ny
+    j_end = (ny + 1) // 2 if n_modes < ny else ny  # the body rows stepped (`mirror_body_rows`)
     circ = nx * dx
     h = dt
     hb = dt * body_substeps
@@ -754,20 +777,23 @@ def advance(n_body, body_substeps, dt,
             tu, tu1 = tu1, tu
             tv, tv1 = tv1, tv
             swapped = not swapped
-        # Body: trapezoidal step under the tread's mean reaction and inertia.
+        # Body: trapezoidal step under the tread's mean reaction and inertia.  Mirrored, the
+        # load and the body are even across the width: the rows j < j_end are stepped and
+        # copied to their mirrors (the body is a sixth of a mirrored call's time).
         for d in range(nd):
             a_in = a_slip_x if d == 0 else a_slip_y
             for i in range(nx):
-                for j in range(ny):
+                for j in range(j_end):
                     work[i, j] = bu[d, i, j] + 0.5 * hb * bv[d, i, j]
-            body_internal_force(work, bv[d], k_row[d], c_row[d], k_link[d], c_link[d], f_int)
+            mirror_body_rows(work, j_end)
+            body_internal_force(work, bv[d], k_row[d], c_row[d], k_link[d], c_link[d], j_end, f_int)
             for i in range(nx):
-                for j in range(ny):
+                for j in range(j_end):
                     rhs[i, j] = hb * (f_tread[d, i, j] - mass[j] * a_in + f_int[i, j])
-            body_solve(rhs, P[d], cyc_c[d], cyc_inv[d], cyc_q[d], cyc_fac[d], cyc_vl[d], n_modes, work, dv)
+            body_solve(rhs, P[d], cyc_c[d], cyc_inv[d], cyc_q[d], cyc_fac[d], cyc_vl[d], n_modes, j_end, work, dv)
             rim = 0.0
             for i in range(nx):
-                for j in range(ny):
+                for j in range(j_end):
                     u_mid = bu[d, i, j] + 0.5 * hb * (bv[d, i, j] + 0.5 * dv[i, j])
                     v_mid = bv[d, i, j] + 0.5 * dv[i, j]
                     work[i, j] = v_mid
@@ -775,8 +801,13 @@ def advance(n_body, body_substeps, dt,
                     bv[d, i, j] += dv[i, j]
                     if j == 0:
                         rim += k_link[d, 0] * u_mid + c_link[d, 0] * v_mid
+                        if j_end < ny:  # the top row, row 0's mirror
+                            rim += k_link[d, ny] * u_mid + c_link[d, ny] * v_mid
                     if j == ny - 1:
                         rim += k_link[d, ny] * u_mid + c_link[d, ny] * v_mid
+            mirror_body_rows(bu[d], j_end)
+            mirror_body_rows(bv[d], j_end)
+            mirror_body_rows(work, j_end)
             if not math.isfinite(rim):
                 out[OUT_ERROR] = ERR_BODY
                 out[OUT_ERR_ROW] = d
