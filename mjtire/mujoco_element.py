@@ -423,11 +423,7 @@ class TireElement(Installable):
         contact, centre, axis, (wx, wy, wz, vx, vy, vz) = self._road_motion(d)
         nx, ny, nz = n = tuple(contact.normal.tolist())
         ax, ay, az = a = tuple(axis.tolist())
-        hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx  # h = a x n
-        nh = math.sqrt(hx * hx + hy * hy + hz * hz)
-        if nh < 1e-9:
-            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
-        hx, hy, hz = hx / nh, hy / nh, hz / nh
+        hx, hy, hz = self._heading(a, n, d)
         lx, ly, lz = ny * hz - nz * hy, nz * hx - nx * hz, nx * hy - ny * hx  # l = n x h
         camber = math.asin(max(-1.0, min(1.0, ax * nx + ay * ny + az * nz)))
         comp, rate, fn = self._radial(contact, n, vx, vy, vz)
@@ -437,9 +433,21 @@ class TireElement(Installable):
                                tuple(contact.point_m.tolist()), contact.geom_id, wx * nx + wy * ny + wz * nz)
 
     def normal_load_N(self, data: mujoco.MjData | None = None) -> float:
-        """`kinematics(data).normal_load_N` alone, at a third of its cost (settling a car)."""
-        contact, _, _, (_, _, _, vx, vy, vz) = self._road_motion(data if data is not None else self.data)
-        return self._radial(contact, tuple(contact.normal.tolist()), vx, vy, vz)[2]
+        """`kinematics(data).normal_load_N` alone, at half its cost (settling a car)."""
+        d = data if data is not None else self.data
+        contact, _, axis, (_, _, _, vx, vy, vz) = self._road_motion(d)
+        n = tuple(contact.normal.tolist())
+        self._heading(tuple(axis.tolist()), n, d)  # refuses what kinematics refuses
+        return self._radial(contact, n, vx, vy, vz)[2]
+
+    def _heading(self, a, n, d) -> tuple[float, float, float]:
+        """The unit heading h = a x n / |a x n| (TireError for a spin axis along the normal)."""
+        (ax, ay, az), (nx, ny, nz) = a, n
+        hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx
+        nh = math.sqrt(hx * hx + hy * hy + hz * hz)
+        if nh < 1e-9:
+            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
+        return hx / nh, hy / nh, hz / nh
 
     def _road_motion(self, d: mujoco.MjData):
         """(contact, centre, spin axis, (w, v)): the road under the wheel (also kept as
