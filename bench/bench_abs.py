@@ -1,14 +1,15 @@
 """Benchmark: the ABS scenario's real-time factor and the tire element's cost per MuJoCo step.
 
     python bench/bench_abs.py [--scenario scenarios/abs_known_slip.toml] [--out bench/results/abs.json]
-                              [--steps 1000] [--set k=v ...]
+                              [--steps 1000] [--repeats 3] [--set k=v ...]
 
 Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
-- scenario: simulated s per wall s of the whole run (settling, pre-roll,
-  braking), at the scenario's own step and at MuJoCo's default 2 ms, after
-  a short first run that leaves the ABS "auto" target in mjtire's disk
-  cache (its wall time, sweeps included on a cold cache, is reported
-  apart as first_run_wall_s).
+- scenario: simulated s per wall s of the whole run (setup, settling,
+  pre-roll, braking), at the scenario's own step and at MuJoCo's default
+  2 ms, the best and the median of --repeats runs (a shared machine's load
+  only ever slows a run), after a short first run that leaves the ABS
+  "auto" target in mjtire's disk cache (its wall time, sweeps included on
+  a cold cache, is reported apart as first_run_wall_s).
 - per step: wall time of a bare mj_step on the quarter car, of mj_step with an
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
   brake 1000 N m), each the median of 5 repeats of --steps steps.  The
@@ -47,6 +48,7 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "abs_known_slip.toml"))
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "abs.json"))
     ap.add_argument("--steps", type=int, default=1000)
+    ap.add_argument("--repeats", type=int, default=3, help="runs of the scenario at each step (best and median)")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
 
@@ -73,14 +75,16 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     run_vehicle(apply_overrides(data, ["stop.time_s=0.01"]), path.parent)
     first_wall = time.perf_counter() - t0
-    t0 = time.perf_counter()
-    res = run_vehicle(data, path.parent)
-    wall = time.perf_counter() - t0
-    s = res.summary
-    data2 = apply_overrides(data, ["model.timestep_s=0.002"])
-    t0 = time.perf_counter()
-    s2 = run_vehicle(data2, path.parent).summary
-    wall2 = time.perf_counter() - t0
+    def walls(scenario) -> tuple[list[float], dict]:
+        out = []
+        for _ in range(max(args.repeats, 1)):
+            t0 = time.perf_counter()
+            summary = run_vehicle(scenario, path.parent).summary
+            out.append(time.perf_counter() - t0)
+        return out, summary
+
+    walls1, s = walls(data)
+    walls2, s2 = walls(apply_overrides(data, ["model.timestep_s=0.002"]))
 
     m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "quarter_car" / "scene.xml"))
     d = mujoco.MjData(m)
@@ -140,12 +144,15 @@ def main(argv=None) -> int:
     figures = {
         "scenario": str(path),
         "sim_time_s": s["sim_time_s"],
-        "wall_time_s": wall,
-        "real_time_factor": s["sim_time_s"] / wall,
+        "wall_time_s": min(walls1),
+        "wall_times_s": walls1,
+        "real_time_factor": s["sim_time_s"] / min(walls1),
+        "real_time_factor_median": s["sim_time_s"] / statistics.median(walls1),
         "first_run_wall_s": first_wall,
         "stop_time_s": s["stop_time_s"],
         "mu_eff": s["mu_eff"],
-        "real_time_factor_2ms": s2["sim_time_s"] / wall2,
+        "real_time_factor_2ms": s2["sim_time_s"] / min(walls2),
+        "real_time_factor_2ms_median": s2["sim_time_s"] / statistics.median(walls2),
         "stop_time_2ms_s": s2["stop_time_s"],
         "mu_eff_2ms": s2["mu_eff"],
         "timestep_s": float(m.opt.timestep),
@@ -161,7 +168,8 @@ def main(argv=None) -> int:
     }
     for k, v in figures.items():
         if k != "machine":
-            print(f"{k:28s} {v:.6g}" if isinstance(v, float) else f"{k:28s} {v}")
+            shown = " ".join(f"{w:.4g}" for w in v) if isinstance(v, list) else (f"{v:.6g}" if isinstance(v, float) else v)
+            print(f"{k:28s} {shown}")
     write_json_atomic(args.out, figures)
     print(f"wrote {args.out}")
     return 0
