@@ -370,6 +370,7 @@ class TireHeat:
         self._elapsed = 0.0
         self._friction_J = self._damping_J = None
         self._angle_rad = 0.0
+        self._rows = None  # (footprint, its rows' ends per unit L, their load shares): set at the first step
         self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
         self.coupled = False
         self.temperature_range_C: tuple[float, float] | None = None
@@ -454,9 +455,12 @@ class TireHeat:
         fp = tire.footprint
         load = max(tire.wheel.normal_load_N, 0.0)
         L = fp.length_scale_m(load) if load > 0 else 0.0
-        lo, hi = (fp.centre - fp.alpha) * L, (fp.centre + fp.alpha) * L
-        share = fp.alpha * fp.cover
-        share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
+        if self._rows is None or self._rows[0] is not fp:  # the footprint's rows, per unit L, and their shares
+            share = fp.alpha * fp.cover
+            share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
+            self._rows = (fp, fp.centre - fp.alpha, fp.centre + fp.alpha, share)
+        _, lo, hi, share = self._rows
+        lo, hi = lo * L, hi * L
         self.ring.advance(t, self._angle_rad / t, tire.wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
                           np.zeros(len(share)), damping_W if L > 0 else 0.0)
         self.fed_friction_J += friction_W * t

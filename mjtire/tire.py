@@ -369,8 +369,10 @@ class Tire:
         """Footprint x (m) of the road-surface probes of every row: N_SURFACE_PROBES
         equally spaced over the footprint and two pitches beyond each end."""
         load = self.wheel.normal_load_N if normal_load_N is None else normal_load_N
-        L = self.footprint.length_scale_m(max(load, 0.0))
-        half = float(np.max(np.abs(self.footprint.centre) * L + self.footprint.alpha * L)) + 2.0 * self.tread.pitch_m
+        fp = self.footprint
+        L = fp.length_scale_m(max(load, 0.0))
+        # In Python floats: the same operations as numpy's on the (few) rows, at a third of the cost.
+        half = max(abs(c) * L + a * L for c, a in zip(fp.centre.tolist(), fp.alpha.tolist())) + 2.0 * self.tread.pitch_m
         return np.linspace(-half, half, self.N_SURFACE_PROBES)
 
     def set_road_surface(self, ids) -> None:
