@@ -295,9 +295,11 @@ class TireParams(_Params):
     tread-on-block frequency times the body step stays below ~1.5 (checked)."""
     mirror_rows: bool = True
     """Straight running on a tire that is mirror-symmetric across its centre line
-    integrates half the tread rows and mirrors them (`lattice.kernels.advance`):
-    the same solution to round-off, in about 60 % of the time.  False integrates
-    every row always."""
+    integrates half the tread rows and of the body and mirrors them
+    (`lattice.kernels.advance`): the same solution to round-off, in about 55 %
+    of the time, until a call that is not mirrored (a row on another surface,
+    camber, spin, the lateral state) leaves the state asymmetric; the tire then
+    integrates every row until `reset`.  False integrates every row always."""
     radial_stiffness_N_per_m: float = 2.2e5
     """Vertical tire spring used by the MuJoCo element for F_N."""
     radial_damping_Ns_per_m: float = 300.0

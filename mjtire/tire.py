@@ -242,6 +242,9 @@ class Tire:
         self._alpha = 0.0
         self.omega_end_radps = 0.0
         self._lateral = False
+        # Mirrored calls need a mirror-symmetric state: one integrated in full (a row on another
+        # surface, a camber, a spin) leaves it asymmetric, and the tire integrates every row after.
+        self._mirroring = self._mirror
         self.force = TireForce()
         self.energy = EnergyLedger()
         self.contact_columns = 0.0
@@ -251,6 +254,7 @@ class Tire:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
         state = {k: getattr(self, k).copy() for k in self._STATE}
         state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder, lateral=self._lateral,
+                     mirroring=self._mirroring,
                      wheel=self.wheel, prev_wheel=self._prev_wheel, alpha=self._alpha,
                      omega_end=self.omega_end_radps, force=self.force,
                      energy=copy.copy(self.energy), contact_columns=self.contact_columns,
@@ -262,6 +266,7 @@ class Tire:
             getattr(self, k)[...] = state[k]
         self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
         self._remainder, self.wheel, self._lateral = state["remainder"], state["wheel"], state["lateral"]
+        self._mirroring = state["mirroring"]
         self._prev_wheel, self._alpha, self.force = state["prev_wheel"], state["alpha"], state["force"]
         self.omega_end_radps = state["omega_end"]
         self.energy = copy.copy(state["energy"])
@@ -458,7 +463,7 @@ class Tire:
             # than round-off: in a car, vy and the yaw rate are never exactly zero.
             reach = max(L, 0.5 * self.params.lattice.tread_width_m)
             self._lateral = max(abs(vsy), abs(ay) * dt, abs(spin_n) * reach) > self.LATERAL_ON_MPS
-            if self._mirror and not self._lateral:
+            if self._mirroring and not self._lateral:
                 if abs(spin_n) * reach <= self.MIRROR_ROUND_OFF:
                     spin_n = 0.0
                 if abs(camber) <= self.MIRROR_ROUND_OFF:
@@ -481,7 +486,7 @@ class Tire:
         return (n_body, self.params.body_substeps, self.params.dt_s, *layout, L, *tables,
                 relax, pitch, vsx, vsy, ax, ay, v_R, spin_n, load, load_grad,
                 spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
-                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirror, self._out)
+                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirroring, self._out)
 
     def _bind_kernel_groups(self) -> tuple[tuple, tuple]:
         """The kernel's arguments that stay between calls: the state and scratch arrays and
@@ -518,6 +523,8 @@ class Tire:
         e.friction_J += out[K.OUT_FRICTION_WORK]
         e.body_damping_J += out[K.OUT_DAMPING_WORK]
         self.contact_columns = out[K.OUT_CONTACT_COLUMNS]
+        if out[K.OUT_MIRRORED] == 0.0:
+            self._mirroring = False
         self.sliding_fraction = out[K.OUT_SLIDING_FRACTION]
         if not all(map(math.isfinite, (self.force.fx_N, self.force.fy_N, self.force.mz_Nm))):
             raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {self.wheel})")

@@ -175,3 +175,30 @@ def test_the_body_solve_is_exact_and_an_even_load_needs_the_even_modes_alone():
             K.body_solve(np.ascontiguousarray(rhs), *args, n_modes, ny, work, out)
             exact = np.linalg.solve(A, np.ravel(expect)).reshape(nx, ny)
             assert np.max(np.abs(out - exact)) < 1e-10 * np.max(np.abs(np.linalg.solve(A, np.ravel(r))))
+
+
+def test_a_stretch_that_breaks_the_symmetry_ends_the_mirror_for_the_run():
+    """One edge row on a wet patch for 20 ms breaks the left-right symmetry; from then on the
+    mirrored tire integrates every row, as the full one does, and the two agree to round-off
+    after the patch too (a mirror resumed there would snap the state back to symmetric,
+    which the body, still bent by the patch, is not)."""
+    mirrored, full = pair()
+    for t in (mirrored, full):
+        t.set_surfaces([t.friction, t.friction.scaled(0.5)])
+    wheel = wheel_state(27.0, 0.08, 0.0, 3000.0, mirrored.rolling_radius_m)
+    run(mirrored, wheel, 100), run(full, wheel, 100)
+    assert mirrored._mirroring
+    ids = np.zeros(mirrored._surface.shape, np.int64)
+    ids[0] = 1
+    for surfaces in (ids, np.zeros_like(ids)):
+        for t in (mirrored, full):
+            t.set_road_surface(surfaces)
+        a, b = run(mirrored, wheel, 20), run(full, wheel, 20)
+    assert not mirrored._mirroring
+    fx_a, fx_b = np.array([f.fx_N for f in a]), np.array([f.fx_N for f in b])
+    assert np.max(np.abs(fx_a - fx_b)) < 1e-9 * np.max(np.abs(fx_b))
+    assert np.max(np.abs(mirrored._bu - full._bu)) < 1e-9 * np.max(np.abs(full._bu))
+    odd = np.max(np.abs(full._bu - full._bu[:, :, ::-1]))
+    assert odd > 1e-6 * np.max(np.abs(full._bu))  # the body remembers the patch: no round-off test
+    mirrored.reset()
+    assert mirrored._mirroring  # a fresh run mirrors again

@@ -27,7 +27,8 @@ OUT_FRICTION_WORK, OUT_DAMPING_WORK, OUT_ROLL, OUT_STEP = 5, 6, 7, 8
 OUT_ERROR, OUT_ERR_ROW, OUT_ERR_COL, OUT_ERR_SUBSTEP = 9, 10, 11, 12
 OUT_CONTACT_COLUMNS, OUT_SLIDING_FRACTION, OUT_RIM_WORK = 13, 14, 15
 OUT_OMEGA, OUT_ALPHA = 16, 17  # spin and spin acceleration at the end (spin coupling)
-OUT_SIZE = 18
+OUT_MIRRORED = 18  # 1.0 when the call integrated half the rows (`advance`'s mirror)
+OUT_SIZE = 19
 
 ERR_NONE, ERR_FRICTION, ERR_BODY, ERR_SPIN = 0, 1, 2, 3
 
@@ -665,11 +666,12 @@ def advance(n_body, body_substeps, dt,
     (see OUT_* indices).
 
     mirror: the tire is mirror-symmetric across its centre line (footprint
-    rows, their body rows, the body; `Tire`).  Then straight running on it
-    (nd = 1, no spin about the road normal, no camber's load shift, each
-    row on its mirror's surfaces) has a mirror-symmetric solution, and only
-    the rows jt < (nt + 1) / 2 are integrated: each one's force also acts
-    for its mirror, whose state is copied from it at the end.  Unmirrored,
+    rows, their body rows, the body; `Tire`) and so is its state.  Then
+    straight running on it (nd = 1, no spin about the road normal, no
+    camber's load shift, each row on its mirror's surfaces) has a
+    mirror-symmetric solution, and only the rows jt < (nt + 1) / 2 are
+    integrated: each one's force also acts for its mirror, whose state is
+    copied from it at the end (out[OUT_MIRRORED] says whether it was).  Unmirrored,
     the two rows agree to round-off (1e-14 relative, at slips up to 0.15;
     a locked wheel's stick-slip amplifies it to 5e-4).
     """
@@ -842,5 +844,6 @@ def advance(n_body, body_substeps, dt,
     out[OUT_STEP] = step
     out[OUT_OMEGA] = omega
     out[OUT_ALPHA] = alpha
+    out[OUT_MIRRORED] = 1.0 if mirrored else 0.0
     out[OUT_CONTACT_COLUMNS] = n_contact / n_tread
     out[OUT_SLIDING_FRACTION] = out[OUT_SLIDING_FRACTION] / n_contact if n_contact > 0 else 0.0
