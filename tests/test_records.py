@@ -1,6 +1,7 @@
 """`mjtire._records.record`: a frozen dataclass with a quicker __init__, otherwise the same."""
 
 import dataclasses
+import pickle
 
 import pytest
 
@@ -21,6 +22,7 @@ def test_a_record_is_built_compared_and_frozen_as_a_frozen_dataclass():
     assert r == _R(1.0, (1.0, 2.0), 3.0) and hash(r) == hash(_R(1.0, (1.0, 2.0), 3.0)) and r != _R(2.0)
     assert repr(r) == "_R(a=1.0, b=(1.0, 2.0), c=3.0)"
     assert dataclasses.replace(r, a=5.0) == _R(5.0, c=3.0) and dataclasses.asdict(r)["c"] == 3.0
+    assert pickle.loads(pickle.dumps(WheelState(3.0, 1.0))) == WheelState(3.0, 1.0)  # worker processes send them
     with pytest.raises(dataclasses.FrozenInstanceError):
         r.a = 2.0
     with pytest.raises(TypeError):
