@@ -376,8 +376,9 @@ def _on_grid(log10_v: np.ndarray, cold: np.ndarray, hot: np.ndarray) -> np.ndarr
     Monotone cubic (PCHIP) between the file's points: no kinks at its nodes,
     so the implicit friction solve converges in two or three steps."""
     x = np.clip(_GRID, log10_v[0], log10_v[-1])
-    return np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x), PchipInterpolator(log10_v, hot, axis=-1)(x)],
-                    axis=-2)
+    # C order for the kernels: PCHIP's (n_T, n) results come in Fortran order, and a stack keeps it.
+    return np.ascontiguousarray(np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x),
+                                          PchipInterpolator(log10_v, hot, axis=-1)(x)], axis=-2))
 
 
 @dataclass(frozen=True)

@@ -309,8 +309,10 @@ class Tire:
             if n_p > 1 or any(f is None for f in families):
                 laws, families = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)], None
         if families is not None:  # the families' arrays as they are, not 300 laws' restacked
-            self._tables = np.ascontiguousarray(np.concatenate([f[0] for f in families]))
-            self._kinks = np.ascontiguousarray(np.concatenate([f[1] for f in families]))
+            self._tables = np.ascontiguousarray(np.concatenate([f[0] for f in families]) if len(families) > 1
+                                                else families[0][0])
+            self._kinks = np.ascontiguousarray(np.concatenate([f[1] for f in families]) if len(families) > 1
+                                               else families[0][1])
             self._r0s = np.concatenate([np.full(len(f[0]), f[2]) for f in families])
         elif n_p == 1:
             self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
