@@ -77,8 +77,10 @@ MUTATIONS: list[Mutation] = [
        [("math.exp(-ri / law.r0_m)", "math.exp(ri / law.r0_m)")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot"]),
     _m("cold and hot tables swapped", FRICTION,
-       [("[PchipInterpolator(log10_v, cold, axis=-1)(x), PchipInterpolator(log10_v, hot, axis=-1)(x)]",
-         "[PchipInterpolator(log10_v, hot, axis=-1)(x), PchipInterpolator(log10_v, cold, axis=-1)(x)]")],
+       [("np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x),\n"
+         "                                          PchipInterpolator(log10_v, hot, axis=-1)(x)]",
+         "np.stack([PchipInterpolator(log10_v, hot, axis=-1)(x),\n"
+         "                                          PchipInterpolator(log10_v, cold, axis=-1)(x)]")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot",
         "test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"]),
     _m("temperature lookup weights reversed", FRICTION,
