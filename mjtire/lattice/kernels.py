@@ -182,6 +182,24 @@ def mirror_of(jt, n_rows, nt):
 
 
 @njit(inline="always")
+def mirror_body_row(jt, n_rows, nt, tread_rows):
+    """The body row of row jt's mirror (`mirror_of`), -1 for none."""
+    mt = mirror_of(jt, n_rows, nt)
+    return tread_rows[mt] if mt >= 0 else -1
+
+
+@njit(inline="always")
+def add_to_body(f_tread, d, i0, i1, w1, jb, jm, f, div):
+    """f / div onto the two body blocks a column hangs from (i0, and i1 with weight w1)
+    in body row jb, and in row jm too (its mirror's; -1: none)."""
+    f_tread[d, i0, jb] += (1.0 - w1) * f / div
+    f_tread[d, i1, jb] += w1 * f / div
+    if jm >= 0:
+        f_tread[d, i0, jm] += (1.0 - w1) * f / div
+        f_tread[d, i1, jm] += w1 * f / div
+
+
+@njit(inline="always")
 def column_loads(x_col, half_pitch, pitch, a_row, c_row_m, cover, profiles, row):
     """Normal-load weight of a tread column at x_col (m) in a row [c - a, c + a].
 
@@ -224,9 +242,7 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
     ns = tv.shape[1]
     nt, nc = last.shape[0], last.shape[1]
     for jt in range(n_rows):
-        jb = tread_rows[jt]
-        mt = mirror_of(jt, n_rows, nt)
-        jm = tread_rows[mt] if mt >= 0 else -1  # the mirror's body row
+        jb, jm = tread_rows[jt], mirror_body_row(jt, n_rows, nt, tread_rows)
         for kk in range(kk_from, kk_to + 1):
             k = kk % nc
             if last[jt, k] != step - 1:
@@ -241,11 +257,7 @@ def release_columns(kk_from, kk_to, step, hb, nd, bv, f_tread, tv, tv1, last, t_
                 p = 0.0
                 for l in range(ns):
                     p += t_mass[l] * (1.5 * tv[d, l, f] - 0.5 * tv1[d, l, f] - vb)
-                f_tread[d, i0, jb] += (1.0 - w1) * p / hb
-                f_tread[d, i1, jb] += w1 * p / hb
-                if jm >= 0:
-                    f_tread[d, i0, jm] += (1.0 - w1) * p / hb
-                    f_tread[d, i1, jm] += w1 * p / hb
+                add_to_body(f_tread, d, i0, i1, w1, jb, jm, p, hb)
 
 
 @njit(inline="always")
@@ -515,9 +527,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
     # The top springs' reaction on the body, row by row (the sums' order).
     for d in range(nd):
         for jt in range(n_rows):
-            jb = tread_rows[jt]
-            mt = mirror_of(jt, n_rows, nt)
-            jm = tread_rows[mt] if mt >= 0 else -1  # the mirror's body row
+            jb, jm = tread_rows[jt], mirror_body_row(jt, n_rows, nt, tread_rows)
             for seg in range(2):
                 ka, n, q0, _ = window_run(seg, kk_lo, k_start, first, n_win)
                 for q in range(n):
@@ -528,11 +538,7 @@ def tread_step(kk_lo, n_win, k_start, first, step, tau, body_substeps, h, nd,
                     i0 = att_i0[k]
                     i1 = i0 + 1 if i0 + 1 < nx else 0
                     w1 = att_w[k]
-                    f_tread[d, i0, jb] += (1.0 - w1) * ftop / body_substeps
-                    f_tread[d, i1, jb] += w1 * ftop / body_substeps
-                    if jm >= 0:
-                        f_tread[d, i0, jm] += (1.0 - w1) * ftop / body_substeps
-                        f_tread[d, i1, jm] += w1 * ftop / body_substeps
+                    add_to_body(f_tread, d, i0, i1, w1, jb, jm, ftop, body_substeps)
     return -1
 
 
