@@ -120,6 +120,21 @@ class Branches:
                     np.array([np.interp(x, self.log10_v, row) for row in self.mu_hot[k]]))
         return (np.interp(x, self.log10_v, self.mu_cold[k]), np.interp(x, self.log10_v, self.mu_hot[k]))
 
+    def at_each(self, temperatures_C) -> tuple[np.ndarray, np.ndarray]:
+        """`at` at each of several temperatures, stacked: (n, nv) or (n, nP, nv), the same
+        values (a table over temperature is blended for all of them at once: a T0 field's
+        311 temperatures took 3 ms one by one)."""
+        T, t = self.temperatures_C, np.asarray(temperatures_C, dtype=float).ravel()
+        if len(T) < 2 or self.pressures_Pa is not None:
+            cold, hot = zip(*(self.at(x) for x in t.tolist()))
+            return np.array(cold), np.array(hot)
+        outside = ~((T[0] <= t) & (t <= T[-1]))
+        if outside.any():
+            self.at(float(t[outside][0]))  # its error
+        k = np.minimum(np.searchsorted(T, t, side="right") - 1, len(T) - 2)
+        w = ((t - T[k]) / (T[k + 1] - T[k]))[:, None]
+        return (1 - w) * self.mu_cold[k] + w * self.mu_cold[k + 1], (1 - w) * self.mu_hot[k] + w * self.mu_hot[k + 1]
+
     def to_csv(self, path: str | os.PathLike) -> None:
         """Write atomically in the documented format."""
         lines = [f"# source = {self.source}" if self.source else "# mjtire branches"]
@@ -547,8 +562,7 @@ class FrictionLaw:
         if b is None or p is None or b.pressures_Pa is not None or (p.D_m is None and b.D_m is None):
             return None
         T = [float(t) for t in temperatures_C]
-        cold, hot = zip(*(b.at(t) for t in T))
-        return T, _on_grid(b.log10_v, np.array(cold), np.array(hot)), p.D_m if p.D_m is not None else b.D_m
+        return T, _on_grid(b.log10_v, *b.at_each(T)), p.D_m if p.D_m is not None else b.D_m
 
     def mu(self, v_mps, r_m=np.inf, pressure_Pa: float | None = None):
         """mu(v, r) (vectorized, for tests and figures), at `pressure_Pa` for a

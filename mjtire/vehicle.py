@@ -303,11 +303,13 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
         d.qvel[:] = 0
         t_end = d.time + max_time_s
         while d.time < t_end:
-            mujoco.mj_forward(m, d)
+            # The load at this step's positions, applied between the step's halves (the applied
+            # forces enter only its second): one forward pass a step instead of two.
+            mujoco.mj_step1(m, d)
             d.qfrc_applied[:] = 0
             force[2] = element.normal_load_N(d)
             mujoco.mj_applyFT(m, d, force, torque, d.xpos[element.body_id], element.body_id, d.qfrc_applied)
-            mujoco.mj_step(m, d)
+            mujoco.mj_step2(m, d)
             d.qvel[others] = 0
             if d.time - saved_time > 0.2 and all(abs(v) < 1e-7 for v in d.qvel[zd].tolist()):
                 break
