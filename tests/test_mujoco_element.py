@@ -126,6 +126,37 @@ def test_two_mjdata_alternately_match_each_alone(tire):
     assert not np.array_equal(alone[0], alone[1])
 
 
+def test_two_mjdata_stepped_in_two_threads_at_once_match_each_alone(tire):
+    """Two quarter cars stepped concurrently, one per thread (the tires' kernels release the
+    GIL, the MuJoCo callback is one for the process): each ends bit for bit where it ends alone."""
+    import threading
+
+    def setup(torque):
+        m, d, el = quarter_car(tire, v=20.0)
+        m.dof_frictionloss[2] = torque
+        return m, d, el
+
+    def steps(m, d, n=60):
+        for _ in range(n):
+            mujoco.mj_step(m, d)
+
+    alone = []
+    for torque in (600.0, 1200.0):
+        m, d, el = setup(torque)
+        with el.installed():
+            steps(m, d)
+        alone.append(d.qvel.copy())
+    cars = [setup(600.0), setup(1200.0)]
+    with cars[0][2].installed(), cars[1][2].installed():
+        threads = [threading.Thread(target=steps, args=(m, d)) for m, d, _ in cars]
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+    assert all(el.advances == 60 for _, _, el in cars)
+    assert np.array_equal(cars[0][1].qvel, alone[0]) and np.array_equal(cars[1][1].qvel, alone[1])
+
+
 def test_reset_data_resets_the_tire(tire):
     m, d, el = quarter_car(tire, v=20.0, slip=0.05)
     with el.installed():

@@ -206,6 +206,10 @@ MUTATIONS: list[Mutation] = [
     _m("the history's arrays not swapped back after an odd number of tread steps", KERNELS,
        [("        swap_window(kk_lo, n_win, nd, tu, tu1, tv, tv1, nt, nc)", "        pass")],
        ["test_tire.py::test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically"]),
+    _m("a copied tire shares its kernel's scratch arrays", "mjtire/tire.py",
+       [("        for k in self._STATE + self._SCRATCH:", "        for k in self._STATE:")],
+       ["test_mujoco_element.py::test_two_mjdata_stepped_in_two_threads_at_once_match_each_alone"],
+       "harmless one at a time; two kernels at once overwrite each other's sweeps"),
     # -- turn slip and road surfaces ------------------------------------------------
     _m("turn slip shears the footprint instead of turning it", KERNELS,
        [("v_slip_y + omega_n * x_col", "v_slip_y - omega_n * x_col")],
