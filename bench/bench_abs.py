@@ -17,6 +17,12 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   its tire's kernel took inside it (timed around each kernel call: the
   braked wheel's tire costs more than one at a fixed slip); tire.advance(dt)
   alone at s = 0.05 is reported apart.
+- two at once: the scenario run twice concurrently in two threads (two
+  MjData, as a reinforcement-learning loop steps its environments), on
+  every core the process may use, against one run at a time (best of
+  --repeats each): the throughput gained, and whether each concurrent run's
+  rows equal a lone run's bit for bit.  The kernels release the GIL; the
+  element's and the loop's Python hold it.
 """
 
 from __future__ import annotations
@@ -43,6 +49,39 @@ def _per_step(fn, steps: int, repeats: int = 5) -> float:
     return statistics.median(out)
 
 
+def _two_at_once(scenario, base_dir, cores, repeats) -> dict:
+    """The scenario twice at once in two threads against once alone, on `cores` (best of `repeats`)."""
+    import threading
+
+    import numpy as np
+
+    from mjtire.vehicle import run_vehicle
+
+    if cores is not None:
+        os.sched_setaffinity(0, cores)
+    ref = run_vehicle(scenario, base_dir).rows
+    one, both, same = [], [], True
+    for _ in range(max(repeats, 1)):
+        t0 = time.perf_counter()
+        run_vehicle(scenario, base_dir)
+        one.append(time.perf_counter() - t0)
+        rows = [None, None]
+
+        def run(i, rows=rows):
+            rows[i] = run_vehicle(scenario, base_dir).rows
+
+        threads = [threading.Thread(target=run, args=(i,)) for i in range(2)]
+        t0 = time.perf_counter()
+        for th in threads:
+            th.start()
+        for th in threads:
+            th.join()
+        both.append(time.perf_counter() - t0)
+        same = same and all(r is not None and np.array_equal(r, ref) for r in rows)
+    return {"cores": len(cores) if cores is not None else os.cpu_count(), "wall_one_s": min(one),
+            "wall_two_at_once_s": min(both), "throughput": 2.0 * min(one) / min(both), "bit_identical": bool(same)}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "abs_known_slip.toml"))
@@ -61,9 +100,10 @@ def main(argv=None) -> int:
     from mjtire.vehicle import run_vehicle
 
     try:
-        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+        cores = os.sched_getaffinity(0)
+        os.sched_setaffinity(0, {sorted(cores)[0]})
     except (AttributeError, OSError):
-        pass
+        cores = None
 
     # Warm the numba kernels.
     warm = Tire()
@@ -141,6 +181,8 @@ def main(argv=None) -> int:
             t2.advance(m.opt.timestep)
     adv_s = _per_step(advance_only, args.steps)
 
+    two = _two_at_once(data, path.parent, cores, args.repeats)
+
     figures = {
         "scenario": str(path),
         "sim_time_s": s["sim_time_s"],
@@ -163,13 +205,16 @@ def main(argv=None) -> int:
         "tire_advance_only_us": adv_s * 1e6,
         "element_overhead_us": (tire_s - empty_s - kernel_s) * 1e6,
         "steps": args.steps,
+        "two_at_once": two,
         "machine": {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(), "cores_used": 1},
     }
     for k, v in figures.items():
-        if k != "machine":
+        if k not in ("machine", "two_at_once"):
             shown = " ".join(f"{w:.4g}" for w in v) if isinstance(v, list) else (f"{v:.6g}" if isinstance(v, float) else v)
             print(f"{k:28s} {shown}")
+    print(f"two at once in two threads on {two['cores']} core(s): {two['throughput']:.2f} x the runs per wall "
+          f"second of one at a time (rows bit-identical to a lone run: {two['bit_identical']})")
     write_json_atomic(args.out, figures)
     print(f"wrote {args.out}")
     return 0
