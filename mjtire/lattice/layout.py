@@ -166,29 +166,30 @@ def _modes(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
 
 
 def _cyclic_factor(diag: float, off: float, n: int):
-    """Sherman-Morrison factors of the periodic constant tridiagonal matrix."""
+    """Sherman-Morrison factors of the periodic constant tridiagonal matrix (in Python
+    floats: the recurrences index numpy arrays 100 times more slowly)."""
+    diag, off = float(diag), float(off)
     gamma = -diag
-    b = np.full(n, diag)
+    b = [diag] * n
     b[0] -= gamma
     b[-1] -= off * off / gamma
-    c = np.zeros(n)
-    inv = np.zeros(n)
+    c, inv = [0.0] * n, [0.0] * n
     inv[0] = 1.0 / b[0]
     c[0] = off * inv[0]
     for i in range(1, n):
         inv[i] = 1.0 / (b[i] - off * c[i - 1])
         c[i] = off * inv[i]
-    u = np.zeros(n)
+    u = [0.0] * n
     u[0], u[-1] = gamma, off
     q = _thomas(c, inv, off, u)
     v_last = off / gamma
     fac = 1.0 / (1.0 + q[0] + v_last * q[-1])
-    return c, inv, q, fac, v_last
+    return np.array(c), np.array(inv), np.array(q), fac, v_last
 
 
 def _thomas(c, inv, off, g):
     n = len(g)
-    y = np.zeros(n)
+    y = [0.0] * n
     y[0] = g[0] * inv[0]
     for i in range(1, n):
         y[i] = (g[i] - off * y[i - 1]) * inv[i]
