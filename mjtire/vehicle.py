@@ -282,16 +282,73 @@ def _slide_dofs(m: mujoco.MjModel, axis: int) -> list[int]:
 
 
 def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, max_time_s: float = 10.0) -> None:
-    """Bring the vertical slides to rest on the tire's radial spring (no lattice, no spin).
-
-    Uses extra (implicit) damping on the vertical DOFs, critical for the first
-    slide's mass on the tire's radial spring (twice that took three times the
-    steps: 2119 against 758 on the quarter car), and the element's normal force
-    applied through qfrc_applied; restores the damping afterwards.
-    """
+    """Bring the vertical slides to rest on the tire's radial spring (no lattice, no spin),
+    the other DOFs held: their static equilibrium (`static_vertical`); where that finds none
+    from the start (the wheel airborne, say), stepping with extra damping brings the wheel
+    down (`_settle_by_stepping`) and the equilibrium is found from there.  Leaves d at rest
+    at its time, forward-computed."""
     zd = _slide_dofs(m, 2)
     if not zd:
         return
+    d.qvel[:] = 0
+    try:
+        if not static_vertical(m, d, element, zd):
+            _settle_by_stepping(m, d, element, zd, max_time_s)
+            d.qvel[:] = 0
+            static_vertical(m, d, element, zd)
+    finally:
+        d.qfrc_applied[:] = 0
+        d.qvel[:] = 0
+    mujoco.mj_forward(m, d)
+
+
+def _vertical_force(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, zd: list[int]) -> np.ndarray:
+    """The net generalized force on the DOFs zd at rest (qvel = 0): the tire's normal load at
+    the wheel centre (its radial spring), gravity, the model's springs and constraints."""
+    mujoco.mj_forward(m, d)
+    d.qfrc_applied[:] = 0
+    force = np.array([0.0, 0.0, element.normal_load_N(d)])
+    mujoco.mj_applyFT(m, d, force, np.zeros(3), d.xpos[element.body_id], element.body_id, d.qfrc_applied)
+    mujoco.mj_forward(m, d)
+    return (d.qfrc_smooth + d.qfrc_constraint)[zd]
+
+
+def static_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, zd: list[int],
+                    max_iter: int = 30) -> bool:
+    """Newton on the positions of the vertical slides zd (from d's, velocities zero, the other
+    DOFs held) until their net force is below 1e-9 of the model's weight; True when found (d
+    holds it), else False with d's positions as they were.  The Jacobian is taken by
+    differences of 1 um downwards, into the road (the radial spring and the model's springs
+    are linear in them; a wheel that just touches the road, as a model's reference pose has
+    it, then feels the spring)."""
+    qadr = [int(m.jnt_qposadr[m.dof_jntid[i]]) for i in zd]
+    down = np.array([-1e-6 * np.sign(m.jnt_axis[m.dof_jntid[i]][2]) for i in zd])
+    z0 = d.qpos[qadr].copy()
+    tol = 1e-9 * max(float(np.sum(m.body_mass)) * float(np.linalg.norm(m.opt.gravity)), 1.0)
+    z = z0.copy()
+    for _ in range(max_iter):
+        d.qpos[qadr] = z
+        f = _vertical_force(m, d, element, zd)
+        if not np.all(np.isfinite(f)):
+            break
+        if np.max(np.abs(f)) <= tol:
+            return True
+        J = np.empty((len(zd), len(zd)))
+        for j in range(len(zd)):
+            d.qpos[qadr] = z + down[j] * np.eye(len(zd))[j]
+            J[:, j] = (_vertical_force(m, d, element, zd) - f) / down[j]
+        if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-12 * max(np.max(np.abs(J)), 1e-300) ** len(zd):
+            break  # no stiffness against the load: airborne, or a slide without a spring
+        z = z - np.linalg.solve(J, f)
+    d.qpos[qadr] = z0
+    return False
+
+
+def _settle_by_stepping(m, d, element, zd, max_time_s) -> None:
+    """Step the vertical slides to rest under extra (implicit) damping, critical for the first
+    slide's mass on the tire's radial spring, the tire's normal force applied through
+    qfrc_applied and the other DOFs' velocities zeroed each step; the damping and d's time are
+    restored afterwards."""
     saved_damp = m.dof_damping.copy()
     saved_time = d.time
     k = element.tire.params.radial_stiffness_N_per_m
@@ -300,7 +357,6 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
     others = [i for i in range(m.nv) if i not in zd]
     force, torque = np.zeros(3), np.zeros(3)
     try:
-        d.qvel[:] = 0
         t_end = d.time + max_time_s
         while d.time < t_end:
             # The load at this step's positions, applied between the step's halves (the applied
@@ -315,10 +371,7 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
                 break
     finally:
         m.dof_damping[:] = saved_damp
-        d.qfrc_applied[:] = 0
-        d.qvel[:] = 0
         d.time = saved_time
-    mujoco.mj_forward(m, d)
 
 
 def _fail_on_warnings(d: mujoco.MjData) -> None:

@@ -205,3 +205,35 @@ def test_mu_eff_at_lock_is_the_road_friction_not_the_rim_force():
     assert res.column("slip").max() > 0.9          # it locked
     assert 0.2 < mu.max() < 1.6                      # a friction coefficient
     assert (-res.column("Fx_N") / fz).max() > 2.0    # the rim force's transient, in its own column
+
+
+@pytest.mark.parametrize("scene", ["scene.xml", "scene_suspension.xml"])
+def test_the_quarter_car_starts_in_static_equilibrium_on_its_tire(scene):
+    """`settle_vertical` finds the vertical slides' static equilibrium: the tire carries the
+    car's whole weight and the net force on each slide is below 1e-6 N (Newton from the
+    model's reference pose, where the wheel just touches the road).  Started 5 cm up in the
+    air instead, where Newton finds no stiffness, stepping under damping brings the wheel down
+    and the same equilibrium is found from there."""
+    import mujoco
+
+    from mjtire.mujoco_element import TireElement
+    from mjtire.tire import Tire
+    from mjtire.vehicle import _slide_dofs, _vertical_force, settle_vertical, static_vertical
+
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "quarter_car" / scene))
+    d = mujoco.MjData(m)
+    el = TireElement(m, d, Tire())
+    zd = _slide_dofs(m, 2)
+    weight = float(np.sum(m.body_mass)) * 9.81
+    mujoco.mj_forward(m, d)
+    settle_vertical(m, d, el)
+    exact = d.qpos.copy()
+    assert el.normal_load_N(d) == pytest.approx(weight, rel=1e-9)
+    assert np.max(np.abs(_vertical_force(m, d, el, zd))) < 1e-6
+    mujoco.mj_resetData(m, d)
+    d.qpos[m.jnt_qposadr[m.dof_jntid[zd[0]]]] += 0.05
+    mujoco.mj_forward(m, d)
+    assert not static_vertical(m, d, el, zd) and d.qpos[m.jnt_qposadr[m.dof_jntid[zd[0]]]] == 0.05
+    settle_vertical(m, d, el)
+    assert np.max(np.abs(d.qpos - exact)) < 1e-9
+    assert el.normal_load_N(d) == pytest.approx(weight, rel=1e-9)
