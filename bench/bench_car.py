@@ -10,7 +10,7 @@ on as many as there are cores (at most 4; `[model] threads`).  For each it
 reports simulated seconds per wall second three ways: the whole run, the
 stepping alone (pre-roll and run: what a longer run approaches) and the
 one-off start apart (model, tires, the kernels compiled or loaded from
-numba's cache, 0.3 s of static loads, the ABS target sweeps of
+numba's cache, the static loads' equilibrium solve, the ABS target sweeps of
 `target_slip = "auto"`, `mjtire.slip_target`, from its disk cache unless
 --cold-cache gives it an empty one).  The two thread counts give the same
 bits; only the time differs.

@@ -118,6 +118,7 @@ from .vehicle import (
     make_controller,
     run_loop,
     scenario_surfaces,
+    static_on_tires,
 )
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -568,14 +569,23 @@ class Car:
         key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "standing")
         if key >= 0:
             mujoco.mj_resetDataKeyframe(m, d, key)
-        # Static loads: 0.3 s at rest on the brakes; then the clock goes back to -pre_roll_s and the
-        # tires and brakes start afresh.
+        # Static loads: the car at rest in the static equilibrium of its weight on the tires' radial
+        # springs (`static_on_tires`: its height, roll, pitch and suspension); where that is not
+        # found from the keyframe (a wheel in the air, say), after 0.3 s at rest on the brakes.
+        # Then the clock goes back to -pre_roll_s and the tires and brakes start afresh.
         mujoco.mj_forward(m, d)
-        with self.tires.installed():
-            self.tires.set_brake(500.0)
-            while d.time < 0.3 - 1e-9:
-                mujoco.mj_step(m, d)
-        self.static_loads_N = {w: float(self.tires[w].last.force.fz_N) for w in WHEELS}
+        d.qvel[:] = 0.0
+        elements = [self.tires[w] for w in WHEELS]
+        if not static_on_tires(m, d, elements):
+            with self.tires.installed():
+                self.tires.set_brake(500.0)
+                while d.time < 0.3 - 1e-9:
+                    mujoco.mj_step(m, d)
+            d.time, d.qvel[:] = 0.0, 0.0
+            static_on_tires(m, d, elements)
+        d.qfrc_applied[:] = 0.0
+        mujoco.mj_forward(m, d)
+        self.static_loads_N = {w: float(self.tires[w].normal_load_N(d)) for w in WHEELS}
         # target_slip = "auto": each wheel's s* at its static load (one sweep per distinct tire and
         # load, those concurrently on the car's threads; cached, mjtire.slip_target).
         self.auto_target_slip = {}
@@ -589,7 +599,7 @@ class Car:
                 self.auto_target_slip[w] = s
         self.wall_abs_target_s = time.perf_counter() - t_target
         com = d.subtree_com[self.body]
-        road_z = float(np.mean([self.tires[w].last.kinematics.contact_m[2] for w in WHEELS]))
+        road_z = float(np.mean([self.tires[w].kinematics().contact_m[2] for w in WHEELS]))
         self.cg_height_m = float(com[2] - road_z)
         self.yaw_inertia = self._yaw_inertia()
         d.ctrl[:] = 0.0

@@ -281,9 +281,26 @@ def _slide_dofs(m: mujoco.MjModel, axis: int) -> list[int]:
     return out
 
 
+def weight_dofs(m: mujoco.MjModel) -> tuple[list[int], np.ndarray]:
+    """The DOFs that carry a vehicle's weight onto its tires, and for each a small step
+    downwards, into the road: slide joints along world z (1 um), and a free joint's
+    vertical translation (1 um) and its roll and pitch (1 urad; bodies assumed unrotated in
+    the reference pose, where the free joint's local axes are the world's)."""
+    dofs, steps = [], []
+    for j in range(m.njnt):
+        a, adr = m.jnt_axis[j], int(m.jnt_dofadr[j])
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE and abs(a[2]) > 0.999:
+            dofs.append(adr)
+            steps.append(-1e-6 * float(np.sign(a[2])))
+        elif m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+            dofs += [adr + 2, adr + 3, adr + 4]
+            steps += [-1e-6, 1e-6, 1e-6]
+    return dofs, np.array(steps)
+
+
 def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, max_time_s: float = 10.0) -> None:
     """Bring the vertical slides to rest on the tire's radial spring (no lattice, no spin),
-    the other DOFs held: their static equilibrium (`static_vertical`); where that finds none
+    the other DOFs held: their static equilibrium (`static_on_tires`); where that finds none
     from the start (the wheel airborne, say), stepping with extra damping brings the wheel
     down (`_settle_by_stepping`) and the equilibrium is found from there.  Leaves d at rest
     at its time, forward-computed."""
@@ -292,55 +309,61 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
         return
     d.qvel[:] = 0
     try:
-        if not static_vertical(m, d, element, zd):
+        if not static_on_tires(m, d, [element]):
             _settle_by_stepping(m, d, element, zd, max_time_s)
             d.qvel[:] = 0
-            static_vertical(m, d, element, zd)
+            static_on_tires(m, d, [element])
     finally:
         d.qfrc_applied[:] = 0
         d.qvel[:] = 0
     mujoco.mj_forward(m, d)
 
 
-def _vertical_force(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, zd: list[int]) -> np.ndarray:
-    """The net generalized force on the DOFs zd at rest (qvel = 0): the tire's normal load at
-    the wheel centre (its radial spring), gravity, the model's springs and constraints."""
+def _net_force(m: mujoco.MjModel, d: mujoco.MjData, elements, dofs: list[int]) -> np.ndarray:
+    """The net generalized force on `dofs` at rest (qvel = 0): each tire's normal load at its
+    wheel centre (the radial spring), gravity, the model's springs and constraints."""
     mujoco.mj_forward(m, d)
     d.qfrc_applied[:] = 0
-    force = np.array([0.0, 0.0, element.normal_load_N(d)])
-    mujoco.mj_applyFT(m, d, force, np.zeros(3), d.xpos[element.body_id], element.body_id, d.qfrc_applied)
+    for el in elements:
+        force = np.array([0.0, 0.0, el.normal_load_N(d)])
+        mujoco.mj_applyFT(m, d, force, np.zeros(3), d.xpos[el.body_id], el.body_id, d.qfrc_applied)
     mujoco.mj_forward(m, d)
-    return (d.qfrc_smooth + d.qfrc_constraint)[zd]
+    return (d.qfrc_smooth + d.qfrc_constraint)[dofs]
 
 
-def static_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, zd: list[int],
-                    max_iter: int = 30) -> bool:
-    """Newton on the positions of the vertical slides zd (from d's, velocities zero, the other
-    DOFs held) until their net force is below 1e-9 of the model's weight; True when found (d
-    holds it), else False with d's positions as they were.  The Jacobian is taken by
-    differences of 1 um downwards, into the road (the radial spring and the model's springs
-    are linear in them; a wheel that just touches the road, as a model's reference pose has
-    it, then feels the spring)."""
-    qadr = [int(m.jnt_qposadr[m.dof_jntid[i]]) for i in zd]
-    down = np.array([-1e-6 * np.sign(m.jnt_axis[m.dof_jntid[i]][2]) for i in zd])
-    z0 = d.qpos[qadr].copy()
+def static_on_tires(m: mujoco.MjModel, d: mujoco.MjData, elements, max_iter: int = 30) -> bool:
+    """Newton on the weight-carrying DOFs (`weight_dofs`), from d's positions, velocities
+    zero and the other DOFs held, until their net force (`_net_force`) is below 1e-9 of the
+    model's weight; True when found (d holds it), else False with d's positions as they
+    were.  The Jacobian is taken by differences of `weight_dofs`' steps downwards (the
+    radial springs and the model's springs are linear in them; a wheel that just touches
+    the road, as a model's reference pose may have it, then feels its spring)."""
+    dofs, steps = weight_dofs(m)
+    if not dofs:
+        return False
+    q0 = d.qpos.copy()
     tol = 1e-9 * max(float(np.sum(m.body_mass)) * float(np.linalg.norm(m.opt.gravity)), 1.0)
-    z = z0.copy()
+    q, v, n = q0.copy(), np.zeros(m.nv), len(dofs)
     for _ in range(max_iter):
-        d.qpos[qadr] = z
-        f = _vertical_force(m, d, element, zd)
+        d.qpos[:] = q
+        f = _net_force(m, d, elements, dofs)
         if not np.all(np.isfinite(f)):
             break
         if np.max(np.abs(f)) <= tol:
             return True
-        J = np.empty((len(zd), len(zd)))
-        for j in range(len(zd)):
-            d.qpos[qadr] = z + down[j] * np.eye(len(zd))[j]
-            J[:, j] = (_vertical_force(m, d, element, zd) - f) / down[j]
-        if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-12 * max(np.max(np.abs(J)), 1e-300) ** len(zd):
+        J = np.empty((n, n))
+        for j in range(n):
+            d.qpos[:] = q
+            v[:] = 0.0
+            v[dofs[j]] = steps[j]
+            mujoco.mj_integratePos(m, d.qpos, v, 1.0)
+            J[:, j] = (_net_force(m, d, elements, dofs) - f) / steps[j]
+        if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-12 * max(np.max(np.abs(J)), 1e-300) ** n:
             break  # no stiffness against the load: airborne, or a slide without a spring
-        z = z - np.linalg.solve(J, f)
-    d.qpos[qadr] = z0
+        v[:] = 0.0
+        v[dofs] = -np.linalg.solve(J, f)
+        mujoco.mj_integratePos(m, q, v, 1.0)
+    d.qpos[:] = q0
     return False
 
 

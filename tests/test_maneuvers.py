@@ -201,10 +201,35 @@ def test_steady_cornering_ay_is_v_times_yaw_rate_and_loads_carry_the_weight(step
     weight = res.summary["car"]["mass_kg"] * G
     loads = sum(c[f"{w}_Fz_N"][late] for w in WHEELS)
     assert loads.mean() == pytest.approx(weight, rel=0.01)
-    assert sum(res.summary["car"]["static_wheel_loads_N"].values()) == pytest.approx(weight, rel=0.01)
+    # The start's static loads are an equilibrium solve (`static_on_tires`): the weight under the
+    # sedan model's gravity (9.81 m/s^2) to its tolerance.
+    static = sum(res.summary["car"]["static_wheel_loads_N"].values())
+    assert static == pytest.approx(res.summary["car"]["mass_kg"] * 9.81, rel=1e-8)
     # Load transfer to the outside (right) wheels, and the front wheels slip outwards (slip angle < 0 on the left turn).
     assert c["fr_Fz_N"][late].mean() > c["fl_Fz_N"][late].mean()
     assert c["fl_slip_angle_deg"][late].mean() < 0 and c["fl_Fy_N"][late].mean() > 0
+
+
+def test_a_car_whose_equilibrium_is_not_found_at_once_settles_on_the_brakes_then_finds_it(monkeypatch):
+    """Where the equilibrium solve fails from the keyframe (as for a car dropped onto its
+    tires), the car stands 0.3 s on its brakes and the solve starts again from there: the same
+    static loads as the direct solve, to 1e-6 N."""
+    import mjtire.maneuvers as M
+
+    short = ["stop.time_s=0.05"]
+    direct = run("car_abs_100kmh", *short)[0].summary["car"]["static_wheel_loads_N"]
+    calls = []
+    solve = M.static_on_tires
+
+    def first_fails(*args, **kw):
+        calls.append(1)
+        return False if len(calls) == 1 else solve(*args, **kw)
+
+    monkeypatch.setattr(M, "static_on_tires", first_fails)
+    fallback = run("car_abs_100kmh", *short)[0].summary["car"]["static_wheel_loads_N"]
+    assert len(calls) == 2
+    for w in WHEELS:
+        assert fallback[w] == pytest.approx(direct[w], abs=1e-6)
 
 
 def test_mirrored_step_steer_mirrors_the_yaw_rate(step_pair):

@@ -218,7 +218,7 @@ def test_the_quarter_car_starts_in_static_equilibrium_on_its_tire(scene):
 
     from mjtire.mujoco_element import TireElement
     from mjtire.tire import Tire
-    from mjtire.vehicle import _slide_dofs, _vertical_force, settle_vertical, static_vertical
+    from mjtire.vehicle import _net_force, _slide_dofs, settle_vertical, static_on_tires
 
     m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "quarter_car" / scene))
     d = mujoco.MjData(m)
@@ -229,11 +229,11 @@ def test_the_quarter_car_starts_in_static_equilibrium_on_its_tire(scene):
     settle_vertical(m, d, el)
     exact = d.qpos.copy()
     assert el.normal_load_N(d) == pytest.approx(weight, rel=1e-9)
-    assert np.max(np.abs(_vertical_force(m, d, el, zd))) < 1e-6
+    assert np.max(np.abs(_net_force(m, d, [el], zd))) < 1e-6
     mujoco.mj_resetData(m, d)
     d.qpos[m.jnt_qposadr[m.dof_jntid[zd[0]]]] += 0.05
     mujoco.mj_forward(m, d)
-    assert not static_vertical(m, d, el, zd) and d.qpos[m.jnt_qposadr[m.dof_jntid[zd[0]]]] == 0.05
+    assert not static_on_tires(m, d, [el]) and d.qpos[m.jnt_qposadr[m.dof_jntid[zd[0]]]] == 0.05
     settle_vertical(m, d, el)
     assert np.max(np.abs(d.qpos - exact)) < 1e-9
     assert el.normal_load_N(d) == pytest.approx(weight, rel=1e-9)

@@ -211,7 +211,7 @@ MUTATIONS: list[Mutation] = [
        ["test_mujoco_element.py::test_two_mjdata_stepped_in_two_threads_at_once_match_each_alone"],
        "harmless one at a time; two kernels at once overwrite each other's sweeps"),
     _m("the tire's load left out of the quarter car's static balance", "mjtire/vehicle.py",
-       [("    force = np.array([0.0, 0.0, element.normal_load_N(d)])", "    force = np.zeros(3)")],
+       [("        force = np.array([0.0, 0.0, el.normal_load_N(d)])", "        force = np.zeros(3)")],
        ["test_vehicle.py::test_the_quarter_car_starts_in_static_equilibrium_on_its_tire"]),
     # -- turn slip and road surfaces ------------------------------------------------
     _m("turn slip shears the footprint instead of turning it", KERNELS,
