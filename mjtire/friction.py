@@ -33,6 +33,7 @@ the kernels below then evaluate mu with one multiply and a lookup.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -159,11 +160,28 @@ class Branches:
 
 
 def load_branches(path: str | os.PathLike) -> Branches:
-    """Read a branches CSV (format in the module docstring); errors name the line."""
+    """Read a branches CSV (format in the module docstring); errors name the line.
+
+    A text read before is not parsed again (a car's setup reads its compound a dozen
+    times, 3 ms each): the same Branches comes back, its arrays read-only.  The cache
+    is keyed by the file's whole text, so an edited file is always read afresh."""
     path = Path(path)
     if not path.is_file():
         raise ParameterError("friction.branches_csv", f"no such file: {path}")
-    text = read_text_file(path, "friction.branches_csv")
+    return _branches_of(read_text_file(path, "friction.branches_csv"), str(path))
+
+
+@functools.lru_cache(maxsize=16)
+def _branches_of(text: str, name: str) -> Branches:
+    """`load_branches`' parse of a file's text (`name`: its path, for messages and `source`)."""
+    b = _parse_branches(text, Path(name))
+    for a in (b.temperatures_C, b.log10_v, b.mu_cold, b.mu_hot, b.pressures_Pa, b.D_at_p_m):
+        if a is not None:
+            a.flags.writeable = False
+    return b
+
+
+def _parse_branches(text: str, path: Path) -> Branches:
     # numpy's parser reads a good file in a tenth of the time of the line-by-line check, which
     # reads a file that numpy refuses or whose numbers are out of range (and names its line).
     parsed = _parse_fast(text)

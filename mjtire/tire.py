@@ -162,6 +162,10 @@ class Tire:
         lat, tr = p.lattice, p.tread
         self.friction = FrictionLaw.from_params(p.friction, p.footprint.pressure_Pa)
         self._T_grid: np.ndarray | None = None  # the T0 field's grid (enable_temperature_field)
+        # The kernel's friction stacks built for a list of laws and a T0 grid, kept with the laws
+        # (their ids are the key) and shared with this tire's copies, which never write them: a
+        # car's four tires build a T0 field's 4 MB once.
+        self._stacks: dict = {}
         self.set_surfaces([self.friction])
         # The kernel's table index per probe: road surface id * n_T + temperature bin.
         self._surface = np.zeros((p.lattice.ny_tread, self.N_SURFACE_PROBES), np.int64)
@@ -273,7 +277,8 @@ class Tire:
         self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
 
     def copy(self) -> Tire:
-        """An independent tire in the same state (shares only the immutable layout)."""
+        """An independent tire in the same state (shares only the immutable layout and the
+        friction stacks it has built, `set_surfaces`)."""
         other = copy.copy(self)
         for k in self._STATE + self._SCRATCH:
             setattr(other, k, getattr(self, k).copy())
@@ -302,6 +307,20 @@ class Tire:
         self.surfaces = laws
         self._kernel_groups = None
         self._n_p, self._ln_p_min, self._dln_p = n_p, grid[0], grid[1]
+        key = (tuple(map(id, laws)), None if self._T_grid is None else self._T_grid.tobytes())
+        built = self._stacks.get(key)
+        if built is None:
+            while len(self._stacks) >= 4:  # the oldest go: a host may switch surfaces many times
+                self._stacks.pop(next(iter(self._stacks)))
+            built = self._stacks[key] = (tuple(laws), *self._stacked(laws, n_p))
+        self._tables, self._kinks, self._r0s = built[1:]
+        if hasattr(self, "_surface"):
+            self._road_ids.fill(0)
+            self._surface[...] = self._T_bin
+
+    def _stacked(self, laws, n_p: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The kernel's (tables, kinks, r0s) of the road laws (`set_surfaces`), each as a
+        family over the T0 grid when the field is on."""
         families = None
         if self._T_grid is not None:  # each road law as a family over the T0 grid
             _check_temperature_grid(laws, self._T_grid)
@@ -309,24 +328,18 @@ class Tire:
             if n_p > 1 or any(f is None for f in families):
                 laws, families = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)], None
         if families is not None:  # the families' arrays as they are, not 300 laws' restacked
-            self._tables = np.ascontiguousarray(np.concatenate([f[0] for f in families]) if len(families) > 1
-                                                else families[0][0])
-            self._kinks = np.ascontiguousarray(np.concatenate([f[1] for f in families]) if len(families) > 1
-                                               else families[0][1])
-            self._r0s = np.concatenate([np.full(len(f[0]), f[2]) for f in families])
-        elif n_p == 1:
-            self._tables = np.ascontiguousarray(np.stack([law.table for law in laws]))
-            self._kinks = np.ascontiguousarray(np.stack([law.kink for law in laws]))
-            self._r0s = np.array([law.r0_m for law in laws])
-        else:
-            rep = lambda law, a, b: a if law.p_tables is not None else np.repeat(b[None], n_p, axis=0)  # noqa: E731
-            self._tables = np.ascontiguousarray(np.concatenate([rep(law, law.p_tables, law.table) for law in laws]))
-            self._kinks = np.ascontiguousarray(np.concatenate([rep(law, law.p_kinks, law.kink) for law in laws]))
-            self._r0s = np.concatenate([law.p_r0_m if law.p_tables is not None else np.full(n_p, law.r0_m)
-                                        for law in laws])
-        if hasattr(self, "_surface"):
-            self._road_ids.fill(0)
-            self._surface[...] = self._T_bin
+            return (np.ascontiguousarray(np.concatenate([f[0] for f in families]) if len(families) > 1
+                                         else families[0][0]),
+                    np.ascontiguousarray(np.concatenate([f[1] for f in families]) if len(families) > 1
+                                         else families[0][1]),
+                    np.concatenate([np.full(len(f[0]), f[2]) for f in families]))
+        if n_p == 1:
+            return (np.ascontiguousarray(np.stack([law.table for law in laws])),
+                    np.ascontiguousarray(np.stack([law.kink for law in laws])), np.array([law.r0_m for law in laws]))
+        rep = lambda law, a, b: a if law.p_tables is not None else np.repeat(b[None], n_p, axis=0)  # noqa: E731
+        return (np.ascontiguousarray(np.concatenate([rep(law, law.p_tables, law.table) for law in laws])),
+                np.ascontiguousarray(np.concatenate([rep(law, law.p_kinks, law.kink) for law in laws])),
+                np.concatenate([law.p_r0_m if law.p_tables is not None else np.full(n_p, law.r0_m) for law in laws]))
 
     # -- the background temperature field ---------------------------------
     @property

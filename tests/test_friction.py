@@ -160,6 +160,42 @@ def test_the_branches_at_many_temperatures_are_each_ones_bit_for_bit(compound):
                 b.at_each([lo, bad])
 
 
+def test_a_branches_file_is_parsed_once_and_read_afresh_when_edited(tmp_path):
+    """`load_branches` shares one read-only Branches per text; the same path with an edited text
+    (the same size, at once) gives the new table."""
+    p = tmp_path / "b.csv"
+    p.write_text("T_C,v_mps,mu_cold,mu_hot\n80,0.001,1.0,0.9\n80,1.0,1.2,0.8\n")
+    a, b = load_branches(p), load_branches(p)
+    assert a is b and not a.mu_cold.flags.writeable
+    with pytest.raises(ValueError):
+        a.mu_cold[0, 0] = 2.0
+    p.write_text("T_C,v_mps,mu_cold,mu_hot\n80,0.001,1.0,0.9\n80,1.0,1.3,0.8\n")
+    assert load_branches(p).mu_cold[0, 1] == 1.3 and a.mu_cold[0, 1] == 1.2
+
+
+def test_a_tires_copies_share_the_friction_stacks_it_builds_and_a_fresh_tire_builds_the_same():
+    """A car's four tires are copies of one: the first to enable a T0 field builds its stacks and
+    the others take them (the same arrays); a tire built anew gets equal ones; another grid or
+    other laws build their own, and at most four sets are kept."""
+    from mjtire.tire import Tire
+
+    params = TireParams(friction=FrictionParams(compound="passenger_wide"))
+    template = Tire(params)
+    a, b = template.copy(), template.copy()
+    grid = np.arange(60.0, 101.0, 1.0)
+    a.enable_temperature_field(grid)
+    b.enable_temperature_field(grid)
+    assert b._tables is a._tables and b._kinks is a._kinks and template._T_grid is None
+    fresh = Tire(params)
+    fresh.enable_temperature_field(grid)
+    assert fresh._tables is not a._tables and np.array_equal(fresh._tables, a._tables)
+    b.enable_temperature_field(grid[:-10])
+    assert b._tables.shape[0] == len(grid) - 10 and a._tables.shape[0] == len(grid)
+    for scale in (0.9, 0.8, 0.7, 0.6):
+        b.set_surfaces([b.friction, b.friction.scaled(scale)])
+    assert len(b._stacks) <= 4 and b._tables.shape[0] == 2 * (len(grid) - 10)
+
+
 def test_single_temperature_file_is_shifted_with_wlf(tmp_path):
     x = np.linspace(-8, 1.7, 50)
     cold = 1.0 + 0.1 * x

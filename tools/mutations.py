@@ -213,6 +213,9 @@ MUTATIONS: list[Mutation] = [
     _m("the tire's load left out of the quarter car's static balance", "mjtire/vehicle.py",
        [("        force = np.array([0.0, 0.0, el.normal_load_N(d)])", "        force = np.zeros(3)")],
        ["test_vehicle.py::test_the_quarter_car_starts_in_static_equilibrium_on_its_tire"]),
+    _m("a tire's friction stacks looked up without the T0 grid", "mjtire/tire.py",
+       [("None if self._T_grid is None else self._T_grid.tobytes())", "None)")],
+       ["test_friction.py::test_a_tires_copies_share_the_friction_stacks_it_builds_and_a_fresh_tire_builds_the_same"]),
     # -- turn slip and road surfaces ------------------------------------------------
     _m("turn slip shears the footprint instead of turning it", KERNELS,
        [("v_slip_y + omega_n * x_col", "v_slip_y - omega_n * x_col")],
