@@ -581,7 +581,8 @@ class Car:
                 self.tires.set_brake(500.0)
                 while d.time < 0.3 - 1e-9:
                     mujoco.mj_step(m, d)
-            d.time, d.qvel[:] = 0.0, 0.0
+            d.time = 0.0
+            d.qvel[:] = 0.0
             static_on_tires(m, d, elements)
         d.qfrc_applied[:] = 0.0
         mujoco.mj_forward(m, d)
