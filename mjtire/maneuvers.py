@@ -584,7 +584,6 @@ class Car:
             d.time = 0.0
             d.qvel[:] = 0.0
             static_on_tires(m, d, elements)
-        d.qfrc_applied[:] = 0.0
         mujoco.mj_forward(m, d)
         self.static_loads_N = {w: float(self.tires[w].normal_load_N(d)) for w in WHEELS}
         # target_slip = "auto": each wheel's s* at its static load (one sweep per distinct tire and

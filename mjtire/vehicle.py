@@ -335,36 +335,40 @@ def static_on_tires(m: mujoco.MjModel, d: mujoco.MjData, elements, max_iter: int
     """Newton on the weight-carrying DOFs (`weight_dofs`), from d's positions, velocities
     zero and the other DOFs held, until their net force (`_net_force`) is below 1e-9 of the
     model's weight; True when found (d holds it), else False with d's positions as they
-    were.  The Jacobian is taken by differences of `weight_dofs`' steps downwards (the
-    radial springs and the model's springs are linear in them; a wheel that just touches
-    the road, as a model's reference pose may have it, then feels its spring)."""
+    were; qfrc_applied is left zero either way (call mj_forward before using d).  The
+    Jacobian is taken by differences of `weight_dofs`' steps downwards (the radial springs
+    and the model's springs are linear in them; a wheel that just touches the road, as a
+    model's reference pose may have it, then feels its spring)."""
     dofs, steps = weight_dofs(m)
     if not dofs:
         return False
     q0 = d.qpos.copy()
     tol = 1e-9 * max(float(np.sum(m.body_mass)) * float(np.linalg.norm(m.opt.gravity)), 1.0)
     q, v, n = q0.copy(), np.zeros(m.nv), len(dofs)
-    for _ in range(max_iter):
-        d.qpos[:] = q
-        f = _net_force(m, d, elements, dofs)
-        if not np.all(np.isfinite(f)):
-            break
-        if np.max(np.abs(f)) <= tol:
-            return True
-        J = np.empty((n, n))
-        for j in range(n):
+    try:
+        for _ in range(max_iter):
             d.qpos[:] = q
+            f = _net_force(m, d, elements, dofs)
+            if not np.all(np.isfinite(f)):
+                break
+            if np.max(np.abs(f)) <= tol:
+                return True
+            J = np.empty((n, n))
+            for j in range(n):
+                d.qpos[:] = q
+                v[:] = 0.0
+                v[dofs[j]] = steps[j]
+                mujoco.mj_integratePos(m, d.qpos, v, 1.0)
+                J[:, j] = (_net_force(m, d, elements, dofs) - f) / steps[j]
+            if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-12 * max(np.max(np.abs(J)), 1e-300) ** n:
+                break  # no stiffness against the load: airborne, or a slide without a spring
             v[:] = 0.0
-            v[dofs[j]] = steps[j]
-            mujoco.mj_integratePos(m, d.qpos, v, 1.0)
-            J[:, j] = (_net_force(m, d, elements, dofs) - f) / steps[j]
-        if not np.all(np.isfinite(J)) or abs(np.linalg.det(J)) < 1e-12 * max(np.max(np.abs(J)), 1e-300) ** n:
-            break  # no stiffness against the load: airborne, or a slide without a spring
-        v[:] = 0.0
-        v[dofs] = -np.linalg.solve(J, f)
-        mujoco.mj_integratePos(m, q, v, 1.0)
-    d.qpos[:] = q0
-    return False
+            v[dofs] = -np.linalg.solve(J, f)
+            mujoco.mj_integratePos(m, q, v, 1.0)
+        d.qpos[:] = q0
+        return False
+    finally:
+        d.qfrc_applied[:] = 0
 
 
 def _settle_by_stepping(m, d, element, zd, max_time_s) -> None:
