@@ -288,13 +288,13 @@ def weight_dofs(m: mujoco.MjModel) -> tuple[list[int], np.ndarray]:
     the reference pose, where the free joint's local axes are the world's)."""
     dofs, steps = [], []
     for j in range(m.njnt):
-        a, adr = m.jnt_axis[j], int(m.jnt_dofadr[j])
-        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_SLIDE and abs(a[2]) > 0.999:
-            dofs.append(adr)
-            steps.append(-1e-6 * float(np.sign(a[2])))
-        elif m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+        if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+            adr = int(m.jnt_dofadr[j])
             dofs += [adr + 2, adr + 3, adr + 4]
             steps += [-1e-6, 1e-6, 1e-6]
+    for i in _slide_dofs(m, 2):
+        dofs.append(i)
+        steps.append(-1e-6 * float(np.sign(m.jnt_axis[m.dof_jntid[i]][2])))
     return dofs, np.array(steps)
 
 

@@ -141,23 +141,23 @@ def test_a_tires_temperature_field_holds_the_families_laws(scale):
     assert FrictionLaw.from_params(FrictionParams(compound="passenger_p")).tables_at_temperatures(grid) is None
 
 
-@pytest.mark.parametrize("compound", ["passenger_wide", "passenger", "passenger_p"])
+@pytest.mark.parametrize("compound", ["passenger_wide", "passenger"])
 def test_the_branches_at_many_temperatures_are_each_ones_bit_for_bit(compound):
-    """`Branches.at_each` (a T0 field's tables at once) equals `at` one temperature at a time,
-    ends of the range included, for a table over temperature, a WLF-shifted one and one over
-    pressure; a temperature outside the table's range gets `at`'s error."""
+    """`Branches.at_each` (a T0 field's tables blended at once) equals `at` one temperature at
+    a time, ends of the range included, for tables over 47 and over 5 temperatures; a
+    temperature outside the table's range gets `at`'s error."""
     from mjtire.friction import compound_path
 
     b = load_branches(compound_path(compound))
-    lo, hi = (float(b.temperatures_C[0]), float(b.temperatures_C[-1])) if len(b.temperatures_C) > 1 else (40.0, 120.0)
+    assert len(b.temperatures_C) > 1 and b.pressures_Pa is None  # the blended path, not `at` per element
+    lo, hi = float(b.temperatures_C[0]), float(b.temperatures_C[-1])
     T = [lo, hi, 0.5 * (lo + hi), lo + 0.123, hi - 1e-9]
     one = [b.at(t) for t in T]
     cold, hot = b.at_each(T)
     assert np.array_equal(cold, np.array([c for c, _ in one])) and np.array_equal(hot, np.array([h for _, h in one]))
-    if len(b.temperatures_C) > 1:
-        for bad in (hi + 1.0, float("nan")):
-            with pytest.raises(ParameterError, match="outside the friction branches' range"):
-                b.at_each([lo, bad])
+    for bad in (hi + 1.0, float("nan")):
+        with pytest.raises(ParameterError, match="outside the friction branches' range"):
+            b.at_each([lo, bad])
 
 
 def test_a_branches_file_is_parsed_once_and_read_afresh_when_edited(tmp_path):
