@@ -153,7 +153,7 @@ class Tire:
 
     # Arrays that evolve (state) and the kernel's scratch space.
     _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
-              "_surface", "_road_ids", "_T_bin")
+              "_mirror_due", "_surface", "_road_ids", "_T_bin")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_s_sch", "_out")
 
     def __init__(self, params: TireParams | None = None):
@@ -196,6 +196,7 @@ class Tire:
         self._contact = np.zeros((nt, nc), np.int8)
         self._load = np.zeros((nt, nc))
         self._stress = np.zeros((2, nt, nc))
+        self._mirror_due = np.zeros(K.MIRROR_DUE_SIZE, np.int64)  # see `_complete_mirrors`
         # Scratch arrays for the kernel.
         self._f_tread = np.zeros((2, nx, ny))
         self._f_int = np.zeros((nx, ny))
@@ -254,8 +255,16 @@ class Tire:
         self.contact_columns = 0.0
         self.sliding_fraction = 0.0
 
+    def _complete_mirrors(self) -> None:
+        """Give the mirror rows their state: mirrored calls (`TireParams.mirror_rows`) leave
+        that copy due until the next call that integrates every row.  Whatever reads the
+        tread's arrays (not the body's, which every call completes) calls this first."""
+        K.copy_due_mirrors(self._mirror_due, self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1,
+                           self._last, self._contact, self._load, self._stress)
+
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
+        self._complete_mirrors()
         state = {k: getattr(self, k).copy() for k in self._STATE}
         state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder, lateral=self._lateral,
                      mirroring=self._mirroring,
@@ -511,7 +520,8 @@ class Tire:
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
                   self._f_tread, self._f_int, self._rhs, self._dv, self._work,
                   self._tu, self._tv, self._tu1, self._tv1, self._r, self._nu, self._nu1, self._last, self._contact,
-                  self._load, self._stress, self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
+                  self._load, self._stress, self._mirror_due,
+                  self._s_ub, self._s_vb, self._s_u, self._s_g, self._s_f, self._s_sch,
                   tl.mass, tl.k, tl.c, tl.beta, tl.sub, tl.fac_c, tl.fac_inv, tl.green,
                   self._att_i0, self._att_w, self._tread_rows, fp.row_y_m,
                   fp.alpha, fp.centre, fp.cover, fp.profile)
@@ -578,6 +588,7 @@ class Tire:
     def tread_snapshot(self) -> dict[str, np.ndarray]:
         """Columns in contact: positions x, y (m), friction stress (Pa, force on the
         tread), normal pressure (Pa), slid distance (m) and sliding speed (m/s)."""
+        self._complete_mirrors()
         mask = self._contact.astype(bool) & (self._last == self._step)
         jt, k = np.nonzero(mask)
         return {"x_m": self.column_x_m(k), "y_m": self.footprint.row_y_m[jt], "row": jt, "column": k,
@@ -606,6 +617,7 @@ class Tire:
         """One tread column: footprint x (m), the shear stress in its bottom layer
         (Pa; equals the friction stress while it grips, and shows its ringing
         after it leaves the footprint), slid distance (m), in contact."""
+        self._complete_mirrors()
         x = self.column_x_m(column)
         live = self._last[row, column] == self._step
         shear = [0.0, 0.0]

@@ -59,6 +59,7 @@ def test_the_mirrored_rows_follow_the_full_tire_to_round_off(base, slip):
     fx_a, fx_b = np.array([f.fx_N for f in a]), np.array([f.fx_N for f in b])
     assert np.max(np.abs(fx_a - fx_b)) < 1e-9 * np.max(np.abs(fx_b))
     assert np.max(np.abs(fx_b)) > 500.0 * slip / 0.15  # it brakes: a real comparison
+    mirrored._complete_mirrors()
     nt = mirrored._stress.shape[1]
     scale = np.max(np.abs(full._stress))
     assert np.max(np.abs(mirrored._stress - full._stress)) < 1e-9 * scale
@@ -102,6 +103,32 @@ def test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows(rows):
     assert abs(b[-1].fy_N) > 500.0
 
 
+def test_the_mirror_rows_copy_left_due_is_the_copy_after_every_call():
+    """Mirrored calls leave the mirror rows' copy due until a call that integrates every
+    row, or a reader, needs it; over many calls (a wheel turn and more, the window
+    wrapping round), the copy then made must give the same bits as one made after
+    every call."""
+    late, each = pair()[0], pair()[0]
+    straight = wheel_state(27.0, 0.08, 0.0, 2000.0, late.rolling_radius_m)
+    for tire in (late, each):
+        tire.synchronize(0.0, straight)
+    for _ in range(400):  # 0.4 s at 27 m/s: 5 turns of the wheel
+        late.advance(1e-3)
+        each.advance(1e-3)
+        each._complete_mirrors()
+    nt = late._stress.shape[1]
+    assert late._mirror_due[K.MIRROR_DUE] == 1 and each._mirror_due[K.MIRROR_DUE] == 0
+    assert not np.array_equal(late._stress[:, nt - 1], late._stress[:, 0])  # the copy is really left due
+    turning = wheel_state(27.0, 0.08, math.radians(2.0), 2000.0, late.rolling_radius_m)
+    a, b = run(late, turning, 40), run(each, turning, 40)
+    assert a == b
+    live = live_slots(each)  # the slices of dead columns are never read: a column re-entering starts afresh
+    for key in Tire._STATE:
+        x, y = getattr(late, key), getattr(each, key)
+        assert np.array_equal(x[..., live], y[..., live]) if key in ("_tu", "_tv", "_tu1", "_tv1") else \
+            np.array_equal(x, y), key
+
+
 def test_a_cars_round_off_yaw_and_camber_keep_the_mirror():
     """A car's straight stop has yaw rates of 1e-14 rad/s and cambers of 1e-15 rad
     (Tire.MIRROR_ROUND_OFF): mirrored, they are dropped, and the tire follows the
@@ -111,6 +138,7 @@ def test_a_cars_round_off_yaw_and_camber_keep_the_mirror():
                                 spin_radps=3e-14, camber_rad=-2e-15)
     a, b = run(mirrored, wheel, 150), run(full, wheel, 150)
     assert not mirrored._lateral
+    mirrored._complete_mirrors()
     nt = mirrored._stress.shape[1]
     assert np.array_equal(mirrored._stress[:, 0], mirrored._stress[:, nt - 1])  # mirrored
     for fa, fb in zip(a, b):

@@ -181,9 +181,12 @@ MUTATIONS: list[Mutation] = [
          "w_row = 1.0")],
        ["test_mirror_rows.py::test_the_mirrored_rows_follow_the_full_tire_to_round_off"]),
     _m("the mirror rows not given the computed rows' state", KERNELS,
-       [("copy_to_mirrors(kk_first, kk_last, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load,\n"
-         "                        stress)", "pass")],
+       [("        copy_to_mirrors(due[MIRROR_FROM], due[MIRROR_TO], due[MIRROR_WIN_LO], due[MIRROR_WIN_N], tu, tv, tu1, tv1, r,\n"
+         "                        nu_prev, nu_prev2, last, contact, load, stress)\n", "")],
        ["test_mirror_rows.py::test_a_mirrored_stretch_hands_a_valid_state_to_the_full_rows"]),
+    _m("the mirror rows' copy left due for the last call's columns only", KERNELS,
+       [("        kk_from, kk_to = min(kk_from, due[MIRROR_FROM]), max(kk_to, due[MIRROR_TO])\n", "        pass\n")],
+       ["test_mirror_rows.py::test_the_mirror_rows_copy_left_due_is_the_copy_after_every_call"]),
     _m("a mirrored body step's displacement not copied to its mirror rows", KERNELS,
        [("            mirror_body_rows(bu[d], j_end)\n", "")],
        ["test_mirror_rows.py::test_the_mirrored_rows_follow_the_full_tire_to_round_off"]),

@@ -623,12 +623,40 @@ def copy_to_mirrors(kk_from, kk_to, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, 
                         tv1[0, l, g] = tv1[0, l, f]
 
 
+# The mirror rows' copy a mirrored call leaves due: whether one is, the columns (kk, unwrapped)
+# whose own values it covers, and the last window's start and width (its live columns' slices).
+MIRROR_DUE, MIRROR_FROM, MIRROR_TO, MIRROR_WIN_LO, MIRROR_WIN_N = 0, 1, 2, 3, 4
+MIRROR_DUE_SIZE = 5
+
+
+@njit(inline="always")
+def mirror_rows_due(due, kk_from, kk_to, kk_lo, n_win):
+    """Leave the mirror rows' copy of a mirrored call due (`copy_to_mirrors`'s
+    arguments), joined to one already due: the copy costs a twentieth of the
+    call and is needed only when the mirror rows are next read."""
+    if due[MIRROR_DUE] != 0:
+        kk_from, kk_to = min(kk_from, due[MIRROR_FROM]), max(kk_to, due[MIRROR_TO])
+    due[MIRROR_DUE], due[MIRROR_FROM], due[MIRROR_TO] = 1, kk_from, kk_to
+    due[MIRROR_WIN_LO], due[MIRROR_WIN_N] = kk_lo, n_win
+
+
+@njit(_nrt=False)
+def copy_due_mirrors(due, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress):
+    """Give the mirror rows the computed rows' state if mirrored calls left that due."""
+    if due[MIRROR_DUE] != 0:
+        copy_to_mirrors(due[MIRROR_FROM], due[MIRROR_TO], due[MIRROR_WIN_LO], due[MIRROR_WIN_N], tu, tv, tu1, tv1, r,
+                        nu_prev, nu_prev2, last, contact, load, stress)
+        for i in range(MIRROR_DUE_SIZE):
+            due[i] = 0
+
+
 @njit(_nrt=False)
 def advance(n_body, body_substeps, dt,
             bu, bv, mass, k_row, c_row, k_link, c_link,
             P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_even,
             f_tread, f_int, rhs, dv, work,
-            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, s_ub, s_vb, s_u, s_g, s_f, s_sch,
+            tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress, mirror_due,
+            s_ub, s_vb, s_u, s_g, s_f, s_sch,
             t_mass, t_k, t_c, t_beta, t_sub, t_fac_c, t_fac_inv, green,
             att_i0, att_w, tread_rows, row_y,
             fp_alpha, fp_centre, fp_cover, fp_profile, length_scale,
@@ -659,7 +687,9 @@ def advance(n_body, body_substeps, dt,
     last (nt, Nc) the tread step at which a column was last integrated (a
     column not integrated in the previous step starts afresh at rest);
     contact (nt, Nc) 1 while in the footprint; load (nt, Nc) normal force;
-    stress (2, nt, Nc) friction stress on the road (Pa, force on the tread).
+    stress (2, nt, Nc) friction stress on the road (Pa, force on the tread);
+    mirror_due (MIRROR_DUE_SIZE,) int64: the mirror rows' copy that mirrored
+    calls leave due (`mirror_rows_due`, `copy_due_mirrors`).
     tables (n_surf * n_p, 2, n), r0s, kinks: the friction law of each road
     surface, at n_p pressures uniform in ln p from lnp0 (Pa) by dlnp (n_p = 1:
     independent of pressure); surface (nt, n_probes): the surface index under
@@ -677,13 +707,17 @@ def advance(n_body, body_substeps, dt,
     camber's load shift, each row on its mirror's surfaces) has a
     mirror-symmetric solution, and only the rows jt < (nt + 1) / 2 are
     integrated: each one's force also acts for its mirror, whose state is
-    copied from it at the end (out[OUT_MIRRORED] says whether it was).  Unmirrored,
+    copied from it when next needed: by a call that is not mirrored, at its
+    start, or by the tire's readers (`copy_due_mirrors`); out[OUT_MIRRORED]
+    says whether the call was mirrored.  Unmirrored,
     the two rows agree to round-off (1e-14 relative, at slips up to 0.15;
     a locked wheel's stick-slip amplifies it to 5e-4).
     """
     nx, ny = bu.shape[1], bu.shape[2]
     nt, nc = r.shape[0], r.shape[1]
     mirrored = mirror and nd == 1 and omega_n == 0.0 and load_grad == 0.0 and surface_mirrored(surface)
+    if not mirrored:
+        copy_due_mirrors(mirror_due, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load, stress)
     n_rows = (nt + 1) // 2 if mirrored else nt
     # The body's load is then even across its width: its even modes carry it (layout._modes).
     n_modes = n_even[0] if mirrored and n_even[0] > 0 else ny
@@ -834,8 +868,7 @@ def advance(n_body, body_substeps, dt,
         if roll > circ or roll < 0.0:
             roll -= circ * math.floor(roll / circ)  # whole turns, however fast the spin
     if mirrored:
-        copy_to_mirrors(kk_first, kk_last, kk_lo, n_win, tu, tv, tu1, tv1, r, nu_prev, nu_prev2, last, contact, load,
-                        stress)
+        mirror_rows_due(mirror_due, kk_first, kk_last, kk_lo, n_win)
     if swapped:
         # An odd number of steps: the caller's arrays hold the pairs the other way round.
         swap_window(kk_lo, n_win, nd, tu, tu1, tv, tv1, nt, nc)
