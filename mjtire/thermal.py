@@ -298,12 +298,17 @@ class ThermalRing:
         """Sub-steps for stability (half the explicit limit) and for the footprint to move at
         most half a cell each."""
         p = self.params
+        return self._sub_steps(dt, omega_radps, p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(contact_time_s))
+
+    def _sub_steps(self, dt: float, omega_radps: float, h_air: float, h_road: float) -> int:
+        """`sub_steps` with the air's and the road's film conductances (W/m^2/K) given."""
+        p = self.params
         a = self.cell_area_m2
-        h_max = max(p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(contact_time_s))
+        h_max = max(h_air, h_road)
         rate = max((h_max * a + self.g_surface_bulk_WpK) / self.cap_surface_JpK,
                    (self.g_surface_bulk_WpK + self.g_bulk_carcass_WpK) / self.cap_bulk_JpK)
         n_cells_total = self.n_rows * p.n_cells
-        rate_c = (n_cells_total * self.g_bulk_carcass_WpK + p.air_film_Wpm2K(speed_mps) * p.sidewall_area_m2
+        rate_c = (n_cells_total * self.g_bulk_carcass_WpK + h_air * p.sidewall_area_m2
                   + p.inner_film_Wpm2K * p.inner_area_m2) / p.carcass_heat_capacity_JpK
         rate = max(rate, rate_c)
         if p.gas:
@@ -327,11 +332,12 @@ class ThermalRing:
         t_c = length / abs(speed_mps) if abs(speed_mps) > 1e-9 else p.max_contact_time_s
         q = np.asarray(friction_power_W, dtype=float) * p.rubber_share
         self.ledger[LED_FRICTION_ROAD] += dt * float(np.sum(friction_power_W)) * (1.0 - p.rubber_share)
-        n_sub = self.sub_steps(dt, omega_radps, speed_mps, t_c)
-        g_c_air = p.air_film_Wpm2K(speed_mps) * p.sidewall_area_m2
+        h_air, h_road = p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(t_c)
+        n_sub = self._sub_steps(dt, omega_radps, h_air, h_road)
+        g_c_air = h_air * p.sidewall_area_m2
         ring_step(self.surface_C, self.bulk_C, self._lump, dt, n_sub, self.psi_rad, omega_radps * dt, lo, hi, q,
                   float(damping_power_W), self.cap_surface_JpK, self.cap_bulk_JpK, self.g_surface_bulk_WpK,
-                  self.g_bulk_carcass_WpK, self.cell_area_m2, p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(t_c),
+                  self.g_bulk_carcass_WpK, self.cell_area_m2, h_air, h_road,
                   self.air_C, self.road_C, p.carcass_heat_capacity_JpK, g_c_air, p.inner_film_Wpm2K * p.inner_area_m2,
                   p.gas_heat_capacity_JpK, p.inner_film_Wpm2K * p.rim_area_m2, p.gas, self.ledger)
         self.psi_rad = (self.psi_rad + omega_radps * dt) % (2.0 * math.pi)
@@ -374,6 +380,7 @@ class TireHeat:
         self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
         self.coupled = False
         self.temperature_range_C: tuple[float, float] | None = None
+        self._bins = None  # `_bins_for`
 
     def couple(self, tire, step_C: float = 1.0) -> None:
         """Make each tread column's friction law follow the surface temperature of its ring
@@ -399,10 +406,9 @@ class TireHeat:
         temperature outside the branches' range (ThermalRangeError names it)."""
         r = self.ring
         lo, hi = self.temperature_range_C
-        grid, x = tire.temperature_grid_C, tire.surface_probe_x_m()
-        bins = np.empty((r.surface_C.shape[0], len(x)), np.int64)
-        worst = probe_bins(r.surface_C, r.psi_rad, x, r.radius_m, lo, hi, float(grid[0]), float(grid[1] - grid[0]),
-                           len(grid), bins)
+        x = tire.surface_probe_x_m()
+        grid0, dgrid, n_grid, bins = self._bins_for(tire)
+        worst = probe_bins(r.surface_C, r.psi_rad, x, r.radius_m, lo, hi, grid0, dgrid, n_grid, bins)
         if worst >= 0:
             i, k = divmod(worst, len(x))
             T = r.surface_at(i, x[k:k + 1])[0]
@@ -411,7 +417,16 @@ class TireHeat:
                                     f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
                                     f"extrapolate the compound); use a warmer start, air or road, or a compound "
                                     f"tabulated over a wider range")
-        tire.set_temperature_bins(bins)
+        tire._take_temperature_bins(bins)  # probe_bins kept them on the grid
+
+    def _bins_for(self, tire) -> tuple[float, float, int, np.ndarray]:
+        """(first node, spacing, nodes) of the tire's T0 grid and an array for its bins,
+        kept while the tire's grid is the same object."""
+        grid = tire._T_grid
+        if self._bins is None or self._bins[0] is not grid:
+            shape = (self.ring.surface_C.shape[0], tire.N_SURFACE_PROBES)
+            self._bins = (grid, float(grid[0]), float(grid[1] - grid[0]), len(grid), np.empty(shape, np.int64))
+        return self._bins[1:]
 
     @classmethod
     def for_tire(cls, tire, params: ThermalParams | None = None, initial_C: float | None = None,

@@ -391,6 +391,10 @@ class Tire:
         bins = np.asarray(bins)
         if bins.shape != self._T_bin.shape or bins.min() < 0 or bins.max() >= len(self._T_grid):
             raise ValueError(f"temperature bins must have shape {self._T_bin.shape} and lie in 0..{len(self._T_grid) - 1}")
+        self._take_temperature_bins(bins)
+
+    def _take_temperature_bins(self, bins: np.ndarray) -> None:
+        """`set_temperature_bins` for bins the caller made valid (the heat's, every 10 ms)."""
         self._T_bin[...] = bins
         np.add(self._road_ids * len(self._T_grid), self._T_bin, out=self._surface)
 
@@ -402,7 +406,11 @@ class Tire:
         L = fp.length_scale_m(max(load, 0.0))
         # In Python floats: the same operations as numpy's on the (few) rows, at a third of the cost.
         half = max(abs(c) * L + a * L for c, a in zip(fp.centre.tolist(), fp.alpha.tolist())) + 2.0 * self.tread.pitch_m
-        return np.linspace(-half, half, self.N_SURFACE_PROBES)
+        # np.linspace(-half, half, N)'s own operations, at a quarter of its cost (the heat asks every 10 ms).
+        x = _PROBE_INDEX * ((half - (-half)) / (self.N_SURFACE_PROBES - 1))
+        x += -half
+        x[-1] = half
+        return x
 
     def set_road_surface(self, ids) -> None:
         """Which surface (index into the `set_surfaces` list) lies under each probe
@@ -648,6 +656,10 @@ class Tire:
             pad = np.pad(u, ((0, 0), (1, 1)))
             e += 0.5 * float(np.sum(b.k_link[d][None, :] * np.diff(pad, axis=1) ** 2))
         return e
+
+
+_PROBE_INDEX = np.arange(Tire.N_SURFACE_PROBES, dtype=float)  # surface_probe_x_m's
+_PROBE_INDEX.setflags(write=False)
 
 
 def _check_temperature_grid(laws, grid: np.ndarray) -> None:
