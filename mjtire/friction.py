@@ -40,9 +40,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-from scipy.interpolate import PchipInterpolator
 
 from ._jit import njit
+from ._pchip import pchip
 from .io import read_text_file, write_text_atomic
 from .params import FrictionParams, ParameterError
 
@@ -410,8 +410,7 @@ def _on_grid(log10_v: np.ndarray, cold: np.ndarray, hot: np.ndarray) -> np.ndarr
     so the implicit friction solve converges in two or three steps."""
     x = np.clip(_GRID, log10_v[0], log10_v[-1])
     # C order for the kernels: PCHIP's (n_T, n) results come in Fortran order, and a stack keeps it.
-    return np.ascontiguousarray(np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x),
-                                          PchipInterpolator(log10_v, hot, axis=-1)(x)], axis=-2))
+    return np.ascontiguousarray(np.stack([pchip(log10_v, cold, x), pchip(log10_v, hot, x)], axis=-2))
 
 
 @dataclass(frozen=True)
@@ -492,9 +491,9 @@ class FrictionLaw:
         n_p = PRESSURE_REFINE * (len(pressures) - 1) + 1
         lnp_grid = np.linspace(lnp[0], lnp[-1], n_p)
         by_file = _on_grid(branches.log10_v, cold, hot)
-        p_tables = np.ascontiguousarray(PchipInterpolator(lnp, by_file, axis=0)(lnp_grid))
+        p_tables = np.ascontiguousarray(pchip(lnp, by_file, lnp_grid, axis=0))
         D_file = np.full(len(pressures), D) if (p.D_m is not None or branches.D_at_p_m is None) else branches.D_at_p_m
-        D_grid = PchipInterpolator(lnp, np.asarray(D_file, float))(lnp_grid)
+        D_grid = pchip(lnp, np.asarray(D_file, float), lnp_grid)
         p_r0 = p.r0_over_D * D_grid
         p_ref = float(np.exp(0.5 * (lnp[0] + lnp[-1]))) if pressure_Pa is None else float(pressure_Pa)
         ia, wp = pressure_node(math.log(p_ref), lnp_grid[0], lnp_grid[1] - lnp_grid[0], n_p)

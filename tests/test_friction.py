@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from mjtire.friction import SLIDING_TOL, Branches, FrictionLaw, load_branches, placeholder_branches, sliding_speed
+from mjtire._pchip import pchip
+from mjtire.friction import SLIDING_TOL, Branches, FrictionLaw, compound_path, load_branches, placeholder_branches, sliding_speed
 from mjtire.params import FrictionParams, ParameterError, TireParams
 
 
@@ -260,3 +261,42 @@ def test_the_default_compound_is_the_theory_one():
     # D = 7.77 mm from the theory run (docs/theory.md): a band around that value,
     # copied from the run; MODEL.md's typical range is 1-10 mm.
     assert 0.005 < law.D_m < 0.01
+
+
+def _pchip_cases():
+    """Nodes and values where PCHIP's branches all show: monotone runs, extrema, flat
+    pieces (exact zero slopes), two nodes, several rows along either axis."""
+    rng = np.random.default_rng(7)
+    for trial in range(400):
+        x = np.unique(rng.uniform(-5.0, 3.0, int(rng.integers(2, 30))))
+        if len(x) < 2:
+            continue
+        shape, axis = [((len(x),), 0), ((3, len(x)), -1), ((len(x), 4), 0)][trial % 3]
+        y = rng.normal(size=shape)
+        if trial % 4 == 0:
+            y = np.cumsum(np.abs(y), axis=axis)
+        if trial % 5 == 0:
+            y = np.round(y, 1)
+        yield x, y, axis
+    for name in ("passenger", "passenger_wide", "passenger_p"):
+        b = load_branches(compound_path(name))
+        yield b.log10_v, b.mu_cold, -1
+        yield b.log10_v, b.mu_hot, -1
+
+
+def test_the_tables_pchip_is_scipys_bit_for_bit():
+    """The tables are resampled by mjtire's numpy PCHIP (scipy.interpolate's import
+    cost a third of a second of every run): it must be scipy's PchipInterpolator to
+    the bit, inside the nodes, on them and beyond them (the end pieces)."""
+    from scipy.interpolate import PchipInterpolator
+
+    n = 0
+    for x, y, axis in _pchip_cases():
+        x_new = np.concatenate([np.linspace(x[0] - 0.5, x[-1] + 0.5, 41), x])
+        want = PchipInterpolator(x, y, axis=axis)(x_new)
+        got = pchip(x, y, x_new, axis)
+        assert got.shape == want.shape and np.array_equal(got, want), (x, y, axis)
+        n += 1
+    assert n > 300
+    with pytest.raises(ValueError, match="increase strictly"):
+        pchip([0.0, 1.0, 1.0], [0.0, 1.0, 2.0], [0.5])
