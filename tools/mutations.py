@@ -77,10 +77,8 @@ MUTATIONS: list[Mutation] = [
        [("math.exp(-ri / law.r0_m)", "math.exp(ri / law.r0_m)")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot"]),
     _m("cold and hot tables swapped", FRICTION,
-       [("np.stack([PchipInterpolator(log10_v, cold, axis=-1)(x),\n"
-         "                                          PchipInterpolator(log10_v, hot, axis=-1)(x)]",
-         "np.stack([PchipInterpolator(log10_v, hot, axis=-1)(x),\n"
-         "                                          PchipInterpolator(log10_v, cold, axis=-1)(x)]")],
+       [("np.stack([pchip(log10_v, cold, x), pchip(log10_v, hot, x)]",
+         "np.stack([pchip(log10_v, hot, x), pchip(log10_v, cold, x)]")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot",
         "test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"]),
     _m("temperature lookup weights reversed", FRICTION,
@@ -237,4 +235,7 @@ MUTATIONS: list[Mutation] = [
     _m("the surface out of the footprint cut off from its bulk", THERMAL,
        [("ts[i, j] = s + h * (-q_air - q_sb) / cap_s", "ts[i, j] = s + h * (-q_air) / cap_s")],
        ["test_thermal.py::test_energy_ledger_balances_while_rolling_braking_and_cooling"]),
+    _m("PCHIP's end slopes not kept from overshooting", "mjtire/_pchip.py",
+       [("    d[mmm] = 3.0 * m0[mmm]\n", "")],
+       ["test_friction.py::test_the_tables_pchip_is_scipys_bit_for_bit"]),
 ]
