@@ -23,6 +23,12 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   --repeats each): the throughput gained, and whether each concurrent run's
   rows equal a lone run's bit for bit.  The kernels release the GIL; the
   element's and the loop's Python hold it.
+- breakdown: one more run of the scenario with timers around the parts of
+  its steps (`bench/_timers.py`: the kernel, the element's glue and within
+  it its kinematics and the kernel's arguments and output, MuJoCo's step,
+  the brake, the quarter car's Python and within it the heat, the loop), in
+  us per step as they cost inside a run (Python costs there about twice what
+  it costs timed alone); the timers add a few tenths of a us per call.
 """
 
 from __future__ import annotations
@@ -183,6 +189,12 @@ def main(argv=None) -> int:
 
     two = _two_at_once(data, path.parent, cores, args.repeats)
 
+    from _timers import PARTS, WITHIN, step_breakdown
+
+    from mjtire import vehicle
+
+    parts = step_breakdown(lambda: run_vehicle(data, path.parent), vehicle.QuarterCar, vehicle)
+
     figures = {
         "scenario": str(path),
         "sim_time_s": s["sim_time_s"],
@@ -206,15 +218,19 @@ def main(argv=None) -> int:
         "element_overhead_us": (tire_s - empty_s - kernel_s) * 1e6,
         "steps": args.steps,
         "two_at_once": two,
+        "breakdown": parts,
         "machine": {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(), "cores_used": 1},
     }
     for k, v in figures.items():
-        if k not in ("machine", "two_at_once"):
+        if k not in ("machine", "two_at_once", "breakdown"):
             shown = " ".join(f"{w:.4g}" for w in v) if isinstance(v, list) else (f"{v:.6g}" if isinstance(v, float) else v)
             print(f"{k:28s} {shown}")
     print(f"two at once in two threads on {two['cores']} core(s): {two['throughput']:.2f} x the runs per wall "
           f"second of one at a time (rows bit-identical to a lone run: {two['bit_identical']})")
+    print(f"per {1e3 * s['timestep_s']:g} ms step in a run, us: " + ", ".join(
+        f"{k} {parts['us_per_step'][k]:.1f}" for k in PARTS) + "; within them: " + ", ".join(
+        f"{k} {parts['within_us_per_step'][k]:.1f}" for k in WITHIN))
     write_json_atomic(args.out, figures)
     print(f"wrote {args.out}")
     return 0

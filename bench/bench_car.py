@@ -20,8 +20,9 @@ with timers around the parts of a step (a few us of overhead per call):
 the tire kernels (the wall time of the section that runs them), the
 element's glue (kinematics, road, synchronize, the kernel's arguments and
 output, wrench), the rest of the passive callback, the brakes' actuator
-callback, MuJoCo's own step, and the car's Python (drivers, ABS, stop test,
-logging), in microseconds per 2 ms step and as shares of the step.
+callback, MuJoCo's own step, and the car's Python (`plant_python`: drivers,
+ABS, stop test, logging), in microseconds per 2 ms step and as shares of
+the step (`bench/_timers.py`).
 
 First it measures how much faster a GIL-free compute loop runs on the
 threads than on one (best of alternated repeats, 3 s): the most that the
@@ -34,29 +35,24 @@ for information: the tests never assert them.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import functools
 import os
 import platform
 import sys
 import tempfile
 import time
-import types
-from collections import defaultdict
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-import mujoco  # noqa: E402
+from _timers import PARTS, step_breakdown  # noqa: E402
 
-from mjtire import brakes, maneuvers, mujoco_element, vehicle  # noqa: E402
+from mjtire import maneuvers  # noqa: E402
 from mjtire.io import write_json_atomic  # noqa: E402
 from mjtire.scenario import apply_overrides, load_toml  # noqa: E402
 from mjtire.vehicle import run_vehicle  # noqa: E402
 
 SCENARIOS = ("car_abs_100kmh", "car_sine_dwell")
-PARTS = ("kernels", "element_glue", "callback_rest", "brakes", "mujoco", "car_python", "loop_rest")
 
 
 def scenario(name: str, seconds: float, threads: int, overrides) -> tuple[dict, Path]:
@@ -76,85 +72,10 @@ def timed_run(name: str, seconds: float, threads: int, overrides) -> dict:
             "load_1min": os.getloadavg()[0]}
 
 
-@contextlib.contextmanager
-def instrumented():
-    """Timers around the parts of a step (module docstring); yields the totals (s) and call counts."""
-    total, calls = defaultdict(float), defaultdict(int)
-    saved = []
-    clock = time.perf_counter
-
-    section = [False]  # inside the threaded kernel section: its calls are timed as a whole
-
-    def wrap(owner, attr, key, start=False, outside_section=False, marks_section=False):
-        fn = getattr(owner, attr)
-        saved.append((owner, attr, fn))
-
-        @functools.wraps(fn)
-        def timed(*a, **k):
-            if outside_section and section[0]:
-                return fn(*a, **k)
-            if start:  # the loop: count from here (not the static loads' steps before it)
-                total.clear()
-                calls.clear()
-            section[0] = section[0] or marks_section
-            t0 = clock()
-            try:
-                return fn(*a, **k)
-            finally:
-                total[key] += clock() - t0
-                calls[key] += 1
-                if marks_section:
-                    section[0] = False
-        setattr(owner, attr, timed)
-
-    # The kernels: the serial call (through a copy of the kernels module that the element sees)
-    # and the threaded section.
-    kernels = types.ModuleType("kernels_timed")
-    kernels.__dict__.update(mujoco_element.K.__dict__)
-    saved.append((mujoco_element, "K", mujoco_element.K))
-    mujoco_element.K = kernels
-    wrap(kernels, "advance", "kernels", outside_section=True)
-    wrap(mujoco_element, "run_calls", "kernels", marks_section=True)
-    wrap(mujoco_element.TireElement, "_begin", "element_glue")
-    wrap(mujoco_element.TireElement, "_finish", "element_glue")
-    wrap(mujoco_element._PASSIVE, "dispatch", "passive_callback")
-    wrap(brakes.Brake, "evaluate", "brakes")
-    for attr in ("control", "after_step", "speed_mps", "row"):
-        wrap(maneuvers.Car, attr, "car_python")
-    wrap(maneuvers, "run_loop", "loop", start=True)
-    mj = types.ModuleType("mujoco_timed")
-    mj.__dict__.update(mujoco.__dict__)
-    saved.append((vehicle, "mujoco", vehicle.mujoco))
-    vehicle.mujoco = mj
-    wrap(mj, "mj_step", "mj_step")
-    try:
-        yield total, calls
-    finally:
-        for owner, attr, fn in reversed(saved):
-            setattr(owner, attr, fn)
-
-
 def breakdown(name: str, seconds: float, threads: int, overrides) -> dict:
     data, path = scenario(name, seconds, threads, overrides)
-    with instrumented() as (total, calls):
-        run_vehicle(data, path.parent)
-    n = calls["mj_step"]
-    # The kernels run inside the passive callback, the element's glue too; the brakes inside mj_step.
-    kernel_calls = calls["kernels"]
-    parts = {
-        "kernels": total["kernels"],
-        "element_glue": total["element_glue"],
-        "callback_rest": total["passive_callback"] - total["kernels"] - total["element_glue"],
-        "brakes": total["brakes"],
-        "mujoco": total["mj_step"] - total["passive_callback"] - total["brakes"],
-        "car_python": total["car_python"],
-        "loop_rest": total["loop"] - total["mj_step"] - total["car_python"],
-    }
-    step_us = {k: 1e6 * v / n for k, v in parts.items()}
-    whole = sum(parts.values())
-    return {"scenario": name, "threads": threads, "steps": n, "kernel_calls": kernel_calls,
-            "us_per_step": step_us, "share": {k: v / whole for k, v in parts.items()},
-            "loop_wall_s": total["loop"], "load_1min": os.getloadavg()[0]}
+    b = step_breakdown(lambda: run_vehicle(data, path.parent), maneuvers.Car, maneuvers)
+    return {"scenario": name, "threads": threads, **b}
 
 
 def free_cores(threads: int, seconds: float = 3.0) -> float:
