@@ -16,7 +16,7 @@ numba's cache, the static loads' equilibrium solve, the ABS target sweeps of
 bits; only the time differs.
 
 Then (unless --no-breakdown) one more run per scenario and thread count
-with timers around the parts of a step (a few us of overhead per call):
+with timers around the parts of a step (a few tenths of a us per call):
 the tire kernels (the wall time of the section that runs them), the
 element's glue (kinematics, road, synchronize, the kernel's arguments and
 output, wrench), the rest of the passive callback, the brakes' actuator
