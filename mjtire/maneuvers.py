@@ -118,7 +118,7 @@ from .vehicle import (
     make_controller,
     run_loop,
     scenario_surfaces,
-    static_on_tires,
+    static_or_after,
 )
 
 WHEELS = ("fl", "fr", "rl", "rr")
@@ -570,21 +570,19 @@ class Car:
         if key >= 0:
             mujoco.mj_resetDataKeyframe(m, d, key)
         # Static loads: the car at rest in the static equilibrium of its weight on the tires' radial
-        # springs (`static_on_tires`: its height, roll, pitch and suspension); where that is not
+        # springs (`static_or_after`: its height, roll, pitch and suspension); where that is not
         # found from the keyframe (a wheel in the air, say), after 0.3 s at rest on the brakes.
         # Then the clock goes back to -pre_roll_s and the tires and brakes start afresh.
         mujoco.mj_forward(m, d)
-        d.qvel[:] = 0.0
-        elements = [self.tires[w] for w in WHEELS]
-        if not static_on_tires(m, d, elements):
+
+        def on_the_brakes():
             with self.tires.installed():
                 self.tires.set_brake(500.0)
                 while d.time < 0.3 - 1e-9:
                     mujoco.mj_step(m, d)
             d.time = 0.0
-            d.qvel[:] = 0.0
-            static_on_tires(m, d, elements)
-        mujoco.mj_forward(m, d)
+
+        static_or_after(m, d, [self.tires[w] for w in WHEELS], on_the_brakes)
         self.static_loads_N = {w: float(self.tires[w].normal_load_N(d)) for w in WHEELS}
         # target_slip = "auto": each wheel's s* at its static load (one sweep per distinct tire and
         # load, those concurrently on the car's threads; cached, mjtire.slip_target).

@@ -337,11 +337,10 @@ class Tire:
             if n_p > 1 or any(f is None for f in families):
                 laws, families = [at_T for law in laws for at_T in law.at_temperatures(self._T_grid)], None
         if families is not None:  # the families' arrays as they are, not 300 laws' restacked
-            return (np.ascontiguousarray(np.concatenate([f[0] for f in families]) if len(families) > 1
-                                         else families[0][0]),
-                    np.ascontiguousarray(np.concatenate([f[1] for f in families]) if len(families) > 1
-                                         else families[0][1]),
-                    np.concatenate([np.full(len(f[0]), f[2]) for f in families]))
+            def joined(i):  # one family's own array (no 4 MB copy), else all of them end to end
+                return np.ascontiguousarray(families[0][i] if len(families) == 1 else
+                                            np.concatenate([f[i] for f in families]))
+            return joined(0), joined(1), np.concatenate([np.full(len(f[0]), f[2]) for f in families])
         if n_p == 1:
             return (np.ascontiguousarray(np.stack([law.table for law in laws])),
                     np.ascontiguousarray(np.stack([law.kink for law in laws])), np.array([law.r0_m for law in laws]))

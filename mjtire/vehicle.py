@@ -305,17 +305,19 @@ def settle_vertical(m: mujoco.MjModel, d: mujoco.MjData, element: TireElement, m
     down (`_settle_by_stepping`) and the equilibrium is found from there.  Leaves d at rest
     at its time, forward-computed."""
     zd = _slide_dofs(m, 2)
-    if not zd:
-        return
+    if zd:
+        static_or_after(m, d, [element], lambda: _settle_by_stepping(m, d, element, zd, max_time_s))
+
+
+def static_or_after(m: mujoco.MjModel, d: mujoco.MjData, elements, fallback) -> None:
+    """d at rest in its static equilibrium on the tires (`static_on_tires`); where that is
+    not found from d's positions, after `fallback()` (which brings the tires down onto the
+    road: stepping, say), from where that leaves d.  Leaves d forward-computed."""
     d.qvel[:] = 0
-    try:
-        if not static_on_tires(m, d, [element]):
-            _settle_by_stepping(m, d, element, zd, max_time_s)
-            d.qvel[:] = 0
-            static_on_tires(m, d, [element])
-    finally:
-        d.qfrc_applied[:] = 0
+    if not static_on_tires(m, d, elements):
+        fallback()
         d.qvel[:] = 0
+        static_on_tires(m, d, elements)
     mujoco.mj_forward(m, d)
 
 
@@ -375,7 +377,7 @@ def _settle_by_stepping(m, d, element, zd, max_time_s) -> None:
     """Step the vertical slides to rest under extra (implicit) damping, critical for the first
     slide's mass on the tire's radial spring, the tire's normal force applied through
     qfrc_applied and the other DOFs' velocities zeroed each step; the damping and d's time are
-    restored afterwards."""
+    restored afterwards, qfrc_applied left zero."""
     saved_damp = m.dof_damping.copy()
     saved_time = d.time
     k = element.tire.params.radial_stiffness_N_per_m
@@ -398,6 +400,7 @@ def _settle_by_stepping(m, d, element, zd, max_time_s) -> None:
                 break
     finally:
         m.dof_damping[:] = saved_damp
+        d.qfrc_applied[:] = 0
         d.time = saved_time
 
 

@@ -147,8 +147,6 @@ def test_the_branches_at_many_temperatures_are_each_ones_bit_for_bit(compound):
     """`Branches.at_each` (a T0 field's tables blended at once) equals `at` one temperature at
     a time, ends of the range included, for tables over 47 and over 5 temperatures; a
     temperature outside the table's range gets `at`'s error."""
-    from mjtire.friction import compound_path
-
     b = load_branches(compound_path(compound))
     assert len(b.temperatures_C) > 1 and b.pressures_Pa is None  # the blended path, not `at` per element
     lo, hi = float(b.temperatures_C[0]), float(b.temperatures_C[-1])

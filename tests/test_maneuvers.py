@@ -214,18 +214,18 @@ def test_a_car_whose_equilibrium_is_not_found_at_once_settles_on_the_brakes_then
     """Where the equilibrium solve fails from the keyframe (as for a car dropped onto its
     tires), the car stands 0.3 s on its brakes and the solve starts again from there: the same
     static loads as the direct solve, to 1e-6 N."""
-    import mjtire.maneuvers as M
+    import mjtire.vehicle as V
 
     short = ["stop.time_s=0.05"]
     direct = run("car_abs_100kmh", *short)[0].summary["car"]["static_wheel_loads_N"]
     calls = []
-    solve = M.static_on_tires
+    solve = V.static_on_tires
 
     def first_fails(*args, **kw):
         calls.append(1)
         return False if len(calls) == 1 else solve(*args, **kw)
 
-    monkeypatch.setattr(M, "static_on_tires", first_fails)
+    monkeypatch.setattr(V, "static_on_tires", first_fails)
     fallback = run("car_abs_100kmh", *short)[0].summary["car"]["static_wheel_loads_N"]
     assert len(calls) == 2
     for w in WHEELS:
