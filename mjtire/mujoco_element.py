@@ -95,6 +95,7 @@ from .lattice import kernels as K
 from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
+from .wheel_frame import FRAME_AXIS_ALONG_NORMAL, FRAME_OK, KIN_LOAD, KIN_SIZE, wheel_frame, wheel_over_plane
 
 _Z = np.array([0.0, 0.0, 1.0])
 # An int for the per-step check: comparing with a MuJoCo enum member costs 2.5 us, an int 0.4 us.
@@ -275,7 +276,9 @@ class TireElement(Installable):
         from .surfaces import SurfaceLookup
 
         self.surfaces = SurfaceLookup(model, tire, surfaces, surface_user_index, self.road)
-        self.contact: RoadContact | None = None
+        self._contact: RoadContact | None = None
+        self._touching: bool | None = None  # at the last kinematics: on the road (None: none yet)
+        self._road_geom = -1
         self.executor = None
         """A `mjtire.parallel.KernelPool` (or a concurrent.futures executor of threads) on
         which this MjData's tires advance together (`mjtire.attach(..., threads=N)` sets
@@ -289,10 +292,23 @@ class TireElement(Installable):
         self.advances = 0
         self._installed = False
         self._vel6 = np.zeros(6)
+        self._vel6_road = np.zeros(6)  # over a moving road
         self._road6 = np.zeros(6)
+        self._hit = np.zeros(5)  # the plane's contact (`plane_contact`)
+        self._kin = np.zeros(KIN_SIZE)
         self.fields = np.zeros(len(TIRE_FIELDS))
         self.userdata_adr = self._check_userdata(userdata_adr)
         self.sensor_id = self._find_sensor(sensor)
+
+    @property
+    def contact(self) -> RoadContact | None:
+        """The road under the wheel at the last kinematics (None before the first);
+        on a plane it is built when asked for."""
+        if self._contact is None and self._touching is not None:
+            road, hit = self.road, self._hit
+            self._contact = (RoadContact(True, hit[:3].copy(), road._up.copy(), float(hit[3]), float(hit[4]),
+                                         road.plane_geom, road._plane_body, 0) if self._touching else road._airborne())
+        return self._contact
 
     @property
     def road_height_m(self) -> float | None:
@@ -420,59 +436,44 @@ class TireElement(Installable):
         """The wheel's kinematics and normal load from data (positions and velocities
         must be current, e.g. after mj_forward or inside the passive callback)."""
         d = data if data is not None else self.data
-        contact, centre, axis, (wx, wy, wz, vx, vy, vz) = self._road_motion(d)
-        nx, ny, nz = n = tuple(contact.normal.tolist())
-        ax, ay, az = a = tuple(axis.tolist())
-        hx, hy, hz = self._heading(a, n, d)
-        lx, ly, lz = ny * hz - nz * hy, nz * hx - nx * hz, nx * hy - ny * hx  # l = n x h
-        camber = math.asin(max(-1.0, min(1.0, ax * nx + ay * ny + az * nz)))
-        comp, rate, fn = self._radial(contact, n, vx, vy, vz)
-        return WheelKinematics(float(d.time), tuple(centre.tolist()), (hx, hy, hz), (lx, ly, lz), a,
-                               vx * hx + vy * hy + vz * hz, vx * lx + vy * ly + vz * lz, -rate,
-                               wx * ax + wy * ay + wz * az, camber, float(contact.height_m), comp, rate, fn, n,
-                               tuple(contact.point_m.tolist()), contact.geom_id, wx * nx + wy * ny + wz * nz)
+        v = self._frame(d).tolist()
+        return WheelKinematics(float(d.time), (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]),
+                               (v[9], v[10], v[11]), v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[20],
+                               (v[21], v[22], v[23]), (v[24], v[25], v[26]), self._road_geom, v[27])
 
     def normal_load_N(self, data: mujoco.MjData | None = None) -> float:
-        """`kinematics(data).normal_load_N` alone, at half its cost (settling a car)."""
-        d = data if data is not None else self.data
-        contact, _, axis, (_, _, _, vx, vy, vz) = self._road_motion(d)
-        n = tuple(contact.normal.tolist())
-        self._heading(tuple(axis.tolist()), n, d)  # refuses what kinematics refuses
-        return self._radial(contact, n, vx, vy, vz)[2]
+        """`kinematics(data).normal_load_N` alone (settling a car)."""
+        return float(self._frame(data if data is not None else self.data)[KIN_LOAD])
 
-    def _heading(self, a, n, d) -> tuple[float, float, float]:
-        """The unit heading h = a x n / |a x n| (TireError for a spin axis along the normal)."""
-        (ax, ay, az), (nx, ny, nz) = a, n
-        hx, hy, hz = ay * nz - az * ny, az * nx - ax * nz, ax * ny - ay * nx
-        nh = math.sqrt(hx * hx + hy * hy + hz * hz)
-        if nh < 1e-9:
+    def _frame(self, d: mujoco.MjData) -> np.ndarray:
+        """The kinematics as `mjtire.wheel_frame` lays them out (KIN_*), compiled; the road
+        under the wheel is kept as `self.contact`.  TireError for a spin axis along the
+        road's normal."""
+        m, road, out = self.model, self.road, self._kin
+        mujoco.mj_objectVelocity(m, d, _XBODY, self.body_id, self._vel6, 0)
+        centre, axis = d.xpos[self.body_id], d.xaxis[self.joint_id]
+        if road.mode == "rays":
+            try:
+                contact = road.query(d, centre, axis)
+            except ValueError:
+                raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
+            w6 = self._vel6
+            if contact.in_contact and contact.body_id > 0:  # a moving road: the wheel's velocity over it
+                v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
+                w6 = self._vel6_road
+                np.subtract(self._vel6[:3], w_road, out=w6[:3])
+                np.subtract(self._vel6[3:], v_road, out=w6[3:])
+            answer = wheel_frame(centre, axis, w6, contact.normal, contact.point_m, contact.depth_m, contact.height_m,
+                                 contact.in_contact, self._k, self._c, out)
+            self._contact, self._touching, self._road_geom = contact, contact.in_contact, contact.geom_id
+        else:
+            answer = wheel_over_plane(centre, axis, self._vel6, *road.plane_of(d), self._r0, self._k, self._c,
+                                      road._up, self._hit, out)
+            self._contact, self._touching = None, answer == FRAME_OK  # `contact` builds it when asked
+            self._road_geom = road.plane_geom if self._touching else -1
+        if answer == FRAME_AXIS_ALONG_NORMAL:
             raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
-        return hx / nh, hy / nh, hz / nh
-
-    def _road_motion(self, d: mujoco.MjData):
-        """(contact, centre, spin axis, (w, v)): the road under the wheel (also kept as
-        `self.contact`) and the wheel body's angular and linear velocity over the road's."""
-        mujoco.mj_objectVelocity(self.model, d, _XBODY, self.body_id, self._vel6, 0)
-        # 3-vectors as Python floats: numpy costs ~1 us per operation on them.
-        wx, wy, wz, vx, vy, vz = self._vel6.tolist()
-        centre = d.xpos[self.body_id]
-        axis = d.xaxis[self.joint_id]
-        try:
-            contact = self.road.query(d, centre, axis)
-        except ValueError:
-            raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
-        self.contact = contact
-        if contact.in_contact and contact.body_id > 0:
-            v_road, w_road = point_velocity(self.model, d, contact.body_id, contact.point_m, self._road6)
-            vx, vy, vz = vx - float(v_road[0]), vy - float(v_road[1]), vz - float(v_road[2])
-            wx, wy, wz = wx - float(w_road[0]), wy - float(w_road[1]), wz - float(w_road[2])
-        return contact, centre, axis, (wx, wy, wz, vx, vy, vz)
-
-    def _radial(self, contact: RoadContact, n, vx: float, vy: float, vz: float) -> tuple[float, float, float]:
-        """(compression, its rate, the radial spring-damper's normal force) at the contact."""
-        comp = contact.depth_m if contact.in_contact else 0.0
-        rate = -(vx * n[0] + vy * n[1] + vz * n[2])
-        return comp, rate, (max(0.0, self._k * comp + self._c * rate) if comp > 0 else 0.0)
+        return out
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:
@@ -502,7 +503,8 @@ class TireElement(Installable):
         """Kinematics and the tire's kernel arguments for the step from t (None: no body step due)."""
         kin = self.kinematics(d)
         tire = self.tire
-        self.surfaces.update(d, self.contact, kin)
+        if self.surfaces.active:
+            self.surfaces.update(d, self.contact, kin)
         # The tire's camber leans towards its left (l, along the axis): -asin(a . n).
         tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N, kin.spin_radps,
                                        -kin.camber_rad))
@@ -547,7 +549,7 @@ class TireElement(Installable):
     def _fill_fields(self, d) -> None:
         last, out = self.last, self.fields
         f, slip = last.force, last.slip
-        contact = last.kinematics.contact_m if self.contact is not None and self.contact.in_contact else (0.0,) * 3
+        contact = last.kinematics.contact_m if self._touching else (0.0,) * 3
         # One assignment from a tuple: half the cost of a slice assignment per group.
         out[:] = (*last.force_world_N, *last.torque_world_Nm, *contact, f.fx_N, f.fy_N, f.fz_N, f.mz_Nm,
                   slip.slip_ratio, slip.slip_angle_rad, 1.0 if f.fz_N > 0 else 0.0)

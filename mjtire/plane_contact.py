@@ -1,8 +1,9 @@
 """The wheel disc's contact with a plane, compiled (the road's fast path, `mjtire.road`).
 
 `plane_contact(c, a, n, p, R, out)` is the arithmetic of `SceneRoad`'s plane
-case, in the same operations as the numpy code it replaces, so that its
-results carry the same bits: a 3-vector dot product in numpy (OpenBLAS's
+case (`plane_hit` adds a scene plane's extent), in the same operations as the
+numpy code it replaces, so that its results carry the same bits: a
+3-vector dot product in numpy (OpenBLAS's
 ddot on this kind of machine) is the fused chain fma(x2, y2, fma(x1, y1,
 x0 y0)), written here with LLVM's fma intrinsic (measured: every one of
 3600 contacts of a braking sedan, axes and centres perturbed, equal to the
@@ -63,3 +64,19 @@ def plane_contact(c, a, n, p, R, out) -> bool:
     out[3] = depth
     out[4] = h
     return True
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def plane_hit(c, a, plane_xpos, plane_xmat, g, size, R, out) -> bool:
+    """`plane_contact` with plane g of a scene: its centre plane_xpos[g] and frame
+    plane_xmat[g] (MuJoCo's geom_xpos and geom_xmat rows; the normal is the frame's
+    z), bounded by its half sizes size[0], size[1] along its x and y (0: unbounded):
+    a contact point off the plane's extent is no contact."""
+    X, p = plane_xmat[g], plane_xpos[g]
+    if not plane_contact(c, a, (X[2], X[5], X[8]), p, R, out):
+        return False
+    # The point in the plane's frame, (q - p) @ xmat, as numpy's matmul of a row by the frame.
+    d0, d1, d2 = out[0] - p[0], out[1] - p[1], out[2] - p[2]
+    if size[0] > 0 and abs(_dot3(d0, d1, d2, X[0], X[3], X[6])) > size[0]:
+        return False
+    return not (size[1] > 0 and abs(_dot3(d0, d1, d2, X[1], X[4], X[7])) > size[1])

@@ -50,7 +50,7 @@ import mujoco
 import numpy as np
 
 from ._records import record
-from .plane_contact import plane_contact
+from .plane_contact import plane_hit
 
 _Z = np.array([0.0, 0.0, 1.0])
 _RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
@@ -133,12 +133,15 @@ class SceneRoad:
         self.plane_geom = -1
         if self.plane_height_m is None and len(roads) == 1 and m_is_static_plane(model, int(roads[0])):
             self.plane_geom = int(roads[0])
-        # The plane's half extents, None for an infinite one (size 0 0: no extent test per query).
-        self._plane_size = None
+        # The plane's half extents along its x and y (0: unbounded): a view of the model's, or none
+        # for the fixed plane z = plane_height_m, whose centre and frame are kept here.
+        self._plane_size = np.zeros(2)
+        self._plane_body = 0
         if self.plane_geom >= 0:
-            size = model.geom_size[self.plane_geom]
-            self._plane_size = size if size[0] > 0 or size[1] > 0 else None  # a view: follows the model
+            self._plane_size = model.geom_size[self.plane_geom]
             self._plane_body = int(model.geom_bodyid[self.plane_geom])
+        self._fixed_xpos = np.array([[0.0, 0.0, self.plane_height_m or 0.0]])
+        self._fixed_xmat = np.eye(3).reshape(1, 9)
         self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
         fan = np.radians(np.asarray(fan_deg, dtype=float))
         self._fan = np.concatenate([[0.0], fan, -fan])
@@ -163,31 +166,24 @@ class SceneRoad:
     # -- the answer --------------------------------------------------------
     def query(self, d: mujoco.MjData, centre: np.ndarray, axis: np.ndarray) -> RoadContact:
         """The contact of the wheel disc (centre, unit spin axis, world frame) with the road."""
+        if self.mode == "rays":
+            return self._rays(d, centre, axis)
+        out = self._plane_out
+        xpos, xmat, g, size = self.plane_of(d)
+        if not plane_hit(centre, axis, xpos, xmat, g, size, self.radius_m, out):  # compiled: numpy's bits
+            return self._airborne()
+        self._up = xmat[g, 2::3].copy()
+        return RoadContact(True, out[:3].copy(), self._up.copy(), float(out[3]), float(out[4]), self.plane_geom,
+                           self._plane_body, 0)
+
+    def plane_of(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+        """The plane modes' road as `plane_contact.plane_hit` takes it: (centres, frames, row, half sizes)."""
         if self.mode == "fixed_plane":
-            return self._plane(centre, axis, _Z, np.array([0.0, 0.0, self.plane_height_m]), None)
-        if self.mode == "plane":
-            g = self.plane_geom
-            xmat = d.geom_xmat[g].reshape(3, 3)
-            return self._plane(centre, axis, xmat[:, 2].copy(), d.geom_xpos[g], (xmat, self._plane_size)
-                               if self._plane_size is not None else None)
-        return self._rays(d, centre, axis)
+            return self._fixed_xpos, self._fixed_xmat, 0, self._plane_size
+        return d.geom_xpos, d.geom_xmat, self.plane_geom, self._plane_size
 
     def _airborne(self, rays: int = 0) -> RoadContact:
         return RoadContact(False, np.full(3, np.nan), self._up.copy(), 0.0, math.inf, -1, -1, rays)
-
-    def _plane(self, c, a, n, p, extent) -> RoadContact:
-        out = self._plane_out
-        if not plane_contact(c, a, n, p, self.radius_m, out):  # compiled, the same bits as numpy's
-            return self._airborne()
-        q, depth, h = out[:3].copy(), float(out[3]), float(out[4])
-        if extent is not None:
-            xmat, size = extent
-            local = (q - p) @ xmat
-            if (size[0] > 0 and abs(local[0]) > size[0]) or (size[1] > 0 and abs(local[1]) > size[1]):
-                return self._airborne()
-        self._up = n.copy()
-        return RoadContact(True, q, n.copy(), depth, h, self.plane_geom, self._plane_body if self.plane_geom >= 0 else 0,
-                           0)
 
     def _cast(self, d, c, a, up):
         """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""

@@ -16,6 +16,7 @@ KERNELS = "mjtire/lattice/kernels.py"
 FRICTION = "mjtire/friction.py"
 FOOTPRINT = "mjtire/footprint.py"
 ELEMENT = "mjtire/mujoco_element.py"
+FRAME = "mjtire/wheel_frame.py"
 THERMAL = "mjtire/thermal.py"
 
 COLUMNS = "test_friction_columns.py::"
@@ -161,8 +162,13 @@ MUTATIONS: list[Mutation] = [
     _m("aligning moment applied with the wrong sign", ELEMENT,
        [("torque = (mz * nx, mz * ny, mz * nz)", "torque = (-mz * nx, -mz * ny, -mz * nz)")],
        ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
-    _m("spin read with the wrong sign", ELEMENT, [("wx * ax + wy * ay + wz * az", "-(wx * ax + wy * ay + wz * az)")],
+    _m("spin read with the wrong sign", FRAME, [("wx * ax + wy * ay + wz * az", "-(wx * ax + wy * ay + wz * az)")],
        ["test_mujoco_element.py::test_kinematics_and_load"]),
+    _m("radial load from the compression of an airborne wheel", FRAME, [("comp = depth if in_contact else 0.0", "comp = depth")],
+       ["test_plane_contact.py::test_the_wheel_frame_is_the_elements_kinematics"]),
+    _m("a bounded plane's edge along its y read from its x half size", "mjtire/plane_contact.py",
+       [("abs(_dot3(d0, d1, d2, X[1], X[4], X[7])) > size[1]", "abs(_dot3(d0, d1, d2, X[1], X[4], X[7])) > size[0]")],
+       ["test_plane_contact.py::test_a_bounded_plane_ends_at_its_half_sizes_along_its_own_axes"]),
     _m("spin coupling: the tire's torque on the rim with the wrong sign", KERNELS,
        [("alpha = (spin_torque - radius * rim) / spin_inertia", "alpha = (spin_torque + radius * rim) / spin_inertia")],
        ["test_coupling.py::test_driven_rolling_settles_to_the_same_force_at_every_step"]),
