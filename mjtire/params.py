@@ -563,14 +563,18 @@ def light_truck_tire(**sections) -> TireParams:
 
 def fast_tire(params: TireParams | None = None) -> TireParams:
     """The same tire at lower fidelity, for many cars or many runs: 5 tread
-    slices instead of 10, 2 tread columns per body block instead of 4 and 4
-    tread rows instead of 6 (about 3x faster).  Its deviation from the full
-    tire is measured by bench/convergence.py and stated in the README; the
-    rows matter only where the load or the slip varies across the width
-    (camber, turn slip: their aligning moments move most)."""
+    slices instead of 10, 2 tread columns per body block instead of 4, 4
+    tread rows instead of 6 and one tread step fewer in each body step (4
+    of 1.25e-4 s in the default's 5e-4 s; the body step, which MuJoCo's step
+    must divide, stays): about 2.2x faster running straight.  Its deviation
+    from the full tire is measured by bench/convergence.py and stated in the
+    README; the rows matter only where the load or the slip varies across
+    the width (camber, turn slip: their aligning moments move most)."""
     p = params or passenger_tire()
+    n = max(p.body_substeps - 1, 1)
     return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=2),
-                     lattice=dataclasses.replace(p.lattice, ny_tread=min(p.lattice.ny_tread, 4)))
+                     lattice=dataclasses.replace(p.lattice, ny_tread=min(p.lattice.ny_tread, 4)),
+                     dt_s=p.body_dt_s / n, body_substeps=n)
 
 
 FIDELITIES = {"full": lambda p: p, "fast": fast_tire}
