@@ -136,10 +136,14 @@ def main(argv=None) -> int:
         el.surfaces.update(d, contact, kin)
         rays_surf = el.surfaces.rays
         surf_us = _best_us(lambda n: [el.surfaces.update(d, contact, kin) for _ in range(n)], 5 * N)
-        f0 = TireForce(-1000.0, 0.0, 3500.0, 0.0, -1000.0, 0.0)
-        tire.advance = lambda dt, spin=None: f0  # the glue alone (instance attribute: this tire only)
-        glue_us = _best_us(lambda n: [el._advance(m, d, 0.0) for _ in range(n)], 5 * N)
-        del tire.advance
+        tire.force = TireForce(-1000.0, 0.0, 3500.0, 0.0, -1000.0, 0.0)
+
+        def glue(n):  # the element's step without the tire's kernel (nor the taking of its output)
+            for _ in range(n):
+                kin, _ = el._begin(m, d, 0.0)
+                el._finish(d, 0.0, kin, False)
+
+        glue_us = _best_us(glue, 5 * N)
         tire.reset()
 
         def step_bare(n):
