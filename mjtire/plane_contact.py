@@ -2,12 +2,13 @@
 
 `plane_contact(c, a, n, p, R, out)` is the arithmetic of `SceneRoad`'s plane
 case (`plane_hit` adds a scene plane's extent), in the same operations as the
-numpy code it replaces, so that its results carry the same bits: a
-3-vector dot product in numpy (OpenBLAS's
-ddot on this kind of machine) is the fused chain fma(x2, y2, fma(x1, y1,
-x0 y0)), written here with LLVM's fma intrinsic (measured: every one of
-3600 contacts of a braking sedan, axes and centres perturbed, equal to the
-numpy code); the elementwise parts are plain IEEE operations in both.  No
+numpy code it replaces, so that its results carry the same bits where
+numpy's 3-vector dot product (OpenBLAS's ddot) is the fused chain
+fma(x2, y2, fma(x1, y1, x0 y0)), written here with LLVM's fma intrinsic
+(measured on a Xeon: every one of 3600 contacts of a braking sedan, axes
+and centres perturbed, equal to the numpy code; an AMD EPYC's OpenBLAS
+kernel sums plainly, and numpy's answers there differ by an ulp); the
+elementwise parts are plain IEEE operations in both.  No
 fastmath: contraction would change the bits.  About 0.5 us a call against
 8 us for the numpy code.
 """

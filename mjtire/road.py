@@ -51,11 +51,10 @@ import numpy as np
 
 from ._records import record
 from .plane_contact import plane_hit
+from .ray_contact import ANSWER_AIRBORNE, ANSWER_CENTRE, ANSWER_RECAST, all_road, fan_directions, ray_answer
 
 _Z = np.array([0.0, 0.0, 1.0])
-_RECAST = 1e-3  # rad: a centre normal this far from the cast direction is cast again
 _MAX_RECASTS = 8  # non-road geoms (the car's own) passed through along one ray
-_SLOPE_CHANGE = math.radians(45.0)  # a fan ray's surface tilted less than this from the last normal is a slope, not an edge
 
 
 def cross(a, b) -> np.ndarray:
@@ -63,10 +62,6 @@ def cross(a, b) -> np.ndarray:
     a0, a1, a2 = a.tolist() if isinstance(a, np.ndarray) else a
     b0, b1, b2 = b.tolist() if isinstance(b, np.ndarray) else b
     return np.array((a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0))
-
-
-def norm(v) -> float:
-    return math.sqrt(float(v @ v))
 
 
 @record
@@ -145,7 +140,7 @@ class SceneRoad:
         self.mode = "fixed_plane" if self.plane_height_m is not None else ("plane" if self.plane_geom >= 0 else "rays")
         fan = np.radians(np.asarray(fan_deg, dtype=float))
         self._fan = np.concatenate([[0.0], fan, -fan])
-        self._cos, self._sin = np.cos(self._fan)[:, None], np.sin(self._fan)[:, None]
+        self._cos_fan, self._sin_fan = np.cos(self._fan), np.sin(self._fan)
         n = len(self._fan)
         self._dirs = np.zeros(3 * n)
         self._dist = np.zeros(n)
@@ -154,6 +149,7 @@ class SceneRoad:
         self._one_gid = np.zeros(1, np.int32)
         self._one_nrm = np.zeros(3)
         self._plane_out = np.zeros(5)  # plane_contact's answer
+        self._ray_out = np.zeros(9)  # ray_answer's
         self.reset()
 
     def reset(self) -> None:
@@ -185,25 +181,20 @@ class SceneRoad:
     def _airborne(self, rays: int = 0) -> RoadContact:
         return RoadContact(False, np.full(3, np.nan), self._up.copy(), 0.0, math.inf, -1, -1, rays)
 
-    def _cast(self, d, c, a, up):
-        """Cast the centre and fan rays in the wheel plane; returns (u, f, number of rays)."""
-        w = up - float(up @ a) * a
-        nw = float(norm(w))
-        if nw < 1e-9:
-            raise ValueError("the spin axis is along the road normal")
-        w /= nw
-        u, f = -w, cross(a, w)
+    def _cast(self, d, c, a, up) -> int:
+        """Cast the centre and fan rays in the wheel plane (`ray_contact.fan_directions`) into
+        self._dirs and its hits; returns the number of rays cast."""
         n = len(self._fan)
         dirs = self._dirs.reshape(n, 3)
-        dirs[:] = self._cos * u + self._sin * f
+        if not fan_directions(up, a, self._cos_fan, self._sin_fan, dirs):
+            raise ValueError("the spin axis is along the road normal")
         m = self.model
         cutoff = 1.5 * self.radius_m
         mujoco.mj_multiRay(m, d, c, self._dirs, self._groupmask, 1, self.body_id, self._gid, self._dist, self._nrm,
                            n, cutoff)
         rays = n
-        gid = self._gid
-        if not np.any(~self.is_road[gid[gid >= 0]]):
-            return u, f, rays
+        if all_road(self._gid, self.is_road):
+            return rays
         for k in range(n):  # pass through the car's own geoms (same kinematic tree)
             g = int(self._gid[k])
             tries = 0
@@ -221,53 +212,28 @@ class SceneRoad:
                     self._dist[k] = start + dist
                     self._nrm[3 * k:3 * k + 3] = self._one_nrm
             self._gid[k] = g
-        return u, f, rays
+        return rays
 
     def _rays(self, d, c, a) -> RoadContact:
-        R = self.radius_m
+        n = len(self._fan)
+        dirs, nrm, out = self._dirs.reshape(n, 3), self._nrm.reshape(n, 3), self._ray_out
         up = self._up
         total = 0
-        n = len(self._fan)
-        dirs = self._dirs.reshape(n, 3)
-        nrm = self._nrm.reshape(n, 3)
         for attempt in range(2):
-            u, f, rays = self._cast(d, c, a, up)
-            total += rays
-            radial = np.where(self._gid >= 0, R - self._dist, -np.inf)
-            # A hit from inside a geom (normal along the ray) is no road under the wheel.
-            inside = np.einsum("ij,ij->i", nrm, dirs) > 0
-            radial[inside] = -np.inf
-            k = int(np.argmax(radial))
-            if not radial[k] > 0.0:
-                return self._airborne(total)
-            if k == 0:
-                n0 = nrm[0].copy()
-                if attempt == 0 and float(n0 @ up) < math.cos(_RECAST):
-                    up = n0
-                    continue
-                p0 = c + self._dist[0] * u
-                h = float((c - p0) @ n0)
-                w = n0 - float(n0 @ a) * a
-                nw = float(norm(w))
-                depth = R * nw - h if nw > 1e-9 else -1.0
-                if depth <= 0.0:
-                    return self._airborne(total)
-                q = c - (R / nw) * w + depth * n0
-                g = int(self._gid[0])
-                self._up = n0
-                return RoadContact(True, q, n0, depth, h, g, int(self.model.geom_bodyid[g]), total)
-            nk_surface = nrm[k]
-            tilt = math.acos(max(-1.0, min(1.0, float(nk_surface @ up))))
-            if attempt == 0 and _RECAST < tilt < _SLOPE_CHANGE:
-                up = nk_surface.copy()  # a slope seen first by a fan ray: cast again along its normal
+            total += self._cast(d, c, a, up)
+            answer = ray_answer(c, a, self.radius_m, up, dirs, self._gid, self._dist, nrm, attempt == 0, out)
+            if answer == ANSWER_RECAST:
+                up = out[3:6].copy()
                 continue
-            ray = dirs[k]
-            nk = -ray.copy()
-            q = c + self._dist[k] * ray
-            g = int(self._gid[k])
-            return RoadContact(True, q, nk, float(radial[k]), float(self._dist[k]), g, int(self.model.geom_bodyid[g]),
-                               total)
-        return self._airborne(total)  # pragma: no cover (the loop returns)
+            if answer == ANSWER_AIRBORNE:
+                break
+            g = int(self._gid[int(out[8])])
+            contact = RoadContact(True, out[:3].copy(), out[3:6].copy(), float(out[6]), float(out[7]), g,
+                                  int(self.model.geom_bodyid[g]), total)
+            if answer == ANSWER_CENTRE:
+                self._up = out[3:6].copy()
+            return contact
+        return self._airborne(total)
 
 
 def m_is_static_plane(m: mujoco.MjModel, g: int) -> bool:

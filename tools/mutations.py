@@ -17,6 +17,7 @@ FRICTION = "mjtire/friction.py"
 FOOTPRINT = "mjtire/footprint.py"
 ELEMENT = "mjtire/mujoco_element.py"
 FRAME = "mjtire/wheel_frame.py"
+RAYS = "mjtire/ray_contact.py"
 THERMAL = "mjtire/thermal.py"
 
 COLUMNS = "test_friction_columns.py::"
@@ -164,6 +165,13 @@ MUTATIONS: list[Mutation] = [
        ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
     _m("spin read with the wrong sign", FRAME, [("wx * ax + wy * ay + wz * az", "-(wx * ax + wy * ay + wz * az)")],
        ["test_mujoco_element.py::test_kinematics_and_load"]),
+    _m("the centre ray's depth without the camber's shortening of the disc", RAYS,
+       [("depth = R * nw - h if nw > 1e-9 else -1.0", "depth = R - h if nw > 1e-9 else -1.0")],
+       ["test_ray_contact.py::test_the_ray_answer_is_the_numpy_answer_for_every_outcome",
+        "test_scene.py::test_fast_plane_path_equals_the_rays"]),
+    _m("a ray hitting a geom from inside counts as road", RAYS,
+       [("            r = -math.inf  # hit from inside", "            r = r  # hit from inside")],
+       ["test_ray_contact.py::test_the_ray_answer_is_the_numpy_answer_for_every_outcome"]),
     _m("radial load from the compression of an airborne wheel", FRAME, [("comp = depth if in_contact else 0.0", "comp = depth")],
        ["test_plane_contact.py::test_the_wheel_frame_is_the_elements_kinematics"]),
     _m("a bounded plane's edge along its y read from its x half size", "mjtire/plane_contact.py",
