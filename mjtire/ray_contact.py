@@ -1,4 +1,4 @@
-"""The road's answer from its rays, compiled (`mjtire.road.SceneRoad`'s ray casts).
+"""The road's answer from its rays, compiled (`mjtire.road.SceneRoad`'s ray casts, `mjtire.surfaces`' probes).
 
 `fan_directions(up, a, cos, sin, dirs)` lays the centre ray and the fan
 rays out in the wheel plane (the module docstring of `mjtire.road`, step
@@ -11,6 +11,12 @@ own dot on a machine whose OpenBLAS kernel fuses them; on one that sums
 them plainly numpy's answers differ by an ulp or two, and these are the
 same on every machine).  A query on a box road takes 10-13 us, of which
 `mj_multiRay` is 4.4, against 72 us with numpy on the 7-element arrays.
+
+The road-surface probes (`mjtire.surfaces.SurfaceLookup`) go the same way:
+`probe_directions` aims the rays at the tread rows' ends or at every probe
+of the rows across a boundary, `surfaces_from_ends` and `surfaces_of_rows`
+read the surfaces off their hits: 20 us a step on one surface (70 with
+numpy), 42 us straddling a boundary (134).
 """
 
 from __future__ import annotations
@@ -114,3 +120,58 @@ def ray_answer(c, a, R, up, dirs, gid, dist, nrm, first_cast, out) -> int:
         out[3 + i] = -dirs[k, i]
     out[6], out[7], out[8] = best, dist[k], float(k)
     return ANSWER_FAN
+
+
+@njit(fastmath=False)
+def probe_directions(c, q, h, l, xs, ys, rows, ends, vec) -> float:
+    """Unit directions from the wheel centre c to the road-surface probes (`mjtire.surfaces`)
+    into vec (flat, 3 per ray); returns the cast's cutoff, 1.5 times the farthest probe's
+    distance plus 0.1 m.  A probe of tread row j lies at q + ys[j] l + x h (q the contact,
+    h and l the heading and left in the road's plane, ys the rows' y): with `ends` the two
+    ends of every row (x = xs[0], then xs[-1]: trailing ends, then leading ends), else
+    every x of xs in the rows listed in `rows`."""
+    n = 0
+    far = 0.0
+    n_rows = ys.shape[0] if ends else rows.shape[0]
+    for half in range(2 if ends else 1):
+        for i in range(n_rows):
+            j = i if ends else rows[i]
+            r0, r1, r2 = q[0] + ys[j] * l[0], q[1] + ys[j] * l[1], q[2] + ys[j] * l[2]
+            for p in range(1 if ends else xs.shape[0]):
+                x = (xs[0] if half == 0 else xs[-1]) if ends else xs[p]
+                v0, v1, v2 = r0 + x * h[0] - c[0], r1 + x * h[1] - c[1], r2 + x * h[2] - c[2]
+                dist = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+                vec[3 * n], vec[3 * n + 1], vec[3 * n + 2] = v0 / dist, v1 / dist, v2 / dist
+                far = max(far, dist)
+                n += 1
+    return 1.5 * far + 0.1
+
+
+@njit(fastmath=False)
+def surfaces_from_ends(gid, surface_of, ids, split) -> int:
+    """After the rows' ends are cast (`probe_directions` with ends): a row whose two ends
+    hit the same surface (`surface_of` per geom; no hit: 0, the tire's own) takes it at
+    every probe of ids (rows, probes); the others, across a boundary, are listed in
+    split, and their number returned."""
+    ny = ids.shape[0]
+    n_split = 0
+    for j in range(ny):
+        g0, g1 = gid[j], gid[ny + j]
+        s0 = surface_of[g0] if g0 >= 0 else 0
+        s1 = surface_of[g1] if g1 >= 0 else 0
+        if s0 == s1:
+            ids[j, :] = s0
+        else:
+            split[n_split] = j
+            n_split += 1
+    return n_split
+
+
+@njit(fastmath=False)
+def surfaces_of_rows(gid, surface_of, ids, rows):
+    """After every probe of the listed rows is cast: each probe's surface into ids."""
+    n_p = ids.shape[1]
+    for i in range(rows.shape[0]):
+        for p in range(n_p):
+            g = gid[i * n_p + p]
+            ids[rows[i], p] = surface_of[g] if g >= 0 else 0

@@ -36,6 +36,7 @@ import numpy as np
 
 from .friction import FrictionLaw
 from .params import FrictionParams, ParameterError
+from .ray_contact import probe_directions, surfaces_from_ends, surfaces_of_rows
 
 
 @dataclass(frozen=True)
@@ -143,6 +144,7 @@ class SurfaceLookup:
         self._vec = np.zeros(3 * n)
         self._dist = np.zeros(n)
         self._gid = np.zeros(n, np.int32)
+        self._split = np.zeros(ny, np.int64)  # the rows across a boundary
 
     def update(self, d: mujoco.MjData, contact, kin) -> None:
         """Fill `ids` for the coming step and hand them to the tire."""
@@ -154,30 +156,22 @@ class SurfaceLookup:
             ids.fill(self.surface_of[contact.geom_id] if contact.geom_id >= 0 else 0)
             self.api.set_road_surface(ids)
             return
-        c = np.array(kin.centre_m)
-        q, h, l = contact.point_m, np.array(kin.heading), np.array(kin.left)
-        xs = np.asarray(self.api.surface_probe_x_m(kin.normal_load_N), dtype=float)
+        c, q, h, l = kin.centre_m, contact.point_m, kin.heading, kin.left
+        xs = self.api.surface_probe_x_m(kin.normal_load_N)
         ys = self.tire.footprint.row_y_m
-        rows = q + ys[:, None] * l  # (ny, 3): each row's centre line through the contact
-        ends = np.concatenate([rows + xs[0] * h, rows + xs[-1] * h])  # trailing ends, then leading ends
-        s_end = self._cast(d, c, ends).reshape(2, -1)
-        same = s_end[0] == s_end[1]
-        ids[same] = s_end[0, same][:, None]
-        split = np.nonzero(~same)[0]
-        if len(split):  # rows across a boundary: every probe of all of them in one cast
-            pts = (rows[split][:, None, :] + xs[None, :, None] * h).reshape(-1, 3)
-            ids[split] = self._cast(d, c, pts).reshape(len(split), -1)
+        cutoff = probe_directions(c, q, h, l, xs, ys, self._split[:0], True, self._vec)
+        self._cast(d, c, 2 * len(ys), cutoff)
+        n_split = surfaces_from_ends(self._gid, self.surface_of, ids, self._split)
+        if n_split:  # rows across a boundary: every probe of all of them in one cast
+            split = self._split[:n_split]
+            cutoff = probe_directions(c, q, h, l, xs, ys, split, False, self._vec)
+            self._cast(d, c, n_split * len(xs), cutoff)
+            surfaces_of_rows(self._gid, self.surface_of, ids, split)
         self.api.set_road_surface(ids)
 
-    def _cast(self, d, c, targets: np.ndarray) -> np.ndarray:
-        """Surface index under each target point (rays from the wheel centre)."""
-        n = len(targets)
-        vec = targets - c
-        dist_t = np.linalg.norm(vec, axis=1)
-        self._vec[:3 * n] = (vec / dist_t[:, None]).ravel()
+    def _cast(self, d, c, n: int, cutoff: float) -> None:
+        """Cast n rays from the wheel centre c along self._vec into self._gid (`probe_directions`)."""
         road = self.road
-        mujoco.mj_multiRay(self.model, d, c, self._vec[:3 * n], road._groupmask, 1, road.body_id, self._gid[:n],
-                           self._dist[:n], None, n, 1.5 * float(np.max(dist_t)) + 0.1)
+        mujoco.mj_multiRay(self.model, d, np.asarray(c), self._vec[:3 * n], road._groupmask, 1, road.body_id,
+                           self._gid[:n], self._dist[:n], None, n, cutoff)
         self.rays += n
-        g = self._gid[:n]
-        return np.where(g >= 0, self.surface_of[np.maximum(g, 0)], 0)

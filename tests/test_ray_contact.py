@@ -88,3 +88,33 @@ def test_only_the_car_s_own_geoms_are_passed_through():
     is_road = np.array([True, False, True])
     assert rc.all_road(np.array([0, 2, -1], np.int32), is_road)
     assert not rc.all_road(np.array([0, 1, -1], np.int32), is_road)
+
+
+def test_the_surface_probes_are_cast_where_numpy_put_them():
+    rng = np.random.default_rng(9)
+    ys, xs = np.linspace(-0.08, 0.08, 6), np.linspace(-0.1, 0.1, 16)
+    vec = np.zeros(3 * len(ys) * len(xs))
+    for _ in range(50):
+        c, q = rng.normal(size=3), rng.normal(size=3)
+        h, l = rng.normal(size=3), rng.normal(size=3)
+        rows = q + ys[:, None] * l  # the numpy code `probe_directions` replaces (mjtire.surfaces before it)
+        for targets, which, ends in ((np.concatenate([rows + xs[0] * h, rows + xs[-1] * h]), np.zeros(0, np.int64), True),
+                                     ((rows[[1, 4]][:, None, :] + xs[None, :, None] * h).reshape(-1, 3),
+                                      np.array([1, 4]), False)):
+            v = targets - c
+            dist = np.linalg.norm(v, axis=1)
+            cutoff = rc.probe_directions(tuple(c), q, tuple(h), tuple(l), xs, ys, which, ends, vec)
+            np.testing.assert_allclose(vec[:v.size], (v / dist[:, None]).ravel(), rtol=0, atol=1e-15)
+            assert cutoff == 1.5 * float(np.max(dist)) + 0.1
+
+
+def test_a_row_whose_ends_lie_on_one_surface_takes_it_whole():
+    surface_of = np.array([0, 2, 1])  # geom -> surface
+    ids, split = np.full((3, 4), -1), np.zeros(3, np.int64)
+    # Trailing ends, then leading ends: row 0 on geom 1 at both, row 1 from geom 1 to geom 2,
+    # row 2 from geom 2 to off the road (the tire's own, as geom 0).
+    gid = np.array([1, 1, 2, 1, 2, -1], np.int32)
+    assert rc.surfaces_from_ends(gid, surface_of, ids, split) == 2
+    assert np.all(ids[0] == 2) and list(split[:2]) == [1, 2]
+    rc.surfaces_of_rows(np.array([1, 1, 2, 2, 0, -1, 1, 2], np.int32), surface_of, ids, split[:2])
+    assert list(ids[1]) == [2, 2, 1, 1] and list(ids[2]) == [0, 0, 2, 1]
