@@ -305,9 +305,7 @@ class TireElement(Installable):
         """The road under the wheel at the last kinematics (None before the first);
         on a plane it is built when asked for."""
         if self._contact is None and self._touching is not None:
-            road, hit = self.road, self._hit
-            self._contact = (RoadContact(True, hit[:3].copy(), road._up.copy(), float(hit[3]), float(hit[4]),
-                                         road.plane_geom, road._plane_body, 0) if self._touching else road._airborne())
+            self._contact = self.road.contact_on_plane(self._hit) if self._touching else self.road._airborne()
         return self._contact
 
     @property

@@ -166,10 +166,15 @@ class SceneRoad:
             return self._rays(d, centre, axis)
         out = self._plane_out
         xpos, xmat, g, size = self.plane_of(d)
-        if not plane_hit(centre, axis, xpos, xmat, g, size, self.radius_m, out):  # compiled: numpy's bits
+        if not plane_hit(centre, axis, xpos, xmat, g, size, self.radius_m, out):
             return self._airborne()
         self._up = xmat[g, 2::3].copy()
-        return RoadContact(True, out[:3].copy(), self._up.copy(), float(out[3]), float(out[4]), self.plane_geom,
+        return self.contact_on_plane(out)
+
+    def contact_on_plane(self, hit: np.ndarray) -> RoadContact:
+        """The contact on the plane from `plane_contact.plane_hit`'s answer `hit`, its
+        normal the road's last (`up`)."""
+        return RoadContact(True, hit[:3].copy(), self._up.copy(), float(hit[3]), float(hit[4]), self.plane_geom,
                            self._plane_body, 0)
 
     def plane_of(self, d: mujoco.MjData) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
