@@ -16,8 +16,9 @@ call or per step:
   straddling the boundary):
   `road_query_us` (SceneRoad.query), `surface_update_us`
   (SurfaceLookup.update with its rays), `element_glue_us` (one element
-  advance with the tire's own advance stubbed out: kinematics, road,
-  surfaces, spin-coupling bookkeeping, wrench and output fields),
+  step without the tire's kernel, `_begin` and `_finish`: kinematics,
+  road, surfaces, the kernel's arguments, spin-coupling bookkeeping,
+  wrench and output fields),
   `rays_per_step`.
 - `tire_advance_us` / `tire_advance_spin_coupling_us`: the tire's advance of
   one 1 ms step without and with the spin coupling (the lead's coupling
