@@ -96,7 +96,7 @@ def ray_answer(c, a, R, up, dirs, gid, dist, nrm, first_cast, out) -> int:
         if first_cast and _dot3(n0, n1, n2, up[0], up[1], up[2]) < math.cos(RECAST_RAD):
             out[3], out[4], out[5] = n0, n1, n2
             return ANSWER_RECAST
-        # u = -w, w the unit down direction's negative in the wheel plane (`fan_directions`).
+        # The centre ray's direction dirs[0] is u itself (`fan_directions`: cos 0 = 1, sin 0 = 0).
         p0, p1, p2 = c[0] + dist[0] * dirs[0, 0], c[1] + dist[0] * dirs[0, 1], c[2] + dist[0] * dirs[0, 2]
         h = _dot3(c[0] - p0, c[1] - p1, c[2] - p2, n0, n1, n2)
         s = _dot3(n0, n1, n2, a[0], a[1], a[2])
@@ -105,8 +105,10 @@ def ray_answer(c, a, R, up, dirs, gid, dist, nrm, first_cast, out) -> int:
         depth = R * nw - h if nw > 1e-9 else -1.0
         if depth <= 0.0:
             return ANSWER_AIRBORNE
-        g = R / nw
-        out[0], out[1], out[2] = c[0] - g * w0 + depth * n0, c[1] - g * w1 + depth * n1, c[2] - g * w2 + depth * n2
+        scale = R / nw
+        out[0] = c[0] - scale * w0 + depth * n0
+        out[1] = c[1] - scale * w1 + depth * n1
+        out[2] = c[2] - scale * w2 + depth * n2
         out[3], out[4], out[5] = n0, n1, n2
         out[6], out[7], out[8] = depth, h, 0.0
         return ANSWER_CENTRE
