@@ -4,8 +4,8 @@
 element's kinematics (its module docstring, steps 3-4) from the wheel's
 centre c, spin axis a, velocity w6 = (angular; linear) over the road and
 the road's answer (normal n, contact point q, the tire's compression depth
-and the centre's height h): heading h = a x n / |a x n|, left l = n x h,
-camber asin(a . n), the velocities along them, the spin over the road, and
+and the centre's height h): the heading a x n / |a x n|, the left n x
+heading, the camber asin(a . n), the velocities along them, the spin over the road, and
 the normal force of the radial spring (k, N/m) and damper (cd, N s/m) on
 the compression.  `wheel_over_plane` is the same after the plane's contact
 (`plane_contact.plane_hit`), in one call: the road's fast path.
