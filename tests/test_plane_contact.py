@@ -60,7 +60,8 @@ def test_airborne_cases():
 
 
 def _frame_of(normal, angle_rad):
-    """A plane's 3x3 frame (rows as MuJoCo's geom_xmat, z = normal), turned by angle about it."""
+    """A plane's frame as MuJoCo's geom_xmat (3x3: its columns the plane's axes in the world,
+    z the normal), turned by angle about the normal."""
     z = np.asarray(normal, float) / np.linalg.norm(normal)
     x = np.cross([0.0, 1.0, 0.0], z)
     x /= np.linalg.norm(x)
@@ -139,8 +140,8 @@ def test_the_wheel_over_a_plane_is_its_contact_then_its_frame():
         centre = p + along * X[:, 0] + height * X[:, 2]
         w6 = rng.normal(size=6)
         up = last.copy()
-        answer = wf.wheel_over_plane(centre, axis, w6, p[None], X.reshape(1, 9), 0, size, 0.316, 2.5e5, 500.0, up, hit,
-                                  out)
+        answer = wf.wheel_over_plane(centre, axis, w6, p[None], X.reshape(1, 9), 0, size, 0.316, 2.5e5, 500.0, up,
+                                     hit, out)
         if along == 0.0 and height == 0.30:
             assert answer == wf.FRAME_OK and np.array_equal(up, X[:, 2])  # the plane's normal is kept
             plane_contact(centre, axis, X[:, 2].copy(), p, 0.316, hit)
