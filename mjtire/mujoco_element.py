@@ -453,17 +453,10 @@ class TireElement(Installable):
         if road.mode == "rays":
             try:
                 contact = road.query(d, centre, axis)
-            except ValueError:
-                raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s") from None
-            w6 = self._vel6
-            if contact.in_contact and contact.body_id > 0:  # a moving road: the wheel's velocity over it
-                v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
-                w6 = self._vel6_road
-                np.subtract(self._vel6[:3], w_road, out=w6[:3])
-                np.subtract(self._vel6[3:], v_road, out=w6[3:])
-            answer = wheel_frame(centre, axis, w6, contact.normal, contact.point_m, contact.depth_m, contact.height_m,
-                                 contact.in_contact, self._k, self._c, out)
-            self._contact, self._touching, self._road_geom = contact, contact.in_contact, contact.geom_id
+            except ValueError:  # the spin axis along the road's normal
+                answer = FRAME_AXIS_ALONG_NORMAL
+            else:
+                answer = self._frame_over(contact, m, d, centre, axis, out)
         else:
             answer = wheel_over_plane(centre, axis, self._vel6, *road.plane_of(d), self._r0, self._k, self._c,
                                       road._up, self._hit, out)
@@ -472,6 +465,18 @@ class TireElement(Installable):
         if answer == FRAME_AXIS_ALONG_NORMAL:
             raise TireError(f"wheel {self.body!r} spin axis is along the road normal at t = {d.time:.6f} s")
         return out
+
+    def _frame_over(self, contact: RoadContact, m, d, centre, axis, out) -> int:
+        """`wheel_frame` over the rays' contact (the wheel's velocity over a moving road's)."""
+        w6 = self._vel6
+        if contact.in_contact and contact.body_id > 0:
+            v_road, w_road = point_velocity(m, d, contact.body_id, contact.point_m, self._road6)
+            w6 = self._vel6_road
+            np.subtract(self._vel6[:3], w_road, out=w6[:3])
+            np.subtract(self._vel6[3:], v_road, out=w6[3:])
+        self._contact, self._touching, self._road_geom = contact, contact.in_contact, contact.geom_id
+        return wheel_frame(centre, axis, w6, contact.normal, contact.point_m, contact.depth_m, contact.height_m,
+                           contact.in_contact, self._k, self._c, out)
 
     # -- the callback ------------------------------------------------------
     def _on_passive(self, m, d) -> None:

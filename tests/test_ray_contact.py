@@ -53,7 +53,7 @@ def test_the_fan_lies_in_the_wheel_plane_as_numpy_lays_it_out():
         assert rc.fan_directions(up, a, np.cos(FAN), np.sin(FAN), dirs)
         np.testing.assert_allclose(dirs, numpy_fan(up, a), rtol=0, atol=1e-15)
         assert np.max(np.abs(dirs @ a)) < 1e-15  # in the wheel plane
-        assert dirs[0] @ up < 0 and np.all(dirs @ up < 0)  # downwards, the fan within 45 deg
+        assert np.all(dirs @ up < 0)  # downwards, the fan within 45 deg
     assert not rc.fan_directions(up, up, np.cos(FAN), np.sin(FAN), dirs)  # a wheel lying flat
 
 
