@@ -278,7 +278,6 @@ class RerunRecorder:
         self._timelines: dict[str, tuple[str, float]] = {}
         self._primary: str | None = None
         self._curve_groups: dict[str, list[str]] = {}
-        self._curves_sent = 0
         self._snapshots = 0
         self._wheel_logged = False
         self._first_pose: np.ndarray | None = None
@@ -595,7 +594,7 @@ class RerunRecorder:
             self._window[prefix] = max(1.6 * half, 4 * pitch_m)  # room for the load transfer of braking
             p0 = np.asarray(tread.get("pressure_Pa", [1e5]), float)
             self._fp_scale[prefix] = nice_ceil(1.25e-3 * float(p0.max()) if len(p0) else 100.0)
-        pics, sliding = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix],
+        pics, _ = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix],
                                            hi_kPa=self._fp_scale[prefix])
         for pic in pics:
             self._log_picture(prefix, pic, fixed_scale=True)

@@ -642,20 +642,6 @@ class Tire:
                 "slid_m": float(self._r[row, column]) if live else 0.0,
                 "in_contact": bool(live and self._contact[row, column])}
 
-    def body_energy_J(self) -> float:
-        """Kinetic energy over the road plus elastic energy of the body (J)."""
-        w = self.wheel
-        vs = (w.vx_mps - w.omega_radps * self.rolling_radius_m, w.vy_mps)
-        b = self.body
-        e = 0.0
-        for d in range(2):
-            e += 0.5 * float(np.sum(b.mass[None, :] * (self._bv[d] + vs[d]) ** 2))
-            u = self._bu[d]
-            e += 0.5 * float(np.sum(b.k_row[d][None, :] * (np.roll(u, -1, axis=0) - u) ** 2))
-            pad = np.pad(u, ((0, 0), (1, 1)))
-            e += 0.5 * float(np.sum(b.k_link[d][None, :] * np.diff(pad, axis=1) ** 2))
-        return e
-
 
 _PROBE_INDEX = np.arange(Tire.N_SURFACE_PROBES, dtype=float)  # surface_probe_x_m's
 _PROBE_INDEX.setflags(write=False)
