@@ -563,17 +563,23 @@ def light_truck_tire(**sections) -> TireParams:
 
 def fast_tire(params: TireParams | None = None) -> TireParams:
     """The same tire at lower fidelity, for many cars or many runs: 5 tread
-    slices instead of 10, 2 tread columns per body block instead of 4, 4
-    tread rows instead of 6 and one tread step fewer in each body step (4
-    of 1.25e-4 s in the default's 5e-4 s; the body step, which MuJoCo's step
-    must divide, stays): about 2.2x faster running straight.  Its deviation
-    from the full tire is measured by bench/convergence.py and stated in the
-    README; the rows matter only where the load or the slip varies across
-    the width (camber, turn slip: their aligning moments move most)."""
+    slices instead of 10, half the body blocks around the circumference (50
+    instead of 100, four tread columns each: the columns' pitch is twice the
+    default's), 4 tread rows instead of 6 and one tread step fewer in each
+    body step (4 of 1.25e-4 s in the default's 5e-4 s; the body step, which
+    MuJoCo's step must divide, stays): 2.3-2.5x faster running straight.
+    Its deviation from the full tire is measured by bench/convergence.py and
+    stated in the README; the rows matter only where the load or the slip
+    varies across the width (camber, turn slip: their aligning moments move
+    most)."""
     p = params or passenger_tire()
     n = max(p.body_substeps - 1, 1)
-    return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=2),
-                     lattice=dataclasses.replace(p.lattice, ny_tread=min(p.lattice.ny_tread, 4)),
+    nx = max(p.lattice.nx // 2, 4)
+    # The columns' pitch of two per default block: the body mesh halved under them moved
+    # the fast tire's mu by 0.010 at most and made it 14-25 % faster (README).
+    columns = max(round(2 * p.lattice.nx / nx), 1)
+    return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=columns),
+                     lattice=dataclasses.replace(p.lattice, nx=nx, ny_tread=min(p.lattice.ny_tread, 4)),
                      dt_s=p.body_dt_s / n, body_substeps=n)
 
 

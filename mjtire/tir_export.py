@@ -315,8 +315,10 @@ def run_tir(spec: TirSpec, out_path: str | Path, jobs: int | None = None, restar
     unsettled = sum(1 for name in names for r in rows[name] if not r["settled"])
     summary = {"name": spec.name, "description": spec.description, "tir": str(out),
                "nominal_load_N": spec.nominal_load_N, "speed_mps": spec.speed_mps, "fidelity_params": {
+                   "lattice_nx": spec.params.lattice.nx, "lattice_ny_tread": spec.params.lattice.ny_tread,
                    "tread_n_slices": spec.params.tread.n_slices,
-                   "tread_columns_per_block": spec.params.tread.columns_per_block},
+                   "tread_columns_per_block": spec.params.tread.columns_per_block,
+                   "dt_s": spec.params.dt_s, "body_substeps": spec.params.body_substeps},
                "n_points": len(data), "n_unsettled": unsettled, "residuals": residuals,
                "residuals_by_camber": [{"camber_deg": round(-math.degrees(e["gamma_rad"]), 9) + 0.0, **e}
                                        for e in residuals_by_camber(mf, data)],

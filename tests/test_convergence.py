@@ -15,7 +15,7 @@ from mjtire.tire import Tire
 
 SPEED, LOAD = 27.0, 2000.0
 FAST_MAX_DELTA_MU = 0.03
-"""The fast tire's stated largest deviation in mu from the full one (README: 0.024 over the curves)."""
+"""The fast tire's stated largest deviation in mu from the full one (README: 0.030 over the curves)."""
 
 
 def mean_mu(params: TireParams, slip: float, slip_angle_deg: float = 0.0, settle_s: float = 0.6,
