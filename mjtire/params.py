@@ -575,8 +575,8 @@ def fast_tire(params: TireParams | None = None) -> TireParams:
     p = params or passenger_tire()
     n = max(p.body_substeps - 1, 1)
     nx = max(p.lattice.nx // 2, 4)
-    # The columns' pitch of two per default block: the body mesh halved under them moved
-    # the fast tire's mu by 0.010 at most and made it 14-25 % faster (README).
+    # Half the body blocks with twice the columns each, so that the columns' pitch stays: the
+    # coarser body moved the fast tire's mu by 0.010 at most and made it 14-25 % faster (README).
     columns = max(round(2 * p.lattice.nx / nx), 1)
     return p.replace(tread=dataclasses.replace(p.tread, n_slices=5, columns_per_block=columns),
                      lattice=dataclasses.replace(p.lattice, nx=nx, ny_tread=min(p.lattice.ny_tread, 4)),

@@ -595,7 +595,7 @@ class RerunRecorder:
             p0 = np.asarray(tread.get("pressure_Pa", [1e5]), float)
             self._fp_scale[prefix] = nice_ceil(1.25e-3 * float(p0.max()) if len(p0) else 100.0)
         pics, _ = footprint_pictures(tread, pitch_m, row_y_m, self._window[prefix],
-                                           hi_kPa=self._fp_scale[prefix])
+                                     hi_kPa=self._fp_scale[prefix])
         for pic in pics:
             self._log_picture(prefix, pic, fixed_scale=True)
         p = np.asarray(tread.get("pressure_Pa", []), float)
