@@ -11,6 +11,7 @@ from .params import (
     TireParams,
     TireSize,
     TreadParams,
+    fast_tire,
     tire_from_size,
 )
 from .tire import Slip, Tire, TireError, TireForce, WheelState
@@ -34,5 +35,5 @@ def __dir__() -> list[str]:
 
 __all__ = ["PRESETS", "TIRE_FIELDS", "FootprintParams", "FrictionParams", "LatticeParams", "ParameterError", "Slip",
            "Surface", "Tire", "TireElement", "TireElementError", "TireError", "TireForce", "TireParams", "TireReading",
-           "TireSize", "Tires", "TreadParams", "Wheel", "WheelState", "attach", "tire_from_size"]
+           "TireSize", "Tires", "TreadParams", "Wheel", "WheelState", "attach", "fast_tire", "tire_from_size"]
 __version__ = "0.1.0"
