@@ -9,7 +9,9 @@
    same for the fast tire (`mjtire.params.fast_tire`), and four default
    tires advanced in 2 ms steps by `mjtire.tire.advance_tires`, serially
    and on a pool of as many threads as there are cores (2 at most 4); each
-   the best of three timed runs.
+   the best of three timed runs.  Then the fast tire against the default
+   alternated in one process, best of five each: the ratio the machine's
+   pace, which moves separate timings by a tenth, leaves alone.
 2. Wall time of the 31-point mu-slip curve of scenarios/shape_rectangle.toml
    (default settling) with `--jobs` worker processes (default 2), from an
    empty output directory, worker start-up included.
@@ -72,6 +74,19 @@ def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = 
     return {"speed_mps": SPEED, "slip": SLIP, "load_N": LOAD, "simulated_s": sim_s, "wall_s": wall,
             "wall_s_runs": [w for w, _ in runs], "real_time_factor": sim_s / wall, "first_call_s": first_call,
             "mu_x": mu}
+
+
+def fast_against_default(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
+    """The fast tire's speed-up over the default, their runs alternated in one process (best of `repeats` each)."""
+    tires = {"default": Tire(TireParams()), "fast": Tire(fast_tire())}
+    best = dict.fromkeys(tires, float("inf"))
+    for t in tires.values():
+        _drive(t, 0.001)
+        _drive(t, warmup_s)
+    for _ in range(repeats):
+        for name, t in tires.items():
+            best[name] = min(best[name], _drive(t, sim_s)[0] / sim_s)
+    return {"wall_per_sim_s": best, "speedup": best["default"] / best["fast"], "repeats": repeats}
 
 
 def four_tires(sim_s: float, threads: int, repeats: int = 3) -> dict:
@@ -205,6 +220,10 @@ def main(argv=None) -> int:
     result["real_time_fast"] = fast
     print(f"real-time factor of the fast tire: {fast['real_time_factor']:.2f} (mu_x {fast['mu_x']:.3f} against "
           f"{rtf['mu_x']:.3f})")
+    ab = fast_against_default(sim / 2, warm)
+    result["fast_against_default"] = ab
+    print(f"the fast tire against the default, alternated in one process: {ab['speedup']:.2f} times as fast "
+          f"(best of {ab['repeats']} each)")
     result["four_tires"] = []
     for threads in sorted({1, min(os.cpu_count() or 1, 4)}):
         f = four_tires(sim / 2, threads)
