@@ -76,9 +76,9 @@ def real_time_factor(sim_s: float, warmup_s: float, params: TireParams | None = 
             "mu_x": mu}
 
 
-def fast_against_default(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
-    """The fast tire's speed-up over the default, their runs alternated in one process (best of `repeats` each)."""
-    tires = {"default": Tire(TireParams()), "fast": Tire(fast_tire())}
+def _alternated_best(tires: dict[str, Tire], sim_s: float, warmup_s: float, repeats: int) -> dict[str, float]:
+    """Best wall time per simulated second of each tire, their runs of sim_s alternated in one
+    process `repeats` times (a ratio the machine's pace, which moves separate timings, leaves alone)."""
     best = dict.fromkeys(tires, float("inf"))
     for t in tires.values():
         _drive(t, 0.001)
@@ -86,6 +86,12 @@ def fast_against_default(sim_s: float, warmup_s: float, repeats: int = 5) -> dic
     for _ in range(repeats):
         for name, t in tires.items():
             best[name] = min(best[name], _drive(t, sim_s)[0] / sim_s)
+    return best
+
+
+def fast_against_default(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
+    """The fast tire's speed-up over the default, alternated (best of `repeats` each)."""
+    best = _alternated_best({"default": Tire(TireParams()), "fast": Tire(fast_tire())}, sim_s, warmup_s, repeats)
     return {"wall_per_sim_s": best, "speedup": best["default"] / best["fast"], "repeats": repeats}
 
 
@@ -172,13 +178,7 @@ def pressure_lookup(sim_s: float, warmup_s: float, repeats: int = 5) -> dict:
                  "passenger_p": Tire(TireParams(friction=FrictionParams(compound="passenger_p")))}
     if tires["passenger_blended"]._n_p < 2:
         raise RuntimeError("the blended law collapsed to one independent of pressure")
-    best = dict.fromkeys(tires, float("inf"))
-    for t in tires.values():
-        _drive(t, 0.001)
-        _drive(t, warmup_s)
-    for _ in range(repeats):
-        for name, t in tires.items():
-            best[name] = min(best[name], _drive(t, sim_s)[0] / sim_s)
+    best = _alternated_best(tires, sim_s, warmup_s, repeats)
     return {"wall_per_sim_s": best, "real_time_factor": {k: 1.0 / v for k, v in best.items()},
             "lookup_overhead": best["passenger_blended"] / best["passenger"] - 1.0,
             "passenger_p_overhead": best["passenger_p"] / best["passenger"] - 1.0,
