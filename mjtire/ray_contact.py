@@ -24,7 +24,7 @@ from __future__ import annotations
 import math
 
 from ._jit import njit
-from .plane_contact import _dot3
+from .plane_contact import _dot3, plane_contact
 
 RECAST_RAD = 1e-3
 """A centre normal this far from the cast direction is cast again."""
@@ -96,19 +96,12 @@ def ray_answer(c, a, R, up, dirs, gid, dist, nrm, first_cast, out) -> int:
         if first_cast and _dot3(n0, n1, n2, up[0], up[1], up[2]) < math.cos(RECAST_RAD):
             out[3], out[4], out[5] = n0, n1, n2
             return ANSWER_RECAST
+        # The disc on the hit's tangent plane (a hit from outside has the centre above it).
         # The centre ray's direction dirs[0] is u itself (`fan_directions`: cos 0 = 1, sin 0 = 0).
-        p0, p1, p2 = c[0] + dist[0] * dirs[0, 0], c[1] + dist[0] * dirs[0, 1], c[2] + dist[0] * dirs[0, 2]
-        h = _dot3(c[0] - p0, c[1] - p1, c[2] - p2, n0, n1, n2)
-        s = _dot3(n0, n1, n2, a[0], a[1], a[2])
-        w0, w1, w2 = n0 - s * a[0], n1 - s * a[1], n2 - s * a[2]
-        nw = math.sqrt(_dot3(w0, w1, w2, w0, w1, w2))
-        depth = R * nw - h if nw > 1e-9 else -1.0
-        if depth <= 0.0:
+        p = (c[0] + dist[0] * dirs[0, 0], c[1] + dist[0] * dirs[0, 1], c[2] + dist[0] * dirs[0, 2])
+        if not plane_contact(c, a, (n0, n1, n2), p, R, out):
             return ANSWER_AIRBORNE
-        scale = R / nw
-        out[0] = c[0] - scale * w0 + depth * n0
-        out[1] = c[1] - scale * w1 + depth * n1
-        out[2] = c[2] - scale * w2 + depth * n2
+        depth, h = out[3], out[4]
         out[3], out[4], out[5] = n0, n1, n2
         out[6], out[7], out[8] = depth, h, 0.0
         return ANSWER_CENTRE
