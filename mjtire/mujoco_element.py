@@ -97,7 +97,6 @@ from .road import RoadContact, SceneRoad, point_velocity
 from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
 from .wheel_frame import FRAME_AXIS_ALONG_NORMAL, FRAME_OK, KIN_LOAD, KIN_SIZE, wheel_frame, wheel_over_plane
 
-_Z = np.array([0.0, 0.0, 1.0])
 # An int for the per-step check: comparing with a MuJoCo enum member costs 2.5 us, an int 0.4 us.
 _RK4 = int(mujoco.mjtIntegrator.mjINT_RK4)
 _XBODY = int(mujoco.mjtObj.mjOBJ_XBODY)
