@@ -1,15 +1,16 @@
 """Timers around the parts of a vehicle's step, for the benchmarks' breakdowns.
 
 `step_breakdown(run, plant_cls, loop_owner)` runs `run()` with timers
-around: the tire kernels (the wall time of the section that runs them, one
-call or a threaded section), the element's glue (kinematics, road,
-synchronize, the kernel's arguments and output, wrench: `TireElement._begin`
+around: the tires' compiled steps (`element_step.element_call`: the tire's
+call with its kernel, and the wrench; the wall time of the section that runs
+them, one call or a threaded section), the element's Python glue
+(kinematics and road, the step's arguments and checks: `TireElement._begin`
 and `_finish`), the rest of the passive callback, the brakes' actuator
 callback, MuJoCo's own step, the plant's Python (`control`, `after_step`,
 `speed_mps`, `row` of `plant_cls`) and the rest of the loop
 (`loop_owner.run_loop`).  Within those it also reports, apart, the element's
-kinematics, the kernel's arguments and output (`Tire._kernel_args`,
-`_take_kernel_output`) and the heat (`TireHeat.after_advance`).  Each timer
+kinematics (`TireElement._frame`), the building of `TireElement.last` (in
+the plant's Python) and the heat (`TireHeat.after_advance`).  Each timer
 adds a few tenths of a microsecond per call.
 """
 
@@ -24,10 +25,10 @@ from collections import defaultdict
 
 import mujoco
 
-from mjtire import brakes, mujoco_element, thermal, tire, vehicle
+from mjtire import brakes, mujoco_element, thermal, vehicle
 
-PARTS = ("kernels", "element_glue", "callback_rest", "brakes", "mujoco", "plant_python", "loop_rest")
-WITHIN = ("element_kinematics", "tire_kernel_args", "tire_kernel_output", "heat")
+PARTS = ("tire_steps", "element_glue", "callback_rest", "brakes", "mujoco", "plant_python", "loop_rest")
+WITHIN = ("element_kinematics", "element_last", "heat")
 
 
 @contextlib.contextmanager
@@ -60,19 +61,17 @@ def _instrumented(plant_cls, loop_owner):
                     section[0] = False
         setattr(owner, attr, timed)
 
-    # The kernels: the serial call (through a copy of the kernels module that the element sees)
-    # and the threaded section.
-    kernels = types.ModuleType("kernels_timed")
-    kernels.__dict__.update(mujoco_element.K.__dict__)
-    saved.append((mujoco_element, "K", mujoco_element.K))
-    mujoco_element.K = kernels
-    wrap(kernels, "advance", "kernels", outside_section=True)
-    wrap(mujoco_element, "run_calls", "kernels", marks_section=True)
+    # The compiled steps: the serial call and the threaded section.
+    wrap(mujoco_element, "element_call", "tire_steps", outside_section=True)
+    wrap(mujoco_element, "run_calls", "tire_steps", marks_section=True)
     wrap(mujoco_element.TireElement, "_begin", "element_glue")
     wrap(mujoco_element.TireElement, "_finish", "element_glue")
-    wrap(mujoco_element.TireElement, "kinematics", "element_kinematics")
-    wrap(tire.Tire, "_kernel_args", "tire_kernel_args")
-    wrap(tire.Tire, "_take_kernel_output", "tire_kernel_output")
+    wrap(mujoco_element.TireElement, "_frame", "element_kinematics")
+    last = mujoco_element.TireElement.last
+    saved.append((mujoco_element.TireElement, "last", last))
+    holder = types.SimpleNamespace(fget=last.fget)
+    wrap(holder, "fget", "element_last")
+    mujoco_element.TireElement.last = property(holder.fget)
     wrap(thermal.TireHeat, "after_advance", "heat")
     wrap(mujoco_element._PASSIVE, "dispatch", "passive_callback")
     wrap(brakes.Brake, "evaluate", "brakes")
@@ -97,18 +96,18 @@ def step_breakdown(run, plant_cls, loop_owner) -> dict:
     with _instrumented(plant_cls, loop_owner) as (total, calls):
         run()
     n = calls["mj_step"]
-    # The kernels run inside the passive callback, the element's glue too; the brakes inside mj_step.
+    # The tires' steps run inside the passive callback, the element's glue too; the brakes inside mj_step.
     parts = {
-        "kernels": total["kernels"],
+        "tire_steps": total["tire_steps"],
         "element_glue": total["element_glue"],
-        "callback_rest": total["passive_callback"] - total["kernels"] - total["element_glue"],
+        "callback_rest": total["passive_callback"] - total["tire_steps"] - total["element_glue"],
         "brakes": total["brakes"],
         "mujoco": total["mj_step"] - total["passive_callback"] - total["brakes"],
         "plant_python": total["plant_python"],
         "loop_rest": total["loop"] - total["mj_step"] - total["plant_python"],
     }
     whole = sum(parts.values())
-    return {"steps": n, "kernel_calls": calls["kernels"],
+    return {"steps": n, "tire_step_calls": calls["tire_steps"],
             "us_per_step": {k: 1e6 * v / n for k, v in parts.items()},
             "share": {k: v / whole for k, v in parts.items()},
             "within_us_per_step": {k: 1e6 * total[k] / n for k in WITHIN},

@@ -13,20 +13,22 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
 - per step: wall time of a bare mj_step on the quarter car, of mj_step with an
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
   brake 1000 N m), each the median of 5 repeats of --steps steps.  The
-  element's overhead is that step less the empty-callback step and the time
-  its tire's kernel took inside it (timed around each kernel call: the
-  braked wheel's tire costs more than one at a fixed slip); tire.advance(dt)
-  alone at s = 0.05 is reported apart.
+  element's overhead (its Python) is that step less the empty-callback step
+  and the time its compiled step took inside it (`element_step.element_call`:
+  the tire's call with its kernel, and the wrench; the braked wheel's tire
+  costs more than one at a fixed slip); tire.advance(dt) alone at s = 0.05
+  is reported apart.
 - two at once: the scenario run twice concurrently in two threads (two
   MjData, as a reinforcement-learning loop steps its environments), on
   every core the process may use, against one run at a time (best of
   --repeats each): the throughput gained, and whether each concurrent run's
-  rows equal a lone run's bit for bit.  The kernels release the GIL; the
-  element's and the loop's Python hold it.
+  rows equal a lone run's bit for bit.  The compiled steps release the GIL;
+  the element's and the loop's Python hold it.
 - breakdown: one more run of the scenario with timers around the parts of
-  its steps (`bench/_timers.py`: the kernel, the element's glue and within
-  it its kinematics and the kernel's arguments and output, MuJoCo's step,
-  the brake, the quarter car's Python and within it the heat, the loop), in
+  its steps (`bench/_timers.py`: the compiled tire step, the element's
+  Python glue and within it its kinematics, MuJoCo's step, the brake, the
+  quarter car's Python and within it the building of `element.last` and the
+  heat, the loop), in
   us per step as they cost inside a run (Python costs there about twice what
   it costs timed alone); the timers add a few tenths of a us per call.
 """
@@ -154,15 +156,15 @@ def main(argv=None) -> int:
         empty_s = _per_step(bare, args.steps)
     finally:
         mujoco.set_mjcb_passive(None)
-    from mjtire.lattice import kernels
+    from mjtire import mujoco_element
 
-    kernel = kernels.advance
-    in_kernel = [0.0]
+    compiled = mujoco_element.element_call
+    in_step = [0.0]
 
-    def timed_kernel(*a):
+    def timed_step(*a):
         t0 = time.perf_counter()
-        kernel(*a)
-        in_kernel[0] += time.perf_counter() - t0
+        compiled(*a)
+        in_step[0] += time.perf_counter() - t0
 
     with el.installed():
         def with_tire(n):
@@ -171,12 +173,12 @@ def main(argv=None) -> int:
             for _ in range(n):
                 mujoco.mj_step(m, d)
         tire_s = _per_step(with_tire, args.steps)
-        kernels.advance = timed_kernel
+        mujoco_element.element_call = timed_step
         try:
             with_tire(args.steps)
         finally:
-            kernels.advance = kernel
-        kernel_s = in_kernel[0] / args.steps
+            mujoco_element.element_call = compiled
+        step_s = in_step[0] / args.steps
     t2 = Tire()
     t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))
 
@@ -213,9 +215,9 @@ def main(argv=None) -> int:
         "mj_step_bare_us": bare_s * 1e6,
         "mj_step_empty_callback_us": empty_s * 1e6,
         "mj_step_with_tire_us": tire_s * 1e6,
-        "tire_kernel_in_step_us": kernel_s * 1e6,
+        "tire_step_in_step_us": step_s * 1e6,
         "tire_advance_only_us": adv_s * 1e6,
-        "element_overhead_us": (tire_s - empty_s - kernel_s) * 1e6,
+        "element_overhead_us": (tire_s - empty_s - step_s) * 1e6,
         "steps": args.steps,
         "two_at_once": two,
         "breakdown": parts,

@@ -17,9 +17,10 @@ bits; only the time differs.
 
 Then (unless --no-breakdown) one more run per scenario and thread count
 with timers around the parts of a step (a few tenths of a us per call):
-the tire kernels (the wall time of the section that runs them), the
-element's glue (kinematics, road, synchronize, the kernel's arguments and
-output, wrench), the rest of the passive callback, the brakes' actuator
+the tires' compiled steps (each tire's call with its kernel, and the
+wrench: the wall time of the section that runs them), the element's Python
+glue (kinematics, road, the steps' arguments and checks), the rest of the
+passive callback, the brakes' actuator
 callback, MuJoCo's own step, and the car's Python (`plant_python`: drivers,
 ABS, stop test, logging), in microseconds per 2 ms step and as shares of
 the step (`bench/_timers.py`).

@@ -80,7 +80,6 @@ import mujoco
 import numpy as np
 from scipy.optimize import lsq_linear
 
-from .abs import AbsMeasurement
 from .brakes import is_brake, is_motor, joint_actuators
 from .car import Wheel, attach
 from .drivers import (
@@ -114,6 +113,7 @@ from .vehicle import (
     _ABS_KEYS,
     G,
     VehicleResult,
+    abs_measurement,
     load_model,
     make_controller,
     run_loop,
@@ -698,18 +698,12 @@ class Car:
             d.ctrl[self.brake_act[w]] = torque[w]
 
     def _abs_torque(self, w: str, t: float) -> float:
-        el, c = self.tires[w], self.abs[w]
-        last = el.last
-        kin = last.kinematics if last is not None else el.kinematics()
-        slip = last.slip.slip_ratio if last is not None else 0.0
-        fx = float(last.force.road_fx_N) if last is not None else 0.0
-        v_c = kin.v_c_mps
+        c = self.abs[w]
+        meas, v_c = abs_measurement(self.tires[w], float(self.data.qvel[self.spin_dof[w]]), c)
         if self.abs_min_speed > 0.0 and v_c < self.abs_min_speed:
             if w not in self._abs_hold:
                 self._abs_hold[w] = float(self.setup.abs.get("hold_torque_Nm", c.torque_Nm))
             return self._abs_hold[w]
-        meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(self.data.qvel[self.spin_dof[w]]),
-                              car_speed_mps=v_c if c.name != "wheel_decel" else None)
         return c.update(t, meas)
 
     def after_step(self) -> None:
@@ -734,8 +728,7 @@ class Car:
                math.degrees(math.atan2(st.vy_mps, st.vx_mps)) if st.speed_mps > 0.1 else 0.0,
                math.degrees(self._steer_cmd)]
         for w in WHEELS:
-            last = self.tires[w].last
-            f, sl = last.force, last.slip
+            f, sl = self.tires[w].force, self.tires[w].slip
             b = self.tires.brakes[w]
             out += [sl.slip_ratio, math.degrees(sl.slip_angle_rad), f.fx_N, f.fy_N, f.fz_N, f.mz_Nm, b.torque_Nm,
                     self.drive[w], float(d.qvel[self.spin_dof[w]])]

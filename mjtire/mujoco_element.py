@@ -26,8 +26,9 @@ tire to a wheel body of any MjModel.  Each new simulated time it
    zero camber): F_N = max(0, k comp + c comp_rate), comp_rate = -v . n,
    while comp > 0, else 0 (k, c from `TireParams.radial_*`),
 5. switches the friction of the tread on other surfaces (`surfaces`: per
-   geom, see `mjtire.surfaces`), calls `tire.synchronize(t, WheelState(...))`
-   and `tire.advance(model.opt.timestep, SpinCoupling(I, T))`: the force is
+   geom, see `mjtire.surfaces`), does what `tire.synchronize(t, WheelState(...))`
+   and `tire.advance(model.opt.timestep, SpinCoupling(I, T))` do, in one
+   compiled call with step 6's wrench (`mjtire.element_step`): the force is
    the tire's mean over the coming step [t, t + dt].  The tire integrates the
    wheel's spin with its own reaction in its body steps (I the hinge's
    diagonal of MuJoCo's mass matrix, T every other torque on the spin,
@@ -79,7 +80,9 @@ Rules under MuJoCo's real usage (see shared/notes/mujoco.md):
   unless an element is created for it.
 
 `element.last` is an `ElementState` (frozen): time, kinematics, slip, the
-wheel-frame `TireForce` and the world wrench applied, for logging.
+wheel-frame `TireForce` and the world wrench applied, for logging; it is
+built when first asked for after a step (6 us), and `element.force`,
+`element.slip` and `element.fields` give parts of it without building it.
 """
 
 from __future__ import annotations
@@ -91,11 +94,23 @@ import numpy as np
 
 from ._hooks import Hook, Installable
 from ._records import record
-from .lattice import kernels as K
+from .element_step import E_CODE, ELEMENT_OK, ELEMENT_SIZE, W_FORCE, W_POINT, W_TORQUE, element_call
 from .parallel import run_calls
 from .road import RoadContact, SceneRoad, point_velocity
-from .tire import Slip, SpinCoupling, Tire, TireError, TireForce, WheelState
-from .wheel_frame import FRAME_AXIS_ALONG_NORMAL, FRAME_OK, KIN_LOAD, KIN_SIZE, wheel_frame, wheel_over_plane
+from .tire import Slip, Tire, TireError, TireForce, WheelState
+from .wheel_frame import (
+    FRAME_AXIS_ALONG_NORMAL,
+    FRAME_OK,
+    KIN_CAMBER,
+    KIN_LOAD,
+    KIN_OMEGA,
+    KIN_SIZE,
+    KIN_SPIN,
+    KIN_VX,
+    KIN_VY,
+    wheel_frame,
+    wheel_over_plane,
+)
 
 # An int for the per-step check: comparing with a MuJoCo enum member costs 2.5 us, an int 0.4 us.
 _RK4 = int(mujoco.mjtIntegrator.mjINT_RK4)
@@ -189,16 +204,17 @@ def _passive_factory(hook: Hook):
 
 
 def _advance_together(elements, m, d, pool) -> None:
-    """Advance the elements of one MjData that are due, their tires' kernels
+    """Advance the elements of one MjData that are due, their compiled steps
+    (`element_step.element_call`: the tire's call and kernel, the wrench)
     concurrently on `pool` (a `mjtire.parallel.KernelPool` or an executor: the
-    calling thread and the workers take the kernels in turn; they release the
-    GIL); the rest (kinematics, wrench) stays serial, so the result is
-    bit-identical to advancing them one by one."""
+    calling thread and the workers take them in turn; they release the GIL);
+    the kinematics before and the checks after stay serial.  The elements
+    share nothing, so the result is bit-identical to advancing them one by one."""
     t = float(d.time)
-    begun = [(el, el._begin(m, d, t)) for el in elements if el._due(m, t)]
-    run_calls(K.advance, [args for _, (_, args) in begun if args is not None], pool)
-    for el, (kin, args) in begun:
-        el._finish(d, t, kin, args is not None)
+    begun = [el for el in elements if el._due(m, t)]
+    run_calls(element_call, [el._begin(m, d, t) for el in begun], pool)
+    for el in begun:
+        el._finish(d, t)
 
 
 def _sensor_factory(hook: Hook):
@@ -221,6 +237,9 @@ world wrench applied to the wheel (force and torque, N and N m, applied at
 `ElementState.point_world_m`), the road contact point (m; 0 when airborne),
 the wheel-frame force and moment (`TireForce`: Fx, Fy, Fz = load, Mz), slip
 ratio, slip angle (rad) and 1.0 in contact / 0.0 airborne."""
+
+
+_FIELD_FZ = TIRE_FIELDS.index("fz_N")
 
 
 def installed_elements(data: mujoco.MjData) -> list[TireElement]:
@@ -283,18 +302,25 @@ class TireElement(Installable):
         which this MjData's tires advance together (`mjtire.attach(..., threads=N)` sets
         it); None: one after the other."""
         self._t_seen: float | None = None
-        self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
-        self._spin_prev: tuple[float, float, float] | None = None  # (t, omega, tire torque) of the last advance
+        self._wrench9 = np.zeros(9)  # force, torque, point (`element_step`)
+        self._wrench = (self._wrench9[W_FORCE:W_FORCE + 3], self._wrench9[W_TORQUE:W_TORQUE + 3],
+                        self._wrench9[W_POINT:W_POINT + 3])
+        self._elem = np.zeros(ELEMENT_SIZE)  # the last advance's time, spin and tire torque (`element_step`)
         dof = int(model.jnt_dofadr[self.joint_id])
         self._m_diag = int(model.M_rowadr[dof] + model.M_rownnz[dof] - 1)  # the hinge's diagonal in data.M (CSR, lower)
-        self.last: ElementState | None = None
+        self._last: ElementState | None = None
+        self._last_due = False  # `last` is to be built from the last step's arrays
+        self._force: TireForce | None = None  # `force` and `slip` once built for the last step
+        self._slip: Slip | None = None
         self.advances = 0
         self._installed = False
         self._vel6 = np.zeros(6)
         self._vel6_road = np.zeros(6)  # over a moving road
         self._road6 = np.zeros(6)
         self._hit = np.zeros(5)  # the plane's contact (`plane_contact`)
-        self._kin = np.zeros(KIN_SIZE)
+        self._kin = np.zeros(KIN_SIZE)  # `kinematics`'
+        self._kin_step = np.zeros(KIN_SIZE)  # the last advance's
+        self._step_geom = -1  # the road geom under it
         self.fields = np.zeros(len(TIRE_FIELDS))
         self.userdata_adr = self._check_userdata(userdata_adr)
         self.sensor_id = self._find_sensor(sensor)
@@ -433,20 +459,17 @@ class TireElement(Installable):
         """The wheel's kinematics and normal load from data (positions and velocities
         must be current, e.g. after mj_forward or inside the passive callback)."""
         d = data if data is not None else self.data
-        v = self._frame(d).tolist()
-        return WheelKinematics(float(d.time), (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]),
-                               (v[9], v[10], v[11]), v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[20],
-                               (v[21], v[22], v[23]), (v[24], v[25], v[26]), self._road_geom, v[27])
+        return _kinematics_of(self._frame(d, self._kin), float(d.time), self._road_geom)
 
     def normal_load_N(self, data: mujoco.MjData | None = None) -> float:
         """`kinematics(data).normal_load_N` alone (settling a car)."""
-        return float(self._frame(data if data is not None else self.data)[KIN_LOAD])
+        return float(self._frame(data if data is not None else self.data, self._kin)[KIN_LOAD])
 
-    def _frame(self, d: mujoco.MjData) -> np.ndarray:
-        """The kinematics as `mjtire.wheel_frame` lays them out (KIN_*), compiled; the road
-        under the wheel is kept as `self.contact`.  TireError for a spin axis along the
-        road's normal."""
-        m, road, out = self.model, self.road, self._kin
+    def _frame(self, d: mujoco.MjData, out: np.ndarray) -> np.ndarray:
+        """The kinematics into `out` as `mjtire.wheel_frame` lays them out (KIN_*), compiled;
+        the road under the wheel is kept as `self.contact`.  TireError for a spin axis along
+        the road's normal."""
+        m, road = self.model, self.road
         mujoco.mj_objectVelocity(m, d, _XBODY, self.body_id, self._vel6, 0)
         centre, axis = d.xpos[self.body_id], d.xaxis[self.joint_id]
         if road.mode == "rays":
@@ -481,10 +504,8 @@ class TireElement(Installable):
     def _on_passive(self, m, d) -> None:
         t = float(d.time)
         if self._due(m, t):
-            kin, args = self._begin(m, d, t)
-            if args is not None:
-                K.advance(*args)
-            self._finish(d, t, kin, args is not None)
+            element_call(*self._begin(m, d, t))
+            self._finish(d, t)
         force, torque, point = self._wrench
         mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, d.qfrc_passive)
 
@@ -498,65 +519,59 @@ class TireElement(Installable):
         if self._t_seen is not None and t < self._t_seen:
             self.tire.reset(t)
             self.road.reset()
-            self._spin_prev = None
+            self._elem.fill(0.0)
         return True
 
-    def _begin(self, m, d, t: float):
-        """Kinematics and the tire's kernel arguments for the step from t (None: no body step due)."""
-        kin = self.kinematics(d)
-        tire = self.tire
+    def _begin(self, m, d, t: float) -> tuple:
+        """The kinematics, and `element_call`'s arguments for the step from t."""
+        kin = self._frame(d, self._kin_step)
+        self._step_geom = self._road_geom
         if self.surfaces.active:
-            self.surfaces.update(d, self.contact, kin)
-        # The tire's camber leans towards its left (l, along the axis): -asin(a . n).
-        tire.synchronize(t, WheelState(kin.v_x_mps, kin.v_y_mps, kin.omega_radps, kin.normal_load_N, kin.spin_radps,
-                                       -kin.camber_rad))
-        spin = None
-        if kin.normal_load_N > 0.0:
-            inertia = float(d.M[self._m_diag])
-            other = 0.0
-            prev = self._spin_prev
-            if prev is not None and t > prev[0]:
-                other = inertia * (kin.omega_radps - prev[1]) / (t - prev[0]) - prev[2]
-            spin = SpinCoupling(inertia, other)
-        return kin, tire._kernel_args(m.opt.timestep, spin)
-
-    def _finish(self, d, t: float, kin: WheelKinematics, ran: bool) -> None:
-        """Take the kernel's result (if it ran) and set the wrench for the step."""
+            self.surfaces.update(d, self.contact, _kinematics_of(kin, t, self._road_geom))
         tire = self.tire
-        if ran:
-            tire._take_kernel_output()
-        f = tire.force
-        if kin.normal_load_N <= 0.0:
-            f = TireForce()
-        self._spin_prev = (t, kin.omega_radps, -tire.rolling_radius_m * float(f.fx_N))
-        fx, fy, fz, mz = float(f.fx_N), float(f.fy_N), float(f.fz_N), float(f.mz_Nm)
-        # Written out in floats (a third of the cost of the generator expressions), in the same
-        # order of operations: the same bits.
-        (hx, hy, hz), (lx, ly, lz), (nx, ny, nz) = kin.heading, kin.left, kin.normal
-        force = (fx * hx + fy * lx + fz * nx, fx * hy + fy * ly + fz * ny, fx * hz + fy * lz + fz * nz)
-        torque = (mz * nx, mz * ny, mz * nz)
-        # w: towards the centre from the contact, in the wheel plane (n less its part along the axis).
-        ax, ay, az = kin.axis
-        na = 0.0 + nx * ax + ny * ay + nz * az
-        w0, w1, w2 = nx - na * ax, ny - na * ay, nz - na * az
-        scale = tire.rolling_radius_m / max(math.sqrt(0.0 + w0 * w0 + w1 * w1 + w2 * w2), 1e-12)
-        cx, cy, cz = kin.centre_m
-        point = (cx - scale * w0, cy - scale * w1, cz - scale * w2)
-        self._wrench = (np.array(force), np.array(torque), np.array(point))
+        layout, tables = tire._kernel_groups or tire._bind_kernel_groups()
+        return (kin, self._elem, self._touching, t, float(d.M[self._m_diag]), self._wrench9, self.fields,
+                tire._call, tire._consts, m.opt.timestep, layout, tables, tire._out)
+
+    def _finish(self, d, t: float) -> None:
+        """The step's checks (TireError where and when), and its fields to userdata."""
+        if self._elem[E_CODE] != ELEMENT_OK:
+            k = self._kin_step.tolist()
+            wheel = WheelState(k[KIN_VX], k[KIN_VY], k[KIN_OMEGA], k[KIN_LOAD], k[KIN_SPIN], -k[KIN_CAMBER])
+            raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
+        self.tire._check_call()
         self._t_seen = t
         self.advances += 1
-        self.last = ElementState(t, kin, tire.slip, f, force, torque, point)
-        self._fill_fields(d)
-
-    def _fill_fields(self, d) -> None:
-        last, out = self.last, self.fields
-        f, slip = last.force, last.slip
-        contact = last.kinematics.contact_m if self._touching else (0.0,) * 3
-        # One assignment from a tuple: half the cost of a slice assignment per group.
-        out[:] = (*last.force_world_N, *last.torque_world_Nm, *contact, f.fx_N, f.fy_N, f.fz_N, f.mz_Nm,
-                  slip.slip_ratio, slip.slip_angle_rad, 1.0 if f.fz_N > 0 else 0.0)
+        self._last_due, self._force, self._slip = True, None, None
         if self.userdata_adr is not None:
-            d.userdata[self.userdata_adr:self.userdata_adr + len(out)] = out
+            d.userdata[self.userdata_adr:self.userdata_adr + len(self.fields)] = self.fields
+
+    @property
+    def force(self) -> TireForce | None:
+        """`last.force` without building `last`: the last step's wheel-frame force
+        (zero airborne; None before the first advance and after `reset`)."""
+        if self._force is None and self._t_seen is not None:
+            self._force = self.tire.force if self.fields[_FIELD_FZ] > 0.0 else TireForce()
+        return self._force
+
+    @property
+    def slip(self) -> Slip | None:
+        """`last.slip` without building `last` (None before the first advance and after `reset`)."""
+        if self._slip is None and self._t_seen is not None:
+            self._slip = self.tire.slip
+        return self._slip
+
+    @property
+    def last(self) -> ElementState | None:
+        """The last step's wrench and what it came from (None before the first advance
+        and after `reset`); built when first asked for after each advance."""
+        if self._last_due:
+            self._last_due = False
+            kin = _kinematics_of(self._kin_step, self._t_seen, self._step_geom)
+            w = self._wrench9.tolist()
+            self._last = ElementState(self._t_seen, kin, self.slip, self.force, tuple(w[W_FORCE:W_FORCE + 3]),
+                                      tuple(w[W_TORQUE:W_TORQUE + 3]), tuple(w[W_POINT:W_POINT + 3]))
+        return self._last
 
     # -- state -------------------------------------------------------------
     def reset(self) -> None:
@@ -564,22 +579,24 @@ class TireElement(Installable):
         self.tire.reset(float(self.data.time))
         self.road.reset()
         self._t_seen = None
-        self._spin_prev = None
-        self._wrench = (np.zeros(3), np.zeros(3), np.zeros(3))
-        self.last = None
+        self._elem.fill(0.0)
+        self._wrench9.fill(0.0)
+        self._last, self._last_due, self._force, self._slip = None, False, None, None
         self.fields.fill(0.0)
 
     def get_state(self) -> dict:
         """Tire state plus the element's cache (for rewinding with set_state)."""
-        return {"tire": self.tire.get_state(), "t_seen": self._t_seen,
-                "wrench": tuple(a.copy() for a in self._wrench), "last": self.last, "advances": self.advances,
-                "spin_prev": self._spin_prev, "road_up": self.road._up.copy(), "fields": self.fields.copy()}
+        return {"tire": self.tire.get_state(), "t_seen": self._t_seen, "wrench": self._wrench9.copy(),
+                "last": self.last, "advances": self.advances, "element": self._elem.copy(),
+                "road_up": self.road._up.copy(), "fields": self.fields.copy()}
 
     def set_state(self, state: dict) -> None:
         self.tire.set_state(state["tire"])
         self._t_seen = state["t_seen"]
-        self._wrench = tuple(a.copy() for a in state["wrench"])
-        self.last, self.advances, self._spin_prev = state["last"], state["advances"], state["spin_prev"]
+        self._wrench9[:] = state["wrench"]
+        self._last, self._last_due, self.advances = state["last"], False, state["advances"]
+        self._force, self._slip = None, None
+        self._elem[:] = state["element"]
         self.road._up = state["road_up"].copy()
         self.fields[:] = state["fields"]
 
@@ -587,6 +604,14 @@ class TireElement(Installable):
 
     def __repr__(self) -> str:
         return f"TireElement(body={self.body!r}, hinge={self.hinge!r}, installed={self._installed})"
+
+
+def _kinematics_of(kin: np.ndarray, t: float, road_geom: int) -> WheelKinematics:
+    """`WheelKinematics` from `mjtire.wheel_frame`'s KIN_* array."""
+    v = kin.tolist()
+    return WheelKinematics(t, (v[0], v[1], v[2]), (v[3], v[4], v[5]), (v[6], v[7], v[8]),
+                           (v[9], v[10], v[11]), v[12], v[13], v[14], v[15], v[16], v[17], v[18], v[19], v[20],
+                           (v[21], v[22], v[23]), (v[24], v[25], v[26]), road_geom, v[27])
 
 
 # -- model inspection ---------------------------------------------------------

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import tire_call as TC
 from ._records import record
 from .footprint import footprint_geometry
 from .friction import FrictionLaw
@@ -152,8 +153,8 @@ class Tire:
     slip of 1e-9 m/s, a load shift of 1e-9 across the width."""
 
     # Arrays that evolve (state) and the kernel's scratch space.
-    _STATE = ("_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load", "_stress",
-              "_mirror_due", "_surface", "_road_ids", "_T_bin")
+    _STATE = ("_call", "_bu", "_bv", "_tu", "_tv", "_tu1", "_tv1", "_r", "_nu", "_nu1", "_last", "_contact", "_load",
+              "_stress", "_mirror_due", "_surface", "_road_ids", "_T_bin")
     _SCRATCH = ("_f_tread", "_f_int", "_rhs", "_dv", "_work", "_s_ub", "_s_vb", "_s_u", "_s_g", "_s_f", "_s_sch", "_out")
 
     def __init__(self, params: TireParams | None = None):
@@ -213,7 +214,23 @@ class Tire:
         self._out = np.zeros(K.OUT_SIZE)
         self._tread_rows = self.body.tread_rows.astype(np.int64)
         self._mirror = p.mirror_rows and self._mirror_symmetric()
+        # Everything a call changes besides the arrays above (`tire_call`), and its fixed numbers.
+        self._call = np.zeros(TC.CALL_SIZE)
+        self._consts = self._call_constants()
         self.reset()
+
+    def _call_constants(self) -> np.ndarray:
+        p, fp = self.params, self.footprint
+        c = np.zeros(TC.CONST_SIZE)
+        c[TC.P_BODY_DT], c[TC.P_BODY_SUBSTEPS], c[TC.P_DT] = self.body_dt, p.body_substeps, p.dt_s
+        c[TC.P_RADIUS], c[TC.P_PRESSURE], c[TC.P_AREA_PER_L] = self.rolling_radius_m, fp.pressure_Pa, fp._area_per_L
+        c[TC.P_TREAD_WIDTH], c[TC.P_PITCH] = p.lattice.tread_width_m, self.tread.pitch_m
+        c[TC.P_DECAY_TIME], c[TC.P_TRAIL_DECAYS] = self.tread.decay_time_s, p.tread.trail_decay_times
+        c[TC.P_CIRCUMFERENCE], c[TC.P_CAMBER_TRANSFER] = p.lattice.circumference_m, p.footprint.camber_load_transfer
+        c[TC.P_RADIAL_STIFFNESS] = p.radial_stiffness_N_per_m
+        c[TC.P_LATERAL_ON], c[TC.P_MIRROR_ROUND_OFF] = self.LATERAL_ON_MPS, self.MIRROR_ROUND_OFF
+        c.setflags(write=False)
+        return c
 
     def _mirror_symmetric(self) -> bool:
         """Whether tread row jt and row ny_tread - 1 - jt mirror each other: their
@@ -237,23 +254,10 @@ class Tire:
         if self._T_grid is not None:  # the T0 field restarts at the tire's own temperature
             self._T_bin.fill(self.temperature_bin(self.params.friction.temperature_C))
             self._surface[...] = self._T_bin
-        self.t = float(t)
-        self._step = 0
-        self._roll = 0.0
-        self._remainder = 0.0
-        self.wheel = WheelState(0.0)
-        self._prev_wheel: WheelState | None = None
-        self._pending = (0, 0.0)  # (body steps, load) of the kernel call under way
-        self._alpha = 0.0
-        self.omega_end_radps = 0.0
-        self._lateral = False
+        self._call[TC.C_T] = t
         # Mirrored calls need a mirror-symmetric state: one integrated in full (a row on another
         # surface, a camber, a spin) leaves it asymmetric, and the tire integrates every row after.
-        self._mirroring = self._mirror
-        self.force = TireForce()
-        self.energy = EnergyLedger()
-        self.contact_columns = 0.0
-        self.sliding_fraction = 0.0
+        self._call[TC.C_MIRRORING] = self._mirror
 
     def _complete_mirrors(self) -> None:
         """Give the mirror rows their state: mirrored calls (`TireParams.mirror_rows`) leave
@@ -265,25 +269,11 @@ class Tire:
     def get_state(self) -> dict:
         """A deep copy of everything that evolves (for logging, rewinding, forking)."""
         self._complete_mirrors()
-        state = {k: getattr(self, k).copy() for k in self._STATE}
-        state.update(t=self.t, step=self._step, roll=self._roll, remainder=self._remainder, lateral=self._lateral,
-                     mirroring=self._mirroring,
-                     wheel=self.wheel, prev_wheel=self._prev_wheel, alpha=self._alpha,
-                     omega_end=self.omega_end_radps, force=self.force,
-                     energy=copy.copy(self.energy), contact_columns=self.contact_columns,
-                     sliding_fraction=self.sliding_fraction)
-        return state
+        return {k: getattr(self, k).copy() for k in self._STATE}
 
     def set_state(self, state: dict) -> None:
         for k in self._STATE:
             getattr(self, k)[...] = state[k]
-        self.t, self._step, self._roll = state["t"], state["step"], state["roll"]
-        self._remainder, self.wheel, self._lateral = state["remainder"], state["wheel"], state["lateral"]
-        self._mirroring = state["mirroring"]
-        self._prev_wheel, self._alpha, self.force = state["prev_wheel"], state["alpha"], state["force"]
-        self.omega_end_radps = state["omega_end"]
-        self.energy = copy.copy(state["energy"])
-        self.contact_columns, self.sliding_fraction = state["contact_columns"], state["sliding_fraction"]
 
     def copy(self) -> Tire:
         """An independent tire in the same state (shares only the immutable layout and the
@@ -292,7 +282,6 @@ class Tire:
         for k in self._STATE + self._SCRATCH:
             setattr(other, k, getattr(self, k).copy())
         other._kernel_groups = None
-        other.energy = copy.copy(self.energy)
         return other
 
     # -- road surfaces ---------------------------------------------------
@@ -435,16 +424,17 @@ class Tire:
         if not (fin(wheel.vx_mps) and fin(wheel.vy_mps) and fin(wheel.omega_radps) and fin(wheel.normal_load_N)
                 and fin(wheel.spin_radps) and fin(wheel.camber_rad)):
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
-        self.wheel = wheel
+        self._call[TC.C_VX:TC.C_CAMBER + 1] = (wheel.vx_mps, wheel.vy_mps, wheel.omega_radps, wheel.normal_load_N,
+                                               wheel.spin_radps, wheel.camber_rad)
 
     @property
     def slip(self) -> Slip:
-        w = self.wheel
-        v_R = w.omega_radps * self.rolling_radius_m
-        vsx = w.vx_mps - v_R
-        ratio = vsx / w.vx_mps if abs(w.vx_mps) > 1e-3 else 0.0
-        angle = math.atan2(w.vy_mps, abs(w.vx_mps)) if abs(w.vx_mps) + abs(w.vy_mps) > 1e-3 else 0.0
-        return Slip(math.hypot(w.vx_mps, w.vy_mps), v_R, vsx, w.vy_mps, ratio, angle)
+        vx, vy, omega = self._call[TC.C_VX:TC.C_OMEGA + 1].tolist()
+        v_R = omega * self.rolling_radius_m
+        vsx = vx - v_R
+        ratio = vsx / vx if abs(vx) > 1e-3 else 0.0
+        angle = math.atan2(vy, abs(vx)) if abs(vx) + abs(vy) > 1e-3 else 0.0
+        return Slip(math.hypot(vx, vy), v_R, vsx, vy, ratio, angle)
 
     def advance(self, dt: float, spin: SpinCoupling | None = None) -> TireForce:
         """Integrate over dt (s) in body steps; a fraction of a step is carried over.
@@ -457,67 +447,16 @@ class Tire:
         that integrates the spin itself with the mean torque -R_e fx_N plus
         the same other torques lands on the same spin.
         """
-        args = self._kernel_args(dt, spin)
-        if args is not None:
-            K.advance(*args)
-            self._take_kernel_output()
+        TC.advance_call(*self._call_args(dt, spin))
+        self._check_call()
         return self.force
 
-    def _kernel_args(self, dt: float, spin: SpinCoupling | None):
-        """The kernel call's arguments for an advance by dt, or None when it takes
-        no body step (the time is carried over)."""
-        if not (dt >= 0 and math.isfinite(dt)):
-            raise ValueError(f"dt must be a non-negative number, got {dt}")
-        total = self._remainder + dt
-        n_body = int(total / self.body_dt + 1e-9)
-        self._remainder = total - n_body * self.body_dt
-        if n_body == 0:
-            return None
-        w = self.wheel
-        R = self.rolling_radius_m
-        v_R = w.omega_radps * R
-        vsx, vsy = w.vx_mps - v_R, w.vy_mps
-        prev = self._prev_wheel
-        if prev is None or dt == 0:
-            ax = ay = alpha = 0.0
-        else:
-            ax, ay = (w.vx_mps - prev.vx_mps) / dt, (w.vy_mps - prev.vy_mps) / dt
-            alpha = (w.omega_radps - prev.omega_radps) / dt
-        if spin is not None:
-            alpha = self._alpha  # the spin's own, from the last body step
-        self._prev_wheel = w
-        load = max(w.normal_load_N, 0.0)
-        L = self.footprint.length_scale_m(load)
-        spin_n, camber = w.spin_radps, w.camber_rad
-        if not self._lateral:
-            # Straight running needs no lateral state until something moves sideways by more
-            # than round-off: in a car, vy and the yaw rate are never exactly zero.
-            reach = max(L, 0.5 * self.params.lattice.tread_width_m)
-            self._lateral = max(abs(vsy), abs(ay) * dt, abs(spin_n) * reach) > self.LATERAL_ON_MPS
-            if self._mirroring and not self._lateral:
-                if abs(spin_n) * reach <= self.MIRROR_ROUND_OFF:
-                    spin_n = 0.0
-                if abs(camber) <= self.MIRROR_ROUND_OFF:
-                    camber = 0.0
-        # Columns are integrated from a pitch ahead of the footprint (a fresh one
-        # starts at rest on the body) to a few pitches, or as many decay times of
-        # their first mode as the tread asks for, behind it.
-        pitch = self.tread.pitch_m
-        trail = abs(v_R) * self.tread.decay_time_s * self.params.tread.trail_decay_times
-        relax = min(max(2.0 * pitch, trail), 0.25 * self.params.lattice.circumference_m)
-        self._pending = (n_body, load)
-        # Camber: the rim tilted by it compresses a carcass of radial stiffness
-        # k_r (uniform across the width) by F_N / k_r + y sin(camber); the
-        # rows' loads follow that, times the transfer factor.
-        load_grad = 0.0
-        if camber != 0.0 and load > 0.0:
-            p = self.params
-            load_grad = p.footprint.camber_load_transfer * math.sin(camber) * p.radial_stiffness_N_per_m / load
+    def _call_args(self, dt: float, spin: SpinCoupling | None) -> tuple:
+        """`tire_call.advance_call`'s arguments for an advance by dt."""
         layout, tables = self._kernel_groups or self._bind_kernel_groups()
-        return (n_body, self.params.body_substeps, self.params.dt_s, *layout, L, *tables,
-                relax, pitch, vsx, vsy, ax, ay, v_R, spin_n, load, load_grad,
-                spin.inertia_kgm2 if spin is not None else 0.0, spin.torque_Nm if spin is not None else 0.0,
-                R, alpha, self._roll, self._step, 2 if self._lateral else 1, self._mirroring, self._out)
+        if spin is None:
+            return self._call, self._consts, dt, False, 0.0, 0.0, layout, tables, self._out
+        return self._call, self._consts, dt, True, spin.inertia_kgm2, spin.torque_Nm, layout, tables, self._out
 
     def _bind_kernel_groups(self) -> tuple[tuple, tuple]:
         """The kernel's arguments that stay between calls: the state and scratch arrays and
@@ -538,30 +477,16 @@ class Tire:
         self._kernel_groups = (layout, tables)
         return self._kernel_groups
 
-    def _take_kernel_output(self) -> None:
-        """State and force from the kernel's `out` after `_kernel_args`' call."""
-        n_body, load = self._pending
-        t_end = self.t + n_body * self.body_dt
-        if self._out[K.OUT_ERROR] != K.ERR_NONE:
-            self._raise_kernel_error(self._out, t_end)
-        out = self._out.tolist()  # Python floats: a tenth of the cost of indexing the array each time
-        self._roll, self._step = out[K.OUT_ROLL], int(out[K.OUT_STEP])
-        self.omega_end_radps, self._alpha = out[K.OUT_OMEGA], out[K.OUT_ALPHA]
-        self.t = t_end
-        self.force = TireForce(out[K.OUT_RIM_X], out[K.OUT_RIM_Y], float(load), out[K.OUT_MZ], out[K.OUT_ROAD_X],
-                               out[K.OUT_ROAD_Y])
-        e = self.energy
-        e.rim_work_J += out[K.OUT_RIM_WORK]
-        e.friction_J += out[K.OUT_FRICTION_WORK]
-        e.body_damping_J += out[K.OUT_DAMPING_WORK]
-        self.contact_columns = out[K.OUT_CONTACT_COLUMNS]
-        if out[K.OUT_MIRRORED] == 0.0:
-            self._mirroring = False
-        self.sliding_fraction = out[K.OUT_SLIDING_FRACTION]
-        if not all(map(math.isfinite, (self.force.fx_N, self.force.fy_N, self.force.mz_Nm))):
-            raise TireError(f"tire force went non-finite at t = {t_end:.6f} s (wheel {self.wheel})")
-
-    def _raise_kernel_error(self, out, t_end):
+    def _check_call(self) -> None:
+        """TireError (where and when) or ValueError for what the last call left in call[C_CODE]."""
+        code = self._call[TC.C_CODE]
+        if code == TC.CALL_OK:
+            return
+        if code == TC.CALL_BAD_DT:
+            raise ValueError("dt must be a non-negative number")
+        if code == TC.CALL_FORCE_NON_FINITE:
+            raise TireError(f"tire force went non-finite at t = {self.t:.6f} s (wheel {self.wheel})")
+        out = self._out
         step_in_call = int(out[K.OUT_ERR_SUBSTEP]) - self._step
         t_fail = self.t + step_in_call * self.params.dt_s
         if out[K.OUT_ERROR] == K.ERR_FRICTION:
@@ -571,6 +496,64 @@ class Tire:
         else:
             where = f"body lattice, {'xy'[int(out[K.OUT_ERR_ROW])]} direction"
         raise TireError(f"simulation went non-finite at t = {t_fail:.6f} s in {where}; wheel state {self.wheel}")
+
+    # -- the per-call state (`tire_call`'s C_* slots) ----------------------
+    @property
+    def t(self) -> float:
+        """The tire's time (s): where its last body step ended."""
+        return float(self._call[TC.C_T])
+
+    @property
+    def wheel(self) -> WheelState:
+        """The synchronized wheel state."""
+        return WheelState(*self._call[TC.C_VX:TC.C_CAMBER + 1].tolist())
+
+    @property
+    def force(self) -> TireForce:
+        """The mean force on the rim over the last advance that took a body step."""
+        return TireForce(*self._call[TC.C_FX:TC.C_ROAD_FY + 1].tolist())
+
+    @property
+    def energy(self) -> EnergyLedger:
+        """The energies since reset (a snapshot)."""
+        return EnergyLedger(*self._call[TC.C_RIM_WORK:TC.C_DAMPING_WORK + 1].tolist())
+
+    @property
+    def omega_end_radps(self) -> float:
+        """The spin at the end of the last advance with `SpinCoupling` (rad/s)."""
+        return float(self._call[TC.C_OMEGA_END])
+
+    @property
+    def contact_columns(self) -> float:
+        """Tread columns in contact over the last advance, the mean over its tread steps."""
+        return float(self._call[TC.C_CONTACT_COLUMNS])
+
+    @property
+    def sliding_fraction(self) -> float:
+        """The share of them sliding faster than 1 mm/s over the last advance."""
+        return float(self._call[TC.C_SLIDING_FRACTION])
+
+    @property
+    def _step(self) -> int:
+        return int(self._call[TC.C_STEP])
+
+    @property
+    def _roll(self) -> float:
+        return float(self._call[TC.C_ROLL])
+
+    @property
+    def _lateral(self) -> bool:
+        """Whether the lateral state is integrated (see LATERAL_ON_MPS)."""
+        return bool(self._call[TC.C_LATERAL])
+
+    @_lateral.setter
+    def _lateral(self, on: bool) -> None:
+        self._call[TC.C_LATERAL] = on
+
+    @property
+    def _mirroring(self) -> bool:
+        """Whether calls may integrate half the rows (`TireParams.mirror_rows`)."""
+        return bool(self._call[TC.C_MIRRORING])
 
     # -- inspection ------------------------------------------------------
     def body_displacement(self) -> np.ndarray:
@@ -666,9 +649,7 @@ def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce
     spins = [None] * len(tires) if spins is None else list(spins)
     if executor is None or len(tires) < 2:
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
-    calls = [(t, t._kernel_args(dt, s)) for t, s in zip(tires, spins)]
-    run_calls(K.advance, [args for _, args in calls if args is not None], executor)
-    for t, args in calls:
-        if args is not None:
-            t._take_kernel_output()
+    run_calls(TC.advance_call, [t._call_args(dt, s) for t, s in zip(tires, spins)], executor)
+    for t in tires:
+        t._check_call()
     return [t.force for t in tires]

@@ -585,15 +585,10 @@ class QuarterCar(Plant):
 
     def control(self, t: float) -> None:
         el, d, s = self.element, self.data, self.setup
-        kin = el.last.kinematics if el.last is not None else el.kinematics()
-        slip = el.last.slip.slip_ratio if el.last is not None else 0.0
-        # The braking friction: the road's friction force summed over the footprint.
-        fx = float(el.last.force.road_fx_N) if el.last is not None else 0.0
         if s.brake_mode == "abs":
             c = self.controller
-            meas = AbsMeasurement(slip=slip, braking_force_N=max(-fx, 0.0), omega_radps=float(d.qvel[self.hinge_dof]),
-                                  car_speed_mps=kin.v_c_mps if c.name != "wheel_decel" else None)
-            if kin.v_c_mps >= self.min_speed or self.min_speed == 0.0:
+            meas, v_c = abs_measurement(el, float(d.qvel[self.hinge_dof]), c)
+            if v_c >= self.min_speed or self.min_speed == 0.0:
                 self.command = c.update(t, meas)
             else:
                 if self.held is None:
@@ -618,7 +613,7 @@ class QuarterCar(Plant):
         else:
             self.brake_torque = -float(d.qfrc_constraint[self.hinge_dof])
         self.brake_work += self.brake_torque * 0.5 * (self._w_before + w_after) * self.dt
-        s = self.element.last.slip.slip_ratio
+        s = self.element.slip.slip_ratio
         if s > LOCKUP_SLIP and not self._above:
             self.lockups += 1
         self._above = s > LOCKUP_SLIP
@@ -629,13 +624,12 @@ class QuarterCar(Plant):
             self.heat_row = heat_columns(self.heat)
 
     def row(self, t_now: float) -> tuple:
-        last = self.element.last
-        f = last.force
+        f, slip = self.element.force, self.element.slip
         fz = float(f.fz_N)
         # mu_eff from the road's friction force: the rim force (Fx_N) also carries the belt's
         # inertia through the rim springs, tens of kN for a few ms when a wheel locks.
         road = float(f.road_fx_N)
-        return (t_now, last.slip.v_c_mps, last.slip.v_R_mps, last.slip.slip_ratio, abs(self.brake_torque),
+        return (t_now, slip.v_c_mps, slip.v_R_mps, slip.slip_ratio, abs(self.brake_torque),
                 float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
                 self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road,
                 *self.heat_row)
@@ -673,6 +667,19 @@ class QuarterCar(Plant):
             "abs_algorithm": setup.abs.get("algorithm", "known_slip") if setup.brake_mode == "abs" else None,
             "scenario": {**scenario, "model": {**(scenario.get("model") or {}), "mjcf": str(setup.mjcf)}},
         }
+
+
+def abs_measurement(element: TireElement, omega_radps: float, controller) -> tuple[AbsMeasurement, float]:
+    """What an ABS controller measures on a wheel after the last step, and the wheel's
+    speed over the road v_c (m/s): its slip, the braking friction (the road's friction
+    force summed over the footprint, >= 0 braking), its spin omega_radps and v_c, which
+    the wheel-deceleration algorithm does without.  Before the first step: no slip, no force."""
+    slip, force = element.slip, element.force
+    v_c = slip.v_c_mps if slip is not None else element.kinematics().v_c_mps
+    meas = AbsMeasurement(slip=slip.slip_ratio if slip is not None else 0.0,
+                          braking_force_N=max(-float(force.road_fx_N), 0.0) if force is not None else 0.0,
+                          omega_radps=omega_radps, car_speed_mps=v_c if controller.name != "wheel_decel" else None)
+    return meas, v_c
 
 
 def load_model(mjcf: Path, timestep_s: float | None) -> tuple[mujoco.MjModel, mujoco.MjData]:

@@ -400,3 +400,56 @@ def test_the_element_passes_the_camber_it_measures(tire, roll_deg):
     left = snap["pressure_Pa"][snap["y_m"] > 0].sum()
     right = snap["pressure_Pa"][snap["y_m"] < 0].sum()
     assert (left > 1.2 * right) if w.camber_rad > 0 else (right > 1.2 * left)
+
+
+def test_the_wrench_fields_and_last_are_the_steps_own(tire):
+    """The compiled step applies F = Fx h + Fy l + Fz n and Mz n at c - R_e w (the module
+    docstring's step 6) and writes the same numbers to `fields`; `last`, built when first
+    asked for, describes the step even after a later `kinematics()` call, `force` and `slip`
+    are its parts, and all three are None before the first step and after `reset`."""
+    t = tire.copy()
+    t.reset()
+    R = t.rolling_radius_m
+    m = mujoco.MjModel.from_xml_string(TILTED.format(z=R - 0.005, roll=5.0))  # camber: Fy, Mz and a lever arm
+    d = mujoco.MjData(m)
+    el = TireElement(m, d, t, body="wheel")
+    d.qvel[0], d.qvel[1] = 10.0, 10.0 / R
+    m.dof_frictionloss[1] = 150.0  # braking: Fx
+    assert el.last is None and el.force is None and el.slip is None
+    with el.installed():
+        for _ in range(30):
+            mujoco.mj_step(m, d)
+        mujoco.mj_forward(m, d)  # a new time: one more advance, whose wrench is in qfrc_passive now
+        last = el.last
+        k, f = last.kinematics, last.force
+        h, left, n, a, c = (np.array(v) for v in (k.heading, k.left, k.normal, k.axis, k.centre_m))
+        assert f.fx_N < 0 and abs(f.fy_N) > 10.0 and abs(f.mz_Nm) > 0.1 and f.fz_N == k.normal_load_N > 0
+        assert last.force_world_N == pytest.approx(tuple(f.fx_N * h + f.fy_N * left + f.fz_N * n), abs=1e-9)
+        assert last.torque_world_Nm == pytest.approx(tuple(f.mz_Nm * n), abs=1e-12)
+        w = n - (n @ a) * a
+        assert np.linalg.norm(w) < 1 - 1e-4  # the camber tilts the lever off the normal
+        assert last.point_world_m == pytest.approx(tuple(c - R * w / np.linalg.norm(w)), abs=1e-12)
+        qfrc = np.zeros(m.nv)
+        mujoco.mj_applyFT(m, d, np.array(last.force_world_N), np.array(last.torque_world_Nm),
+                          np.array(last.point_world_m), el.body_id, qfrc)
+        assert np.allclose(d.qfrc_passive, qfrc, rtol=1e-12, atol=1e-9)
+        assert el.force == f == el.tire.force and el.slip == last.slip == el.tire.slip
+        s = last.slip
+        assert el.fields.tolist() == [*last.force_world_N, *last.torque_world_Nm, *k.contact_m, f.fx_N, f.fy_N, f.fz_N,
+                                      f.mz_Nm, s.slip_ratio, s.slip_angle_rad, 1.0]
+        def velocities(v):  # the kinematics at a new velocity, without a callback
+            d.qvel[0] = v
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_comPos(m, d)
+            mujoco.mj_comVel(m, d)
+        velocities(3.0)
+        assert el.kinematics().v_x_mps == pytest.approx(3.0, rel=1e-3) and el.last is last  # built once a step
+        mujoco.mj_step(m, d)  # at the time of the mj_forward above: no advance
+        assert el.last is last
+        mujoco.mj_step(m, d)  # an advance at about 3 m/s, then kinematics at 9 m/s before `last` is first asked for
+        velocities(9.0)
+        assert el.kinematics().v_x_mps == pytest.approx(9.0, rel=1e-3)
+        assert el.last.kinematics.v_x_mps == pytest.approx(3.0, rel=1e-2) == el.tire.wheel.vx_mps
+        assert el.last.t_s == pytest.approx(el.tire.t - m.opt.timestep, abs=1e-12)
+        el.reset()
+        assert el.last is None and el.force is None and el.slip is None and not el.fields.any()

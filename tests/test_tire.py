@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from mjtire import Tire, TireError, TireParams, WheelState
+from mjtire import tire_call as TC
 from mjtire.lattice import kernels as K
 from mjtire.lattice.modes import lowest_mode
 from mjtire.rig import SettleCriterion, TireTestRig, cornering_stiffness, slip_stiffness, steady_state
@@ -86,6 +87,28 @@ def test_stopping_from_speed_to_rest_stays_finite(tire):
 def test_non_finite_wheel_state_is_refused(tire):
     with pytest.raises(TireError, match="non-finite"):
         tire.synchronize(0.0, WheelState(math.nan, 0.0, 0.0, 2000.0))
+
+
+def test_an_advance_shorter_than_a_body_step_carries_its_time_over():
+    """Advances of 2e-4 s on a 5e-4 s body step: no step, no step, then one (6e-4 s are
+    due), none, one (1e-3 s due), none.  A dt that is not a non-negative number is refused
+    and changes nothing."""
+    t = Tire()
+    assert t.body_dt == 5e-4
+    t.synchronize(0.0, WheelState(20.0, 0.0, 19.0 / t.rolling_radius_m, 2000.0))
+    times, forces = [], []
+    for _ in range(6):
+        forces.append(t.advance(2e-4).fx_N)
+        times.append(t.t)
+    assert times == [0.0, 0.0, 5e-4, 5e-4, 1e-3, 1e-3]
+    assert forces[0] == forces[1] == 0.0 != forces[2] == forces[3] != forces[4] == forces[5]
+    state = t.get_state()
+    for bad in (-1e-3, math.nan, math.inf):
+        with pytest.raises(ValueError, match="dt must be a non-negative number"):
+            t.advance(bad)
+    after = t.get_state()
+    after["_call"][TC.C_CODE] = state["_call"][TC.C_CODE]  # the call's outcome, not state
+    assert all(np.array_equal(state[k], v) for k, v in after.items())
 
 
 @pytest.mark.parametrize("shape", ["rectangle", "ellipse"])
@@ -214,13 +237,15 @@ def test_calls_of_an_odd_number_of_tread_steps_continue_bit_identically(tire, sl
     for _ in range(6):
         fork.advance(1e-3)
     a, b = tire.get_state(), fork.get_state()
-    assert a["step"] == b["step"] and a["roll"] == b["roll"]
+    assert tire._step == fork._step and tire._roll == fork._roll
     nt, nc = a["_last"].shape
     live = np.zeros(nt * nc, bool)
-    for jt, k in zip(*np.nonzero(a["_last"] == a["step"])):
+    for jt, k in zip(*np.nonzero(a["_last"] == tire._step)):
         live[K.column_index(k, jt, nt, nc)] = True
     assert live.sum() > 100
     for key in Tire._STATE:
+        if key == "_call":
+            continue  # its time and energies are sums over other calls
         if key in ("_tu", "_tv", "_tu1", "_tv1"):
             assert np.array_equal(a[key][..., live], b[key][..., live]), key
         else:

@@ -15,8 +15,9 @@ from dataclasses import dataclass
 KERNELS = "mjtire/lattice/kernels.py"
 FRICTION = "mjtire/friction.py"
 FOOTPRINT = "mjtire/footprint.py"
-ELEMENT = "mjtire/mujoco_element.py"
 FRAME = "mjtire/wheel_frame.py"
+STEP = "mjtire/element_step.py"
+CALL = "mjtire/tire_call.py"
 RAYS = "mjtire/ray_contact.py"
 THERMAL = "mjtire/thermal.py"
 
@@ -152,16 +153,20 @@ MUTATIONS: list[Mutation] = [
        [("out[OUT_RIM_WORK] += -rim * v_slip_x", "out[OUT_RIM_WORK] += rim * v_slip_x")],
        ["test_tire.py::test_energy_ledger_of_a_sliding_wheel", "test_vehicle.py::test_energy_balance"]),
     # -- the MuJoCo element --------------------------------------------------------
-    _m("wrench applied at the wheel centre (no lever arm)", ELEMENT,
-       [("point = (cx - scale * w0, cy - scale * w1, cz - scale * w2)", "point = (cx, cy, cz)")],
+    _m("wrench applied at the wheel centre (no lever arm)", STEP,
+       [("    wrench[W_POINT] = kin[KIN_CENTRE] - scale * w0\n    wrench[W_POINT + 1] = kin[KIN_CENTRE + 1] - scale * w1\n"
+         "    wrench[W_POINT + 2] = kin[KIN_CENTRE + 2] - scale * w2\n",
+         "    wrench[W_POINT], wrench[W_POINT + 1], wrench[W_POINT + 2] = kin[KIN_CENTRE], kin[KIN_CENTRE + 1], "
+         "kin[KIN_CENTRE + 2]\n")],
        ["test_mujoco_element.py::test_braking_force_acts_backwards_and_spins_wheel_up",
         "test_readme.py::test_snippet_prints_a_braking_wheel_carrying_the_car"]),
-    _m("lateral force applied to the right", ELEMENT,
-       [("force = (fx * hx + fy * lx + fz * nx, fx * hy + fy * ly + fz * ny, fx * hz + fy * lz + fz * nz)",
-         "force = (fx * hx - fy * lx + fz * nx, fx * hy - fy * ly + fz * ny, fx * hz - fy * lz + fz * nz)")],
+    _m("lateral force applied to the right", STEP,
+       [("= fx * hx + fy * lx + fz * nx", "= fx * hx - fy * lx + fz * nx"),
+        ("= fx * hy + fy * ly + fz * ny", "= fx * hy - fy * ly + fz * ny"),
+        ("= fx * hz + fy * lz + fz * nz", "= fx * hz - fy * lz + fz * nz")],
        ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
-    _m("aligning moment applied with the wrong sign", ELEMENT,
-       [("torque = (mz * nx, mz * ny, mz * nz)", "torque = (-mz * nx, -mz * ny, -mz * nz)")],
+    _m("aligning moment applied with the wrong sign", STEP,
+       [("= mz * nx, mz * ny, mz * nz", "= -mz * nx, -mz * ny, -mz * nz")],
        ["test_mujoco_element.py::test_a_wheel_steered_left_is_pushed_left_and_twisted_back"]),
     _m("spin read with the wrong sign", FRAME, [("wx * ax + wy * ay + wz * az", "-(wx * ax + wy * ay + wz * az)")],
        ["test_mujoco_element.py::test_kinematics_and_load"]),
@@ -208,14 +213,14 @@ MUTATIONS: list[Mutation] = [
     _m("an even load's first half of rows counted once into the body's modes", KERNELS,
        [("                s *= 2.0\n", "")],
        ["test_mirror_rows.py::test_the_mirrored_rows_follow_the_full_tire_to_round_off"]),
-    _m("the mirror resumed after a stretch that broke the symmetry", "mjtire/tire.py",
-       [("        if out[K.OUT_MIRRORED] == 0.0:\n            self._mirroring = False\n", "")],
+    _m("the mirror resumed after a stretch that broke the symmetry", CALL,
+       [("    if out[K.OUT_MIRRORED] == 0.0:\n        call[C_MIRRORING] = 0.0\n", "")],
        ["test_mirror_rows.py::test_a_stretch_that_breaks_the_symmetry_ends_the_mirror_for_the_run"]),
     _m("rows mirrored over different road surfaces", KERNELS,
        [("load_grad == 0.0 and surface_mirrored(surface)", "load_grad == 0.0")],
        ["test_mirror_rows.py::test_where_the_mirror_does_not_hold_every_row_is_integrated"]),
-    _m("a car's round-off yaw rate costs the mirror", "mjtire/tire.py",
-       [("                    spin_n = 0.0", "                    pass")],
+    _m("a car's round-off yaw rate costs the mirror", CALL,
+       [("                spin_n = 0.0", "                pass")],
        ["test_mirror_rows.py::test_a_cars_round_off_yaw_and_camber_keep_the_mirror"]),
     _m("the body's modes not split into even and odd ones", "mjtire/lattice/layout.py",
        [("    return np.concatenate([lam_e, lam_o]), np.hstack([even @ v_e, odd @ v_o]), ny - h",
