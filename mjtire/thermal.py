@@ -446,11 +446,11 @@ class TireHeat:
     def after_advance(self, tire, dt: float) -> bool:
         """Count the tire's last advance by dt (s); True when the ring took its step (only then
         do its temperatures change)."""
-        e = tire.energy
         if self._friction_J is None:
+            e = tire.energy
             self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
         self._elapsed += dt
-        self._angle_rad += tire.wheel.omega_radps * dt
+        self._angle_rad += tire.omega_radps * dt
         if self._elapsed < self.step_s - 1e-12:
             return False
         self._step(tire)
@@ -467,8 +467,8 @@ class TireHeat:
         t = self._elapsed
         friction_W = max(e.friction_J - self._friction_J, 0.0) / t
         damping_W = max(e.body_damping_J - self._damping_J, 0.0) / t
-        fp = tire.footprint
-        load = max(tire.wheel.normal_load_N, 0.0)
+        fp, wheel = tire.footprint, tire.wheel
+        load = max(wheel.normal_load_N, 0.0)
         L = fp.length_scale_m(load) if load > 0 else 0.0
         if self._rows is None or self._rows[0] is not fp:  # the footprint's rows, per unit L, and their shares
             share = fp.alpha * fp.cover
@@ -476,7 +476,7 @@ class TireHeat:
             self._rows = (fp, fp.centre - fp.alpha, fp.centre + fp.alpha, share)
         _, lo, hi, share = self._rows
         lo, hi = lo * L, hi * L
-        self.ring.advance(t, self._angle_rad / t, tire.wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
+        self.ring.advance(t, self._angle_rad / t, wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
                           np.zeros(len(share)), damping_W if L > 0 else 0.0)
         self.fed_friction_J += friction_W * t
         self.fed_damping_J += damping_W * t

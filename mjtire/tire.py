@@ -217,6 +217,7 @@ class Tire:
         # Everything a call changes besides the arrays above (`tire_call`), and its fixed numbers.
         self._call = np.zeros(TC.CALL_SIZE)
         self._consts = self._call_constants()
+        self._probe_rows = None  # `surface_probe_x_m`'s footprint rows (|centre|, alpha), kept with the footprint
         self.reset()
 
     def _call_constants(self) -> np.ndarray:
@@ -393,7 +394,10 @@ class Tire:
         fp = self.footprint
         L = fp.length_scale_m(max(load, 0.0))
         # In Python floats: the same operations as numpy's on the (few) rows, at a third of the cost.
-        half = max(abs(c) * L + a * L for c, a in zip(fp.centre.tolist(), fp.alpha.tolist())) + 2.0 * self.tread.pitch_m
+        rows = self._probe_rows
+        if rows is None or rows[0] is not fp:
+            rows = self._probe_rows = (fp, list(zip(map(abs, fp.centre.tolist()), fp.alpha.tolist())))
+        half = max(c * L + a * L for c, a in rows[1]) + 2.0 * self.tread.pitch_m
         # np.linspace(-half, half, N)'s own operations, at a quarter of its cost (the heat asks every 10 ms).
         x = _PROBE_INDEX * ((half - (-half)) / (self.N_SURFACE_PROBES - 1))
         x += -half
@@ -512,6 +516,11 @@ class Tire:
     def force(self) -> TireForce:
         """The mean force on the rim over the last advance that took a body step."""
         return TireForce(*self._call[TC.C_FX:TC.C_ROAD_FY + 1].tolist())
+
+    @property
+    def omega_radps(self) -> float:
+        """The synchronized spin, `wheel.omega_radps` without building the WheelState."""
+        return float(self._call[TC.C_OMEGA])
 
     @property
     def energy(self) -> EnergyLedger:
