@@ -16,9 +16,9 @@ call or per step:
   straddling the boundary):
   `road_query_us` (SceneRoad.query), `surface_update_us`
   (SurfaceLookup.update with its rays), `element_glue_us` (one element
-  step without the tire's kernel, `_begin` and `_finish`: kinematics,
-  road, surfaces, the kernel's arguments, spin-coupling bookkeeping,
-  wrench and output fields),
+  step without the tire's kernel: `_begin`, the compiled step of a call
+  that takes no body step, `_finish`: kinematics, road, surfaces, the
+  spin-coupling bookkeeping, wrench and output fields),
   `rays_per_step`.
 - `tire_advance_us` / `tire_advance_spin_coupling_us`: the tire's advance of
   one 1 ms step without and with the spin coupling (the lead's coupling
@@ -82,9 +82,11 @@ def main(argv=None) -> int:
     import numpy as np
 
     from mjtire import Surface, Tire, TireElement, attach
+    from mjtire import tire_call as TC
     from mjtire.brakes import Brake, find_brake
+    from mjtire.element_step import element_call
     from mjtire.io import write_json_atomic
-    from mjtire.tire import SpinCoupling, TireForce, WheelState
+    from mjtire.tire import SpinCoupling, WheelState
 
     try:
         os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
@@ -137,12 +139,13 @@ def main(argv=None) -> int:
         el.surfaces.update(d, contact, kin)
         rays_surf = el.surfaces.rays
         surf_us = _best_us(lambda n: [el.surfaces.update(d, contact, kin) for _ in range(n)], 5 * N)
-        tire.force = TireForce(-1000.0, 0.0, 3500.0, 0.0, -1000.0, 0.0)
+        tire._call[TC.C_FX:TC.C_ROAD_FY + 1] = (-1000.0, 0.0, 3500.0, 0.0, -1000.0, 0.0)  # a force to apply
 
-        def glue(n):  # the element's step without the tire's kernel (nor the taking of its output)
+        def glue(n):  # the element's step without the tire's kernel: a call of no time takes no body step
             for _ in range(n):
-                kin, _ = el._begin(m, d, 0.0)
-                el._finish(d, 0.0, kin, False)
+                args = el._begin(m, d, 0.0)
+                element_call(*args[:9], 0.0, *args[10:])
+                el._finish(d, 0.0)
 
         glue_us = _best_us(glue, 5 * N)
         tire.reset()
