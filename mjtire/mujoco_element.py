@@ -539,7 +539,7 @@ class TireElement(Installable):
             k = self._kin_step.tolist()
             wheel = WheelState(k[KIN_VX], k[KIN_VY], k[KIN_OMEGA], k[KIN_LOAD], k[KIN_SPIN], -k[KIN_CAMBER])
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
-        self.tire._check_call()
+        self.tire._check_call(self.model.opt.timestep)
         self._t_seen = t
         self.advances += 1
         self._last_due, self._force, self._slip = True, None, None

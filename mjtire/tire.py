@@ -452,7 +452,7 @@ class Tire:
         the same other torques lands on the same spin.
         """
         TC.advance_call(*self._call_args(dt, spin))
-        self._check_call()
+        self._check_call(dt)
         return self.force
 
     def _call_args(self, dt: float, spin: SpinCoupling | None) -> tuple:
@@ -481,13 +481,14 @@ class Tire:
         self._kernel_groups = (layout, tables)
         return self._kernel_groups
 
-    def _check_call(self) -> None:
-        """TireError (where and when) or ValueError for what the last call left in call[C_CODE]."""
+    def _check_call(self, dt: float) -> None:
+        """TireError (where and when) or ValueError for what the last call, by dt, left in
+        call[C_CODE]."""
         code = self._call[TC.C_CODE]
         if code == TC.CALL_OK:
             return
         if code == TC.CALL_BAD_DT:
-            raise ValueError("dt must be a non-negative number")
+            raise ValueError(f"dt must be a non-negative number, got {dt}")
         if code == TC.CALL_FORCE_NON_FINITE:
             raise TireError(f"tire force went non-finite at t = {self.t:.6f} s (wheel {self.wheel})")
         out = self._out
@@ -660,5 +661,5 @@ def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
     run_calls(TC.advance_call, [t._call_args(dt, s) for t, s in zip(tires, spins)], executor)
     for t in tires:
-        t._check_call()
+        t._check_call(dt)
     return [t.force for t in tires]
