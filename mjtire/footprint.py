@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._jit import njit
 from .params import FootprintParams, LatticeParams, ParameterError
 
 N_PROFILE = 33
@@ -43,11 +44,17 @@ class FootprintGeometry:
 
     def length_scale_m(self, normal_load_N: float) -> float:
         """L such that sum_j 2 a_j dy cover_j = F_N / p."""
-        area = max(normal_load_N, 0.0) / self.pressure_Pa
-        return area / self._area_per_L
+        return length_scale(normal_load_N, self.pressure_Pa, self._area_per_L)
 
     def half_lengths_m(self, normal_load_N: float) -> np.ndarray:
         return self.alpha * self.length_scale_m(normal_load_N)
+
+
+@njit(fastmath=False)
+def length_scale(normal_load_N, pressure_Pa, area_per_L):
+    """`FootprintGeometry.length_scale_m` (m) from the load (N), the mean pressure (Pa) and
+    the area per unit L (m): compiled, so that the tire's compiled call shares it."""
+    return max(normal_load_N, 0.0) / pressure_Pa / area_per_L
 
 
 def tread_row_y(lattice: LatticeParams) -> np.ndarray:

@@ -246,6 +246,61 @@ def ring_step(ts, tb, lump, dt, n_sub, psi0, dpsi, fp_lo, fp_hi, q_fric, q_damp,
     ledger[LED_RIM] += h * e_rim
 
 
+# `ring_advance`'s fixed numbers (`ThermalRing._consts`).
+(R_RADIUS, R_RUBBER_SHARE, R_FREE_CONVECTION, R_FORCED_CONVECTION, R_ROAD_FILM, R_MAX_CONTACT, R_CELL_AREA,
+ R_CAP_SURFACE, R_CAP_BULK, R_G_SURFACE_BULK, R_G_BULK_CARCASS, R_CELLS, R_CELLS_TOTAL, R_SIDEWALL, R_INNER,
+ R_INNER_AREA, R_RIM_AREA, R_CAP_CARCASS, R_CAP_GAS, R_GAS) = range(20)
+RING_CONST_SIZE = 20
+
+
+@njit(fastmath=False)  # contraction would change the bits
+def ring_advance(ts, tb, lump, ledger, psi, c, t_air, t_road, dt, omega_radps, speed_mps, footprint_lo_m,
+                 footprint_hi_m, friction_power_W, damping_power_W, scratch):
+    """`ThermalRing.advance` on its arrays (psi (1,): the material angle under the footprint's
+    centre), fixed numbers c (R_* layout) and ambient temperatures (C), in the operations of
+    the Python it replaces; scratch (3, n_rows) takes the footprint in radians and the power
+    into the rubber."""
+    n = len(footprint_lo_m)
+    R = c[R_RADIUS]
+    lo, hi, q = scratch[0], scratch[1], scratch[2]
+    length, total = -np.inf, 0.0
+    for i in range(n):
+        lo[i] = footprint_lo_m[i] / R
+        hi[i] = footprint_hi_m[i] / R
+        length = max(length, hi[i] - lo[i])
+        q[i] = friction_power_W[i] * c[R_RUBBER_SHARE]
+        total += friction_power_W[i]
+    length = length * R if n else 0.0
+    t_c = length / abs(speed_mps) if abs(speed_mps) > 1e-9 else c[R_MAX_CONTACT]
+    ledger[LED_FRICTION_ROAD] += dt * total * (1.0 - c[R_RUBBER_SHARE])
+    h_air = c[R_FREE_CONVECTION] + c[R_FORCED_CONVECTION] * abs(speed_mps) ** 0.8  # ThermalParams.air_film_Wpm2K
+    h_road = c[R_ROAD_FILM] / math.sqrt(min(max(t_c, 1e-6), c[R_MAX_CONTACT]))  # .road_film_Wpm2K
+    n_sub = ring_sub_steps(c, dt, omega_radps, h_air, h_road)
+    gas = c[R_GAS] != 0.0
+    ring_step(ts, tb, lump, dt, n_sub, psi[0], omega_radps * dt, lo, hi, q, damping_power_W, c[R_CAP_SURFACE],
+              c[R_CAP_BULK], c[R_G_SURFACE_BULK], c[R_G_BULK_CARCASS], c[R_CELL_AREA], h_air, h_road, t_air,
+              t_road, c[R_CAP_CARCASS], h_air * c[R_SIDEWALL], c[R_INNER] * c[R_INNER_AREA], c[R_CAP_GAS],
+              c[R_INNER] * c[R_RIM_AREA], gas, ledger)
+    psi[0] = (psi[0] + omega_radps * dt) % (2.0 * math.pi)
+
+
+@njit(fastmath=False)
+def ring_sub_steps(c, dt, omega_radps, h_air, h_road):
+    """`ThermalRing.sub_steps` with the air's and the road's film conductances (W/m^2/K) given."""
+    a = c[R_CELL_AREA]
+    h_max = max(h_air, h_road)
+    rate = max((h_max * a + c[R_G_SURFACE_BULK]) / c[R_CAP_SURFACE],
+               (c[R_G_SURFACE_BULK] + c[R_G_BULK_CARCASS]) / c[R_CAP_BULK])
+    rate_c = (c[R_CELLS_TOTAL] * c[R_G_BULK_CARCASS] + h_air * c[R_SIDEWALL]
+              + c[R_INNER] * c[R_INNER_AREA]) / c[R_CAP_CARCASS]
+    rate = max(rate, rate_c)
+    if c[R_GAS] != 0.0:
+        rate = max(rate, c[R_INNER] * (c[R_INNER_AREA] + c[R_RIM_AREA]) / c[R_CAP_GAS])
+    n_stable = math.ceil(dt * rate / 0.5)
+    n_move = math.ceil(abs(omega_radps) * dt / (0.5 * 2.0 * math.pi / c[R_CELLS]))
+    return max(1, n_stable, n_move)
+
+
 class ThermalRing:
     """The thermal state of one tire (see the module docstring).
 
@@ -272,8 +327,36 @@ class ThermalRing:
         self.bulk_C = np.full((self.n_rows, p.n_cells), float(initial_C))
         self._lump = np.array([float(initial_C), float(initial_C) if p.gas else float(air_C)])
         self.ledger = np.zeros(LED_SIZE)
-        self.psi_rad = 0.0  # material angle under the footprint's centre
+        self._psi = np.zeros(1)  # material angle under the footprint's centre (`psi_rad`)
+        self._consts = self._ring_constants()
+        self._scratch = np.zeros((3, self.n_rows))
         self._stored0 = self.stored_J()
+
+    def _ring_constants(self) -> np.ndarray:
+        """`ring_advance`'s fixed numbers, each as the Python it replaced computed it."""
+        p, c = self.params, np.zeros(RING_CONST_SIZE)
+        e_r, e_g = p.rubber_effusivity_Ws05pm2K, p.road_effusivity_Ws05pm2K
+        c[R_RADIUS], c[R_RUBBER_SHARE] = self.radius_m, p.rubber_share
+        c[R_FREE_CONVECTION], c[R_FORCED_CONVECTION] = p.free_convection_Wpm2K, p.forced_convection_Wpm2K_per_mps08
+        c[R_ROAD_FILM] = p.road_contact_share * 2.0 / math.sqrt(math.pi) * (e_r * e_g / (e_r + e_g))
+        c[R_MAX_CONTACT], c[R_CELL_AREA] = p.max_contact_time_s, self.cell_area_m2
+        c[R_CAP_SURFACE], c[R_CAP_BULK] = self.cap_surface_JpK, self.cap_bulk_JpK
+        c[R_G_SURFACE_BULK], c[R_G_BULK_CARCASS] = self.g_surface_bulk_WpK, self.g_bulk_carcass_WpK
+        c[R_CELLS], c[R_CELLS_TOTAL] = p.n_cells, self.n_rows * p.n_cells
+        c[R_SIDEWALL], c[R_INNER], c[R_INNER_AREA] = p.sidewall_area_m2, p.inner_film_Wpm2K, p.inner_area_m2
+        c[R_RIM_AREA], c[R_CAP_CARCASS], c[R_CAP_GAS] = p.rim_area_m2, p.carcass_heat_capacity_JpK, p.gas_heat_capacity_JpK
+        c[R_GAS] = p.gas
+        c.setflags(write=False)
+        return c
+
+    @property
+    def psi_rad(self) -> float:
+        """The material angle under the footprint's centre (rad)."""
+        return float(self._psi[0])
+
+    @psi_rad.setter
+    def psi_rad(self, value: float) -> None:
+        self._psi[0] = value
 
     @property
     def carcass_C(self) -> float:
@@ -298,24 +381,8 @@ class ThermalRing:
         """Sub-steps for stability (half the explicit limit) and for the footprint to move at
         most half a cell each."""
         p = self.params
-        return self._sub_steps(dt, omega_radps, p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(contact_time_s))
-
-    def _sub_steps(self, dt: float, omega_radps: float, h_air: float, h_road: float) -> int:
-        """`sub_steps` with the air's and the road's film conductances (W/m^2/K) given."""
-        p = self.params
-        a = self.cell_area_m2
-        h_max = max(h_air, h_road)
-        rate = max((h_max * a + self.g_surface_bulk_WpK) / self.cap_surface_JpK,
-                   (self.g_surface_bulk_WpK + self.g_bulk_carcass_WpK) / self.cap_bulk_JpK)
-        n_cells_total = self.n_rows * p.n_cells
-        rate_c = (n_cells_total * self.g_bulk_carcass_WpK + h_air * p.sidewall_area_m2
-                  + p.inner_film_Wpm2K * p.inner_area_m2) / p.carcass_heat_capacity_JpK
-        rate = max(rate, rate_c)
-        if p.gas:
-            rate = max(rate, p.inner_film_Wpm2K * (p.inner_area_m2 + p.rim_area_m2) / p.gas_heat_capacity_JpK)
-        n_stable = math.ceil(dt * rate / 0.5)
-        n_move = math.ceil(abs(omega_radps) * dt / (0.5 * 2.0 * math.pi / p.n_cells))
-        return max(1, n_stable, n_move)
+        return ring_sub_steps(self._consts, dt, omega_radps, p.air_film_Wpm2K(speed_mps),
+                              p.road_film_Wpm2K(contact_time_s))
 
     def advance(self, dt: float, omega_radps: float, speed_mps: float, footprint_lo_m, footprint_hi_m,
                 friction_power_W, damping_power_W: float) -> None:
@@ -324,23 +391,11 @@ class ThermalRing:
         over the road (air and contact time); footprint_lo_m, footprint_hi_m (n_rows,): each
         row's footprint ends along the road from the contact centre (m); friction_power_W
         (n_rows,): the friction power of each row (W, >= 0; the rubber's share goes in);
-        damping_power_W: the body's damping power (W, >= 0)."""
-        p = self.params
-        lo = np.asarray(footprint_lo_m, dtype=float) / self.radius_m
-        hi = np.asarray(footprint_hi_m, dtype=float) / self.radius_m
-        length = float(np.max(hi - lo)) * self.radius_m if len(lo) else 0.0
-        t_c = length / abs(speed_mps) if abs(speed_mps) > 1e-9 else p.max_contact_time_s
-        q = np.asarray(friction_power_W, dtype=float) * p.rubber_share
-        self.ledger[LED_FRICTION_ROAD] += dt * float(np.sum(friction_power_W)) * (1.0 - p.rubber_share)
-        h_air, h_road = p.air_film_Wpm2K(speed_mps), p.road_film_Wpm2K(t_c)
-        n_sub = self._sub_steps(dt, omega_radps, h_air, h_road)
-        g_c_air = h_air * p.sidewall_area_m2
-        ring_step(self.surface_C, self.bulk_C, self._lump, dt, n_sub, self.psi_rad, omega_radps * dt, lo, hi, q,
-                  float(damping_power_W), self.cap_surface_JpK, self.cap_bulk_JpK, self.g_surface_bulk_WpK,
-                  self.g_bulk_carcass_WpK, self.cell_area_m2, h_air, h_road,
-                  self.air_C, self.road_C, p.carcass_heat_capacity_JpK, g_c_air, p.inner_film_Wpm2K * p.inner_area_m2,
-                  p.gas_heat_capacity_JpK, p.inner_film_Wpm2K * p.rim_area_m2, p.gas, self.ledger)
-        self.psi_rad = (self.psi_rad + omega_radps * dt) % (2.0 * math.pi)
+        damping_power_W: the body's damping power (W, >= 0).  Compiled (`ring_advance`)."""
+        ring_advance(self.surface_C, self.bulk_C, self._lump, self.ledger, self._psi, self._consts, self.air_C,
+                     self.road_C, float(dt), float(omega_radps), float(speed_mps),
+                     np.asarray(footprint_lo_m, dtype=float), np.asarray(footprint_hi_m, dtype=float),
+                     np.asarray(friction_power_W, dtype=float), float(damping_power_W), self._scratch)
 
     def balance_J(self) -> dict[str, float]:
         """The ledger: heat in (friction's rubber share, damping), heat out (air, road, rim), the

@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 
 from ._jit import njit
+from .footprint import length_scale
 from .lattice import kernels as K
 
 # The tire's per-call state (`Tire`'s properties read and write it).
@@ -76,7 +77,7 @@ def advance_call(call, consts, dt, spin_on, spin_inertia, spin_torque, layout, t
         alpha = call[C_ALPHA]  # the spin's own, from the last body step
     call[C_HAS_PREV], call[C_PREV_VX], call[C_PREV_VY], call[C_PREV_OMEGA] = 1.0, vx, vy, omega
     load = max(call[C_LOAD], 0.0)
-    L = max(load, 0.0) / consts[P_PRESSURE] / consts[P_AREA_PER_L]  # FootprintGeometry.length_scale_m
+    L = length_scale(load, consts[P_PRESSURE], consts[P_AREA_PER_L])
     spin_n, camber = call[C_SPIN], call[C_CAMBER]
     mirroring = call[C_MIRRORING] != 0.0
     if call[C_LATERAL] == 0.0:
