@@ -308,6 +308,9 @@ class TireElement(Installable):
         self._elem = np.zeros(ELEMENT_SIZE)  # the last advance's time, spin and tire torque (`element_step`)
         dof = int(model.jnt_dofadr[self.joint_id])
         self._m_diag = int(model.M_rowadr[dof] + model.M_rownnz[dof] - 1)  # the hinge's diagonal in data.M (CSR, lower)
+        # Views of the data's arrays that the callback (always on self.data) reads each step: an
+        # attribute of MjData costs 0.1-0.3 us per access.
+        self._M, self._qfrc_passive = data.M, data.qfrc_passive
         self._last: ElementState | None = None
         self._last_due = False  # `last` is to be built from the last step's arrays
         self._force: TireForce | None = None  # `force` and `slip` once built for the last step
@@ -507,7 +510,7 @@ class TireElement(Installable):
             element_call(*self._begin(m, d, t))
             self._finish(d, t)
         force, torque, point = self._wrench
-        mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, d.qfrc_passive)
+        mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, self._qfrc_passive)
 
     def _due(self, m, t: float) -> bool:
         """Whether time t is new (then the tire advances); resets it on a rewind."""
@@ -530,7 +533,7 @@ class TireElement(Installable):
             self.surfaces.update(d, self.contact, _kinematics_of(kin, t, self._road_geom))
         tire = self.tire
         layout, tables = tire._kernel_groups or tire._bind_kernel_groups()
-        return (kin, self._elem, self._touching, t, float(d.M[self._m_diag]), self._wrench9, self.fields,
+        return (kin, self._elem, self._touching, t, float(self._M[self._m_diag]), self._wrench9, self.fields,
                 tire._call, tire._consts, m.opt.timestep, layout, tables, tire._out)
 
     def _finish(self, d, t: float) -> None:
