@@ -6,7 +6,8 @@
 `run` advances the default tire at 27 m/s, s = 0.05, 2000 N (with
 --lateral also 0.5 m/s sideways: the lateral state on, as in a car) and
 saves the compiled kernel's machine code (the executable mapping holding
-`kernels.advance`, with its address) to /tmp/mjtire_kernel.{bin,base}.
+`tire_call.advance_call`, which `kernels.advance` is compiled into, with its
+address) to /tmp/mjtire_kernel.{bin,base}.
 numba's code lives in anonymous memory that perf cannot name, so `report`
 takes perf's sampled instruction addresses, counts them per 256-byte block
 of that code and prints the hottest blocks with their hottest instructions
@@ -37,7 +38,7 @@ def run(seconds: float, lateral: bool) -> None:
     import dataclasses
 
     from mjtire import rig
-    from mjtire.lattice import kernels as K
+    from mjtire import tire_call as TC
     from mjtire.tire import Tire
 
     tire = Tire()
@@ -45,7 +46,7 @@ def run(seconds: float, lateral: bool) -> None:
     tire.synchronize(0.0, dataclasses.replace(wheel, vy_mps=0.5) if lateral else wheel)
     for _ in range(300):
         tire.advance(1e-3)
-    cres = next(iter(K.advance.overloads.values()))
+    cres = next(iter(TC.advance_call.overloads.values()))
     entry = cres.library.get_pointer_to_function(cres.fndesc.llvm_func_name)
     for line in Path("/proc/self/maps").read_text().splitlines():
         lo, hi = (int(x, 16) for x in line.split()[0].split("-"))
