@@ -163,7 +163,7 @@ def attach(model: mujoco.MjModel, data: mujoco.MjData, wheels=None, params=None,
     check_radius: passed to every TireElement.  userdata: copy each tire's
     TIRE_FIELDS to data.userdata[userdata_offset + 16 k : ...].  threads > 1:
     the tires advance together on that many threads while installed
-    (bit-identical to one by one; the kernels release the GIL).
+    (bit-identical to one by one; each tire's compiled step releases the GIL).
     """
     if not (isinstance(threads, int) and threads >= 1):
         raise TireElementError(f"threads must be an integer >= 1, got {threads!r}")

@@ -1,8 +1,9 @@
 """Tire kernels of one step run concurrently: the calling thread and a few workers.
 
-The tires' kernels release the GIL (numba `nogil`), so threads run them in
-parallel; everything else in a step (kinematics, wrench, MuJoCo) stays on
-the calling thread.  `KernelPool(threads)` runs a batch of independent
+The tires' compiled steps release the GIL (numba `nogil`: the kernel, the
+tire's call around it and the element's wrench, `mjtire.element_step`), so
+threads run them in parallel; everything else in a step (the kinematics and
+road query, MuJoCo) stays on the calling thread.  `KernelPool(threads)` runs a batch of independent
 calls on `threads` runners: the calling thread itself and `threads - 1`
 workers, each taking the next call of the batch as soon as it is free
 (a shared counter), so that four tires on two threads take two kernels

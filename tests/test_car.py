@@ -210,7 +210,7 @@ def test_four_tires_and_two_mjdata_are_independent():
 
 
 def test_tires_advancing_on_threads_match_one_by_one():
-    """attach(..., threads=2): the four tires' kernels run concurrently, bit-identical to serial."""
+    """attach(..., threads=2): the four tires' compiled steps run concurrently, bit-identical to serial."""
     a = {"front_left_wheel": 900.0, "front_right_wheel": 0.0, "rear_left_wheel": 300.0, "rear_right_wheel": 0.0}
     (serial,), (threaded,) = run_sedan([a], 40), run_sedan([a], 40, threads=2)
     for x, y in zip(serial, threaded):
