@@ -18,7 +18,7 @@ The operations are those of the Python they replace, in the same order and
 without contraction, so that the results carry the same bits.  One call
 from Python instead of about twenty: the element's glue took 45-55 us of
 Python a quarter-car step, besides the kernel; and the call runs without the
-GIL, so a car's elements take it in parallel with their kernels
+GIL, so a car's elements run it in parallel, kernels and glue together
 (`mjtire.parallel.run_calls`).
 """
 

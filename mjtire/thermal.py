@@ -126,10 +126,13 @@ class ThermalParams:
         return e_r / (e_r + self.road_effusivity_Ws05pm2K)
 
     def air_film_Wpm2K(self, speed_mps: float) -> float:
+        """The tread's film coefficient to the air at the wheel's speed (`ring_films` has it
+        compiled: change both)."""
         return self.free_convection_Wpm2K + self.forced_convection_Wpm2K_per_mps08 * abs(speed_mps) ** 0.8
 
     def road_film_Wpm2K(self, contact_time_s: float) -> float:
-        """Mean conductance of the footprint to the road over a contact of contact_time_s."""
+        """Mean conductance of the footprint to the road over a contact of contact_time_s
+        (`ring_films` has it compiled: change both)."""
         e_r, e_g = self.rubber_effusivity_Ws05pm2K, self.road_effusivity_Ws05pm2K
         t_c = min(max(contact_time_s, 1e-6), self.max_contact_time_s)
         return self.road_contact_share * 2.0 / math.sqrt(math.pi) * (e_r * e_g / (e_r + e_g)) / math.sqrt(t_c)
@@ -273,8 +276,7 @@ def ring_advance(ts, tb, lump, ledger, psi, c, t_air, t_road, dt, omega_radps, s
     length = length * R if n else 0.0
     t_c = length / abs(speed_mps) if abs(speed_mps) > 1e-9 else c[R_MAX_CONTACT]
     ledger[LED_FRICTION_ROAD] += dt * total * (1.0 - c[R_RUBBER_SHARE])
-    h_air = c[R_FREE_CONVECTION] + c[R_FORCED_CONVECTION] * abs(speed_mps) ** 0.8  # ThermalParams.air_film_Wpm2K
-    h_road = c[R_ROAD_FILM] / math.sqrt(min(max(t_c, 1e-6), c[R_MAX_CONTACT]))  # .road_film_Wpm2K
+    h_air, h_road = ring_films(c, speed_mps, t_c)
     n_sub = ring_sub_steps(c, dt, omega_radps, h_air, h_road)
     gas = c[R_GAS] != 0.0
     ring_step(ts, tb, lump, dt, n_sub, psi[0], omega_radps * dt, lo, hi, q, damping_power_W, c[R_CAP_SURFACE],
@@ -282,6 +284,13 @@ def ring_advance(ts, tb, lump, ledger, psi, c, t_air, t_road, dt, omega_radps, s
               t_road, c[R_CAP_CARCASS], h_air * c[R_SIDEWALL], c[R_INNER] * c[R_INNER_AREA], c[R_CAP_GAS],
               c[R_INNER] * c[R_RIM_AREA], gas, ledger)
     psi[0] = (psi[0] + omega_radps * dt) % (2.0 * math.pi)
+
+
+@njit(fastmath=False)
+def ring_films(c, speed_mps, contact_time_s):
+    """(`ThermalParams.air_film_Wpm2K`, `road_film_Wpm2K`) from the ring's fixed numbers c."""
+    h_air = c[R_FREE_CONVECTION] + c[R_FORCED_CONVECTION] * abs(speed_mps) ** 0.8
+    return h_air, c[R_ROAD_FILM] / math.sqrt(min(max(contact_time_s, 1e-6), c[R_MAX_CONTACT]))
 
 
 @njit(fastmath=False)

@@ -16,8 +16,9 @@ call[C_CODE] (CALL_*), where a caller that ran many calls at once
 The operations are those of the Python they replace, in the same order and
 without contraction (no fastmath), so that the results carry the same bits:
 the Python took 13-15 us a call of the quarter car's 1 ms step, besides the
-kernel.  One kernel call is also one dispatch from Python instead of two
-(the element's glue, `mjtire.element_step`, calls this from compiled code).
+kernel.  `Tire.advance` dispatches it from Python as it dispatched the
+kernel; the element's compiled step (`mjtire.element_step`) calls it from
+compiled code.
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from mjtire.thermal import ThermalError, ThermalParams, ThermalRing, ring_step
+from mjtire.thermal import ThermalError, ThermalParams, ThermalRing, ring_films, ring_step
 
 R, WIDTH, ROWS = 0.316, 0.2, 6
 
@@ -129,6 +129,24 @@ def test_a_footprint_across_the_rings_seam_heats_as_one_away_from_it():
     assert a.surface_C.max() > 25.0
     assert np.allclose(np.roll(a.surface_C, half_turn, axis=1), b.surface_C, rtol=0, atol=1e-9)
     assert np.allclose(np.roll(a.bulk_C, half_turn, axis=1), b.bulk_C, rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("gas", [True, False])
+def test_the_compiled_films_and_sub_steps_are_the_parameters_own(gas):
+    """The ring's compiled step takes its film coefficients and its sub-steps from numbers
+    fixed at construction: they must be what ThermalParams computes, bit for bit, from
+    standstill to 80 m/s and below, inside and above the contact times it clips to."""
+    p = ThermalParams(gas=gas, road_contact_share=0.4, max_contact_time_s=0.5)
+    r = ThermalRing(p, 0.3, 0.2, 6)
+    for speed in (0.0, 0.3, 27.0, -27.0, 80.0):
+        for t_c in (1e-9, 1e-6, 0.004, 0.5, 3.0):
+            assert ring_films(r._consts, speed, t_c) == (p.air_film_Wpm2K(speed), p.road_film_Wpm2K(t_c))
+    # Stability: half the explicit limit of the fastest node (surface to air and bulk, here).
+    h = p.road_film_Wpm2K(0.004)
+    rate = (h * r.cell_area_m2 + r.g_surface_bulk_WpK) / r.cap_surface_JpK
+    assert r.sub_steps(0.01, 0.0, 0.0, 0.004) == math.ceil(0.01 * rate / 0.5)
+    # The footprint moves by at most half a cell a sub-step.
+    assert r.sub_steps(0.01, 300.0, 27.0, 0.004) == math.ceil(300.0 * 0.01 / (math.pi / p.n_cells))
 
 
 def test_friction_heat_splits_by_effusivity():
