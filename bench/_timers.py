@@ -67,7 +67,7 @@ def _instrumented(plant_cls, loop_owner):
     wrap(mujoco_element.TireElement, "_begin", "element_glue")
     wrap(mujoco_element.TireElement, "_finish", "element_glue")
     wrap(mujoco_element.TireElement, "_frame", "element_kinematics")
-    last = mujoco_element.TireElement.last
+    last = mujoco_element.TireElement.last  # a property: its getter timed, the property restored
     saved.append((mujoco_element.TireElement, "last", last))
     holder = types.SimpleNamespace(fget=last.fget)
     wrap(holder, "fget", "element_last")

@@ -28,9 +28,9 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   its steps (`bench/_timers.py`: the compiled tire step, the element's
   Python glue and within it its kinematics, MuJoCo's step, the brake, the
   quarter car's Python and within it the building of `element.last` and the
-  heat, the loop), in
-  us per step as they cost inside a run (Python costs there about twice what
-  it costs timed alone); the timers add a few tenths of a us per call.
+  heat, the loop), in us per step as they cost inside a run (Python costs
+  there about twice what it costs timed alone); the timers add a few tenths
+  of a us per call.
 """
 
 from __future__ import annotations
