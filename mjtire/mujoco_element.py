@@ -308,9 +308,9 @@ class TireElement(Installable):
         self._elem = np.zeros(ELEMENT_SIZE)  # the last advance's time, spin and tire torque (`element_step`)
         dof = int(model.jnt_dofadr[self.joint_id])
         self._m_diag = int(model.M_rowadr[dof] + model.M_rownnz[dof] - 1)  # the hinge's diagonal in data.M (CSR, lower)
-        # Views of the data's arrays that the callback (always on self.data) reads each step: an
-        # attribute of MjData costs 0.1-0.3 us per access.
-        self._M, self._qfrc_passive = data.M, data.qfrc_passive
+        # What the callback (always on self.model and self.data) reads each step, kept: an attribute
+        # of MjModel or MjData costs 0.1-0.4 us per access.
+        self._opt, self._M, self._qfrc_passive = model.opt, data.M, data.qfrc_passive
         self._last: ElementState | None = None
         self._last_due = False  # `last` is to be built from the last step's arrays
         self._force: TireForce | None = None  # `force` and `slip` once built for the last step
@@ -516,7 +516,7 @@ class TireElement(Installable):
         """Whether time t is new (then the tire advances); resets it on a rewind."""
         if self._t_seen is not None and t == self._t_seen:
             return False
-        if m.opt.integrator == _RK4:
+        if self._opt.integrator == _RK4:
             raise TireElementError("the RK4 integrator is not supported by the tire element; "
                                    "use Euler, implicit or implicitfast")
         if self._t_seen is not None and t < self._t_seen:
@@ -534,7 +534,7 @@ class TireElement(Installable):
         tire = self.tire
         layout, tables = tire._kernel_groups or tire._bind_kernel_groups()
         return (kin, self._elem, self._touching, t, float(self._M[self._m_diag]), self._wrench9, self.fields,
-                tire._call, tire._consts, m.opt.timestep, layout, tables, tire._out)
+                tire._call, tire._consts, self._opt.timestep, layout, tables, tire._out)
 
     def _finish(self, d, t: float) -> None:
         """The step's checks (TireError where and when), and its fields to userdata."""
@@ -542,7 +542,7 @@ class TireElement(Installable):
             k = self._kin_step.tolist()
             wheel = WheelState(k[KIN_VX], k[KIN_VY], k[KIN_OMEGA], k[KIN_LOAD], k[KIN_SPIN], -k[KIN_CAMBER])
             raise TireError(f"non-finite wheel state at t = {t:.6f} s: {wheel}")
-        self.tire._check_call(self.model.opt.timestep)
+        self.tire._check_call(self._opt.timestep)
         self._t_seen = t
         self.advances += 1
         self._last_due, self._force, self._slip = True, None, None
