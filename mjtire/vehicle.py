@@ -515,6 +515,9 @@ class QuarterCar(Plant):
 
     def __init__(self, model, data, element: TireElement, setup: VehicleSetup):
         self.model, self.data, self.element, self.setup = model, data, element, setup
+        # The data's arrays read every step, kept as views (an MjData attribute costs 0.3 us an access).
+        self._qpos, self._qvel, self._ctrl = data.qpos, data.qvel, data.ctrl
+        self._actuator_force, self._qfrc_constraint = data.actuator_force, data.qfrc_constraint
         self.recorded_element = element
         self.tire = element.tire
         self.dt = float(model.opt.timestep)
@@ -581,13 +584,13 @@ class QuarterCar(Plant):
             self.heat_row = heat_columns(self.heat)
 
     def speed_mps(self) -> float:
-        return float(self.data.qvel[self.x_dof])
+        return float(self._qvel[self.x_dof])
 
     def control(self, t: float) -> None:
-        el, d, s = self.element, self.data, self.setup
+        el, s = self.element, self.setup
         if s.brake_mode == "abs":
             c = self.controller
-            meas, v_c = abs_measurement(el, float(d.qvel[self.hinge_dof]), c)
+            meas, v_c = abs_measurement(el, float(self._qvel[self.hinge_dof]), c)
             if v_c >= self.min_speed or self.min_speed == 0.0:
                 self.command = c.update(t, meas)
             else:
@@ -599,19 +602,18 @@ class QuarterCar(Plant):
         else:
             self.command = s.lock_torque_Nm
         if self.brake is not None:
-            d.ctrl[self.brake.actuator_id] = self.command
+            self._ctrl[self.brake.actuator_id] = self.command
         else:
             self.model.dof_frictionloss[self.hinge_dof] = self.command
-        self._w_before = float(d.qvel[self.hinge_dof])
+        self._w_before = float(self._qvel[self.hinge_dof])
 
     def after_step(self) -> None:
-        d = self.data
-        w_after = float(d.qvel[self.hinge_dof])
+        w_after = float(self._qvel[self.hinge_dof])
         # The torque the brake applied over the step, > 0 opposing forward spin.
         if self.brake is not None:
-            self.brake_torque = -float(d.actuator_force[self.brake.actuator_id]) * self.brake_gear
+            self.brake_torque = -float(self._actuator_force[self.brake.actuator_id]) * self.brake_gear
         else:
-            self.brake_torque = -float(d.qfrc_constraint[self.hinge_dof])
+            self.brake_torque = -float(self._qfrc_constraint[self.hinge_dof])
         self.brake_work += self.brake_torque * 0.5 * (self._w_before + w_after) * self.dt
         s = self.element.slip.slip_ratio
         if s > LOCKUP_SLIP and not self._above:
@@ -631,7 +633,7 @@ class QuarterCar(Plant):
         road = float(f.road_fx_N)
         return (t_now, slip.v_c_mps, slip.v_R_mps, slip.slip_ratio, abs(self.brake_torque),
                 float(f.fx_N), float(f.fy_N), fz, float(f.mz_Nm), (-road / fz if fz > 0 else 0.0),
-                self._w_after, float(self.data.qpos[self.x_qpos]) - self.x0, self.command, road,
+                self._w_after, float(self._qpos[self.x_qpos]) - self.x0, self.command, road,
                 *self.heat_row)
 
     def summary(self, arr: np.ndarray, info: dict, wall: float, scenario: dict) -> dict[str, Any]:
