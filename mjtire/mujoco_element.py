@@ -311,9 +311,9 @@ class TireElement(Installable):
         # What the callback (always on self.model and self.data) reads each step, kept: an attribute
         # of MjModel or MjData costs 0.1-0.4 us per access.
         self._opt, self._M, self._qfrc_passive = model.opt, data.M, data.qfrc_passive
+        # `last`, `force` and `slip` once built for the last step (None: not yet asked for).
         self._last: ElementState | None = None
-        self._last_due = False  # `last` is to be built from the last step's arrays
-        self._force: TireForce | None = None  # `force` and `slip` once built for the last step
+        self._force: TireForce | None = None
         self._slip: Slip | None = None
         self.advances = 0
         self._installed = False
@@ -545,7 +545,7 @@ class TireElement(Installable):
         self.tire._check_call(self._opt.timestep)
         self._t_seen = t
         self.advances += 1
-        self._last_due, self._force, self._slip = True, None, None
+        self._last = self._force = self._slip = None
         if self.userdata_adr is not None:
             d.userdata[self.userdata_adr:self.userdata_adr + len(self.fields)] = self.fields
 
@@ -568,8 +568,7 @@ class TireElement(Installable):
     def last(self) -> ElementState | None:
         """The last step's wrench and what it came from (None before the first advance
         and after `reset`); built when first asked for after each advance."""
-        if self._last_due:
-            self._last_due = False
+        if self._last is None and self._t_seen is not None:
             kin = _kinematics_of(self._kin_step, self._t_seen, self._step_geom)
             w = self._wrench9.tolist()
             self._last = ElementState(self._t_seen, kin, self.slip, self.force, tuple(w[W_FORCE:W_FORCE + 3]),
@@ -584,7 +583,7 @@ class TireElement(Installable):
         self._t_seen = None
         self._elem.fill(0.0)
         self._wrench9.fill(0.0)
-        self._last, self._last_due, self._force, self._slip = None, False, None, None
+        self._last = self._force = self._slip = None
         self.fields.fill(0.0)
 
     def get_state(self) -> dict:
@@ -597,7 +596,7 @@ class TireElement(Installable):
         self.tire.set_state(state["tire"])
         self._t_seen = state["t_seen"]
         self._wrench9[:] = state["wrench"]
-        self._last, self._last_due, self.advances = state["last"], False, state["advances"]
+        self._last, self.advances = state["last"], state["advances"]
         self._force, self._slip = None, None
         self._elem[:] = state["element"]
         self.road._up = state["road_up"].copy()
