@@ -1,9 +1,9 @@
 """Timers around the parts of a vehicle's step, for the benchmarks' breakdowns.
 
 `step_breakdown(run, plant_cls, loop_owner)` runs `run()` with timers
-around: the tires' compiled steps (`element_step.element_call`: the tire's
-call with its kernel, and the wrench; the wall time of the section that runs
-them, one call or a threaded section), the element's Python glue
+around: the tires' compiled steps (`element_step.element_call`, through each
+element's compiled entry: the tire's call with its kernel, and the wrench;
+the wall time of the section that runs them, one call or a threaded section), the element's Python glue
 (kinematics and road, the step's arguments and checks: `TireElement._begin`
 and `_finish`), the rest of the passive callback, the brakes' actuator
 callback, MuJoCo's own step, the plant's Python (`control`, `after_step`,
@@ -61,8 +61,20 @@ def _instrumented(plant_cls, loop_owner):
                     section[0] = False
         setattr(owner, attr, timed)
 
-    # The compiled steps: the serial call and the threaded section.
-    wrap(mujoco_element, "element_call", "tire_steps", outside_section=True)
+    # The compiled steps: the serial call (each element's compiled entry, taken through
+    # `entry_point`: one timed wrapper per entry, so that elements sharing one still share it)
+    # and the threaded section.
+    take, timed_entries = mujoco_element.entry_point, {}
+    saved.append((mujoco_element, "entry_point", take))
+
+    def timed_entry(dispatcher, args):
+        fn = take(dispatcher, args)
+        if fn not in timed_entries:
+            holder = types.SimpleNamespace(fn=fn)
+            wrap(holder, "fn", "tire_steps", outside_section=True)
+            timed_entries[fn] = holder.fn
+        return timed_entries[fn]
+    mujoco_element.entry_point = timed_entry
     wrap(mujoco_element, "run_calls", "tire_steps", marks_section=True)
     wrap(mujoco_element.TireElement, "_begin", "element_glue")
     wrap(mujoco_element.TireElement, "_finish", "element_glue")

@@ -158,13 +158,17 @@ def main(argv=None) -> int:
         mujoco.set_mjcb_passive(None)
     from mjtire import mujoco_element
 
-    compiled = mujoco_element.element_call
+    take = mujoco_element.entry_point
     in_step = [0.0]
 
-    def timed_step(*a):
-        t0 = time.perf_counter()
-        compiled(*a)
-        in_step[0] += time.perf_counter() - t0
+    def timed_entry(dispatcher, a):  # the element's compiled step, timed
+        compiled = take(dispatcher, a)
+
+        def timed_step(*a):
+            t0 = time.perf_counter()
+            compiled(*a)
+            in_step[0] += time.perf_counter() - t0
+        return timed_step
 
     with el.installed():
         def with_tire(n):
@@ -173,11 +177,13 @@ def main(argv=None) -> int:
             for _ in range(n):
                 mujoco.mj_step(m, d)
         tire_s = _per_step(with_tire, args.steps)
-        mujoco_element.element_call = timed_step
+        mujoco_element.entry_point = timed_entry
+        el._entry_groups = None  # the element takes its entry anew, timed
         try:
             with_tire(args.steps)
         finally:
-            mujoco_element.element_call = compiled
+            mujoco_element.entry_point = take
+            el._entry_groups = None
         step_s = in_step[0] / args.steps
     t2 = Tire()
     t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))

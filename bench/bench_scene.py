@@ -84,7 +84,6 @@ def main(argv=None) -> int:
     from mjtire import Surface, Tire, TireElement, attach
     from mjtire import tire_call as TC
     from mjtire.brakes import Brake, find_brake
-    from mjtire.element_step import element_call
     from mjtire.io import write_json_atomic
     from mjtire.tire import SpinCoupling, WheelState
 
@@ -144,7 +143,7 @@ def main(argv=None) -> int:
         def glue(n):  # the element's step without the tire's kernel: a call of no time takes no body step
             for _ in range(n):
                 args = el._begin(m, d, 0.0)
-                element_call(*args[:9], 0.0, *args[10:])
+                el._step_entry(*args[:9], 0.0, *args[10:])
                 el._finish(d, 0.0)
 
         glue_us = _best_us(glue, 5 * N)

@@ -71,3 +71,24 @@ def njit(fn=None, **kw):
     if fn is None:
         return lambda f: stamp_with_package_sources(numba.njit(**opts)(f))
     return stamp_with_package_sources(numba.njit(**opts)(fn))
+
+
+def entry_point(dispatcher, args):
+    """The compiled entry of a numba dispatcher for the types of `args`, as the dispatcher
+    would pick it (loaded from numba's cache, or compiled, on first use).
+
+    A dispatcher types every argument on every call before it enters the machine code:
+    for the tire's step (`element_step.element_call`: 13 arguments, 65 arrays among them
+    in two tuples) that took 3-6 us a call, half of what the call cost besides its work.
+    The entry only unboxes them.  It checks no more than each array's item size, so a
+    caller may call it only with arguments of the types it was taken for: the arrays a
+    tire or an element binds once, Python floats and bools.
+    """
+    return dispatcher.compile(tuple(dispatcher.typeof_pyval(a) for a in args))
+
+
+def shared_entry(entries, dispatcher):
+    """The entry that every one of `entries` (`entry_point`s of `dispatcher`) is, for one
+    function to run a batch of calls with; the dispatcher itself where they differ."""
+    first = entries[0] if entries else None
+    return first if first is not None and all(e is first for e in entries) else dispatcher

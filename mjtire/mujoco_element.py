@@ -93,6 +93,7 @@ import mujoco
 import numpy as np
 
 from ._hooks import Hook, Installable
+from ._jit import entry_point, shared_entry
 from ._records import record
 from .element_step import E_CODE, ELEMENT_OK, ELEMENT_SIZE, W_FORCE, W_POINT, W_TORQUE, element_call
 from .parallel import run_calls
@@ -212,7 +213,8 @@ def _advance_together(elements, m, d, pool) -> None:
     share nothing, so the result is bit-identical to advancing them one by one."""
     t = float(d.time)
     begun = [el for el in elements if el._due(m, t)]
-    run_calls(element_call, [el._begin(m, d, t) for el in begun], pool)
+    calls = [el._begin(m, d, t) for el in begun]
+    run_calls(shared_entry([el._step_entry for el in begun], element_call), calls, pool)
     for el in begun:
         el._finish(d, t)
 
@@ -302,6 +304,7 @@ class TireElement(Installable):
         which this MjData's tires advance together (`mjtire.attach(..., threads=N)` sets
         it); None: one after the other."""
         self._t_seen: float | None = None
+        self._step_entry, self._entry_groups = None, None  # `_begin`'s
         self._wrench9 = np.zeros(9)  # force, torque, point (`element_step`)
         self._wrench = (self._wrench9[W_FORCE:W_FORCE + 3], self._wrench9[W_TORQUE:W_TORQUE + 3],
                         self._wrench9[W_POINT:W_POINT + 3])
@@ -507,7 +510,8 @@ class TireElement(Installable):
     def _on_passive(self, m, d) -> None:
         t = float(d.time)
         if self._due(m, t):
-            element_call(*self._begin(m, d, t))
+            args = self._begin(m, d, t)  # before `_step_entry`, which it may take anew
+            self._step_entry(*args)
             self._finish(d, t)
         force, torque, point = self._wrench
         mujoco.mj_applyFT(m, d, force, torque, point, self.body_id, self._qfrc_passive)
@@ -526,15 +530,19 @@ class TireElement(Installable):
         return True
 
     def _begin(self, m, d, t: float) -> tuple:
-        """The kinematics, and `element_call`'s arguments for the step from t."""
+        """The kinematics, and `element_call`'s arguments for the step from t (with
+        `_step_entry`, its compiled entry for them, taken anew when the tire rebinds)."""
         kin = self._frame(d, self._kin_step)
         self._step_geom = self._road_geom
         if self.surfaces.active:
             self.surfaces.update(d, self.contact, _kinematics_of(kin, t, self._road_geom))
         tire = self.tire
-        layout, tables = tire._kernel_groups or tire._bind_kernel_groups()
-        return (kin, self._elem, self._touching, t, float(self._M[self._m_diag]), self._wrench9, self.fields,
-                tire._call, tire._consts, self._opt.timestep, layout, tables, tire._out)
+        groups = tire._kernel_groups or tire._bind_kernel_groups()
+        args = (kin, self._elem, bool(self._touching), t, float(self._M[self._m_diag]), self._wrench9, self.fields,
+                tire._call, tire._consts, self._opt.timestep, *groups, tire._out)
+        if groups is not self._entry_groups:
+            self._step_entry, self._entry_groups = entry_point(element_call, args), groups
+        return args
 
     def _finish(self, d, t: float) -> None:
         """The step's checks (TireError where and when), and its fields to userdata."""

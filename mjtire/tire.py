@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import tire_call as TC
+from ._jit import entry_point, shared_entry
 from ._records import record
 from .footprint import footprint_geometry
 from .friction import FrictionLaw
@@ -451,20 +452,24 @@ class Tire:
         that integrates the spin itself with the mean torque -R_e fx_N plus
         the same other torques lands on the same spin.
         """
-        TC.advance_call(*self._call_args(dt, spin))
+        args = self._call_args(dt, spin)
+        self._advance_entry(*args)
         self._check_call(dt)
         return self.force
 
     def _call_args(self, dt: float, spin: SpinCoupling | None) -> tuple:
-        """`tire_call.advance_call`'s arguments for an advance by dt."""
+        """`tire_call.advance_call`'s arguments for an advance by dt, of the types that
+        `_advance_entry` was taken for (the scalars as floats)."""
         layout, tables = self._kernel_groups or self._bind_kernel_groups()
         if spin is None:
-            return self._call, self._consts, dt, False, 0.0, 0.0, layout, tables, self._out
-        return self._call, self._consts, dt, True, spin.inertia_kgm2, spin.torque_Nm, layout, tables, self._out
+            return self._call, self._consts, float(dt), False, 0.0, 0.0, layout, tables, self._out
+        return (self._call, self._consts, float(dt), True, float(spin.inertia_kgm2), float(spin.torque_Nm),
+                layout, tables, self._out)
 
     def _bind_kernel_groups(self) -> tuple[tuple, tuple]:
         """The kernel's arguments that stay between calls: the state and scratch arrays and
-        the layout, then the friction tables (rebound by `set_surfaces` and `copy`)."""
+        the layout, then the friction tables (rebound by `set_surfaces` and `copy`); and
+        `_advance_entry`, `tire_call.advance_call`'s compiled entry for them."""
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         layout = (self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
@@ -479,6 +484,8 @@ class Tire:
                   self._n_p, self._ln_p_min, self._dln_p,
                   tl.pitch_m, b.dx_m, tl.area_m2)
         self._kernel_groups = (layout, tables)
+        self._advance_entry = entry_point(TC.advance_call, (self._call, self._consts, 0.0, False, 0.0, 0.0,
+                                                            layout, tables, self._out))
         return self._kernel_groups
 
     def _check_call(self, dt: float) -> None:
@@ -659,7 +666,8 @@ def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce
     spins = [None] * len(tires) if spins is None else list(spins)
     if executor is None or len(tires) < 2:
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
-    run_calls(TC.advance_call, [t._call_args(dt, s) for t, s in zip(tires, spins)], executor)
+    calls = [t._call_args(dt, s) for t, s in zip(tires, spins)]
+    run_calls(shared_entry([t._advance_entry for t in tires], TC.advance_call), calls, executor)
     for t in tires:
         t._check_call(dt)
     return [t.force for t in tires]
