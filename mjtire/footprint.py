@@ -13,6 +13,7 @@ so the load is exact at all times however coarse the mesh.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,6 +49,21 @@ class FootprintGeometry:
 
     def half_lengths_m(self, normal_load_N: float) -> np.ndarray:
         return self.alpha * self.length_scale_m(normal_load_N)
+
+
+@njit(fastmath=False)
+def probe_positions(abs_centre, alpha, L, margin_m, index, out):
+    """len(out) positions (m) equally spaced over the longest reach of the rows
+    (|centre| + alpha, times the length scale L) and margin_m beyond each end, in
+    np.linspace's operations (index: 0, 1, ..., len(out) - 1 as floats)."""
+    half = -math.inf
+    for i in range(len(alpha)):
+        half = max(half, abs_centre[i] * L + alpha[i] * L)
+    half += margin_m
+    step = (half - (-half)) / (len(out) - 1)
+    for k in range(len(out)):
+        out[k] = index[k] * step + (-half)
+    out[-1] = half
 
 
 @njit(fastmath=False)

@@ -45,8 +45,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._jit import njit
+from ._jit import entry_point, njit
+from .footprint import length_scale
 from .tire import TireError
+from .tire_call import C_LOAD, C_VX
 
 # Ledger entries (J, cumulative).
 LED_FRICTION_IN, LED_FRICTION_ROAD, LED_DAMPING_IN, LED_AIR, LED_ROAD, LED_RIM = range(6)
@@ -287,6 +289,24 @@ def ring_advance(ts, tb, lump, ledger, psi, c, t_air, t_road, dt, omega_radps, s
 
 
 @njit(fastmath=False)
+def heat_ring_step(ts, tb, lump, ledger, psi, c, t_air, t_road, scratch, call, dt, omega_radps, friction_W,
+                   damping_W, pressure_Pa, area_per_L, lo_per_L, hi_per_L, share, lo, hi, power):
+    """`TireHeat._step`'s ring step for the tire whose per-call state is `call`
+    (`tire_call`'s C_* slots: its load and speed): each row's footprint ends, from
+    lo_per_L and hi_per_L times the footprint's length scale at the load, into lo and
+    hi (m); the row's share of the friction power (W) into power; then `ring_advance`
+    over dt (s).  Airborne (L = 0) no power goes in."""
+    load = max(call[C_LOAD], 0.0)
+    L = length_scale(load, pressure_Pa, area_per_L) if load > 0 else 0.0
+    for i in range(len(share)):
+        lo[i] = lo_per_L[i] * L
+        hi[i] = hi_per_L[i] * L
+        power[i] = friction_W * share[i] if L > 0 else 0.0
+    ring_advance(ts, tb, lump, ledger, psi, c, t_air, t_road, dt, omega_radps, call[C_VX], lo, hi, power,
+                 damping_W if L > 0 else 0.0, scratch)
+
+
+@njit(fastmath=False)
 def ring_films(c, speed_mps, contact_time_s):
     """(`ThermalParams.air_film_Wpm2K`, `road_film_Wpm2K`) from the ring's fixed numbers c."""
     h_air = c[R_FREE_CONVECTION] + c[R_FORCED_CONVECTION] * abs(speed_mps) ** 0.8
@@ -308,6 +328,72 @@ def ring_sub_steps(c, dt, omega_radps, h_air, h_road):
     n_stable = math.ceil(dt * rate / 0.5)
     n_move = math.ceil(abs(omega_radps) * dt / (0.5 * 2.0 * math.pi / c[R_CELLS]))
     return max(1, n_stable, n_move)
+
+
+@njit(fastmath=False)
+def _block_sum(a, i0, n):
+    """numpy's pairwise sum of a[i0:i0 + n] for n <= 128: eight accumulators."""
+    if n < 8:
+        res = 0.0
+        for i in range(i0, i0 + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3, r4, r5, r6, r7 = a[i0], a[i0 + 1], a[i0 + 2], a[i0 + 3], a[i0 + 4], a[i0 + 5], a[i0 + 6], a[i0 + 7]
+    end = i0 + n - n % 8
+    for i in range(i0 + 8, end, 8):
+        r0, r1, r2, r3 = r0 + a[i], r1 + a[i + 1], r2 + a[i + 2], r3 + a[i + 3]
+        r4, r5, r6, r7 = r4 + a[i + 4], r5 + a[i + 5], r6 + a[i + 6], r7 + a[i + 7]
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    for i in range(end, i0 + n):
+        res += a[i]
+    return res
+
+
+@njit(fastmath=False)
+def pairwise_sum(a):
+    """a.sum() of a 1-D float array in numpy's own order, so that a compiled mean has
+    numpy's bits: blocks of at most 128 (`_block_sum`), halved at multiples of 8 and
+    added up the halving's tree.  The tree is walked with a stack of its own: numba's
+    cache does not keep recursive functions (loaded from it, one crashed)."""
+    n = a.size
+    if n <= 128:
+        return _block_sum(a, 0, n)
+    first, size, stage, left = (np.zeros(64, np.int64), np.zeros(64, np.int64), np.zeros(64, np.int64),
+                                np.zeros(64))
+    size[0], sp, ret = n, 0, 0.0
+    while sp >= 0:
+        i0, m = first[sp], size[sp]
+        if m <= 128:
+            ret = _block_sum(a, i0, m)
+            sp -= 1
+            continue
+        half = m // 2 - (m // 2) % 8
+        if stage[sp] == 0:  # the left half first
+            stage[sp] = 1
+            first[sp + 1], size[sp + 1], stage[sp + 1] = i0, half, 0
+            sp += 1
+        elif stage[sp] == 1:  # its sum kept, then the right half
+            left[sp], stage[sp] = ret, 2
+            first[sp + 1], size[sp + 1], stage[sp + 1] = i0 + half, m - half, 0
+            sp += 1
+        else:
+            ret = left[sp] + ret
+            sp -= 1
+    return ret
+
+
+@njit(fastmath=False)
+def ring_means(surface_C, bulk_C):
+    """(mean, max) of the surface temperatures and the mean of the bulk's (C), as numpy's
+    sum / size and max give them (NaN where any is NaN)."""
+    ts, tb = surface_C.ravel(), bulk_C.ravel()
+    hottest = -math.inf
+    for v in ts:
+        if math.isnan(v):
+            hottest = v
+            break
+        hottest = max(hottest, v)
+    return pairwise_sum(ts) / ts.size, hottest, pairwise_sum(tb) / tb.size
 
 
 class ThermalRing:
@@ -440,7 +526,8 @@ class TireHeat:
         self._elapsed = 0.0
         self._friction_J = self._damping_J = None
         self._angle_rad = 0.0
-        self._rows = None  # (footprint, its rows' ends per unit L, their load shares): set at the first step
+        self._rows = None  # (footprint, `heat_ring_step`'s arguments for it): from the first step
+        self._ring_step = None  # `heat_ring_step`'s compiled entry
         self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
         self.coupled = False
         self.temperature_range_C: tuple[float, float] | None = None
@@ -527,24 +614,25 @@ class TireHeat:
             self._step(tire)
 
     def _step(self, tire) -> None:
-        e = tire.energy
+        friction_J, damping_J = tire.heat_work_J
         t = self._elapsed
-        friction_W = max(e.friction_J - self._friction_J, 0.0) / t
-        damping_W = max(e.body_damping_J - self._damping_J, 0.0) / t
-        fp, wheel = tire.footprint, tire.wheel
-        load = max(wheel.normal_load_N, 0.0)
-        L = fp.length_scale_m(load) if load > 0 else 0.0
+        friction_W = max(friction_J - self._friction_J, 0.0) / t
+        damping_W = max(damping_J - self._damping_J, 0.0) / t
+        fp = tire.footprint
         if self._rows is None or self._rows[0] is not fp:  # the footprint's rows, per unit L, and their shares
             share = fp.alpha * fp.cover
             share = share / share.sum() if share.sum() > 0 else np.full(len(share), 1.0 / len(share))
-            self._rows = (fp, fp.centre - fp.alpha, fp.centre + fp.alpha, share)
-        _, lo, hi, share = self._rows
-        lo, hi = lo * L, hi * L
-        self.ring.advance(t, self._angle_rad / t, wheel.vx_mps, lo, hi, friction_W * share if L > 0 else
-                          np.zeros(len(share)), damping_W if L > 0 else 0.0)
+            self._rows = (fp, (float(fp.pressure_Pa), float(fp._area_per_L), fp.centre - fp.alpha,
+                               fp.centre + fp.alpha, share, *np.zeros((3, len(share)))))
+        r = self.ring
+        args = (r.surface_C, r.bulk_C, r._lump, r.ledger, r._psi, r._consts, float(r.air_C), float(r.road_C),
+                r._scratch, tire._call, t, self._angle_rad / t, friction_W, damping_W, *self._rows[1])
+        if self._ring_step is None:
+            self._ring_step = entry_point(heat_ring_step, args)
+        self._ring_step(*args)
         self.fed_friction_J += friction_W * t
         self.fed_damping_J += damping_W * t
-        self._friction_J, self._damping_J = e.friction_J, e.body_damping_J
+        self._friction_J, self._damping_J = friction_J, damping_J
         self._elapsed = self._angle_rad = 0.0
         if self.coupled:
             self.update_friction(tire)
@@ -552,10 +640,8 @@ class TireHeat:
     def temperatures_C(self) -> dict[str, float]:
         """Means over the ring: surface, bulk; the carcass and gas."""
         r = self.ring
-        ts, tb = r.surface_C, r.bulk_C
-        # sum / size is the mean's value at a third of its cost (a vehicle's every row).
-        out = {"surface_C": float(ts.sum()) / ts.size, "surface_max_C": float(ts.max()),
-               "bulk_C": float(tb.sum()) / tb.size, "carcass_C": r.carcass_C}
+        surface, hottest, bulk = ring_means(r.surface_C, r.bulk_C)  # numpy's bits, at a fifth of its cost
+        out = {"surface_C": surface, "surface_max_C": hottest, "bulk_C": bulk, "carcass_C": r.carcass_C}
         if r.gas_C is not None:
             out["gas_C"] = r.gas_C
         return out

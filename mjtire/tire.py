@@ -26,7 +26,7 @@ import numpy as np
 from . import tire_call as TC
 from ._jit import entry_point, shared_entry
 from ._records import record
-from .footprint import footprint_geometry
+from .footprint import footprint_geometry, probe_positions
 from .friction import FrictionLaw
 from .lattice import kernels as K
 from .lattice.layout import body_layout, body_operator, column_attachment, tread_layout
@@ -218,7 +218,7 @@ class Tire:
         # Everything a call changes besides the arrays above (`tire_call`), and its fixed numbers.
         self._call = np.zeros(TC.CALL_SIZE)
         self._consts = self._call_constants()
-        self._probe_rows = None  # `surface_probe_x_m`'s footprint rows (|centre|, alpha), kept with the footprint
+        self._probe_rows = None  # `surface_probe_x_m`'s (footprint, its rows' |centre|)
         self.reset()
 
     def _call_constants(self) -> np.ndarray:
@@ -386,23 +386,18 @@ class Tire:
     def _take_temperature_bins(self, bins: np.ndarray) -> None:
         """`set_temperature_bins` for bins the caller made valid (the heat's, every 10 ms)."""
         self._T_bin[...] = bins
-        np.add(self._road_ids * len(self._T_grid), self._T_bin, out=self._surface)
+        TC.surface_table_ids(self._road_ids, self._T_bin, len(self._T_grid), self._surface)
 
     def surface_probe_x_m(self, normal_load_N: float | None = None) -> np.ndarray:
         """Footprint x (m) of the road-surface probes of every row: N_SURFACE_PROBES
         equally spaced over the footprint and two pitches beyond each end."""
-        load = self.wheel.normal_load_N if normal_load_N is None else normal_load_N
+        load = float(self._call[TC.C_LOAD]) if normal_load_N is None else normal_load_N
         fp = self.footprint
         L = fp.length_scale_m(max(load, 0.0))
-        # In Python floats: the same operations as numpy's on the (few) rows, at a third of the cost.
-        rows = self._probe_rows
-        if rows is None or rows[0] is not fp:
-            rows = self._probe_rows = (fp, list(zip(map(abs, fp.centre.tolist()), fp.alpha.tolist())))
-        half = max(c * L + a * L for c, a in rows[1]) + 2.0 * self.tread.pitch_m
-        # np.linspace(-half, half, N)'s own operations, at a quarter of its cost (the heat asks every 10 ms).
-        x = _PROBE_INDEX * ((half - (-half)) / (self.N_SURFACE_PROBES - 1))
-        x += -half
-        x[-1] = half
+        if self._probe_rows is None or self._probe_rows[0] is not fp:
+            self._probe_rows = (fp, np.abs(fp.centre))
+        x = np.empty(self.N_SURFACE_PROBES)
+        probe_positions(self._probe_rows[1], fp.alpha, L, 2.0 * self.tread.pitch_m, _PROBE_INDEX, x)
         return x
 
     def set_road_surface(self, ids) -> None:
@@ -420,7 +415,7 @@ class Tire:
         if self._T_grid is None:
             self._surface[...] = ids
         else:
-            np.add(self._road_ids * len(self._T_grid), self._T_bin, out=self._surface)
+            TC.surface_table_ids(self._road_ids, self._T_bin, len(self._T_grid), self._surface)
 
     # -- the three phases ------------------------------------------------
     def synchronize(self, t: float, wheel: WheelState) -> None:
@@ -534,6 +529,13 @@ class Tire:
     def energy(self) -> EnergyLedger:
         """The energies since reset (a snapshot)."""
         return EnergyLedger(*self._call[TC.C_RIM_WORK:TC.C_DAMPING_WORK + 1].tolist())
+
+    @property
+    def heat_work_J(self) -> tuple[float, float]:
+        """(`energy.friction_J`, `energy.body_damping_J`), the heat's two sources, without
+        building the EnergyLedger."""
+        friction_J, damping_J = self._call[TC.C_FRICTION_WORK:TC.C_DAMPING_WORK + 1].tolist()
+        return friction_J, damping_J
 
     @property
     def omega_end_radps(self) -> float:

@@ -51,6 +51,15 @@ kernel went non-finite (out's OUT_ERR_* say where; time and roll stay at the cal
 start); the mean force came out non-finite (time at the call's end)."""
 
 
+@njit
+def surface_table_ids(road_ids, T_bin, n_grid, surface):
+    """surface = road_ids * n_grid + T_bin: the friction table under each road-surface
+    probe, for a tire whose laws are families over a T0 grid of n_grid nodes."""
+    for i in range(road_ids.shape[0]):
+        for k in range(road_ids.shape[1]):
+            surface[i, k] = road_ids[i, k] * n_grid + T_bin[i, k]
+
+
 @njit(fastmath=False, _nrt=False)  # contraction would change the bits
 def advance_call(call, consts, dt, spin_on, spin_inertia, spin_torque, layout, tables, out):
     """Advance the tire of `call` by dt (module docstring); spin_on: integrate the

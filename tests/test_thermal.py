@@ -1,12 +1,26 @@
 """The thermal ring: closed-form relaxation and steady states, its energy ledger, and transport by rolling."""
 
+import copy
 import math
 
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from mjtire.thermal import ThermalError, ThermalParams, ThermalRing, ring_films, ring_step
+from mjtire.params import FootprintParams, TireParams
+from mjtire.thermal import (
+    LED_DAMPING_IN,
+    LED_FRICTION_IN,
+    ThermalError,
+    ThermalParams,
+    ThermalRing,
+    TireHeat,
+    pairwise_sum,
+    ring_films,
+    ring_means,
+    ring_step,
+)
+from mjtire.tire import Tire, WheelState
 
 R, WIDTH, ROWS = 0.316, 0.2, 6
 
@@ -149,6 +163,62 @@ def test_the_compiled_films_and_sub_steps_are_the_parameters_own(gas):
     assert r.sub_steps(0.01, 300.0, 27.0, 0.004) == math.ceil(300.0 * 0.01 / (math.pi / p.n_cells))
 
 
+@pytest.mark.parametrize("load_N", [3500.0, 0.0])
+def test_the_heats_ring_step_is_the_rings_advance_over_the_tires_footprint(load_N):
+    """TireHeat's compiled ring step (`heat_ring_step`) takes the tire's mean powers over the
+    ring's step and each row's footprint ends at the tire's load: it must advance the ring as
+    `ThermalRing.advance` does, fed from the tire's energies and footprint, bit for bit; and
+    airborne (no load, no footprint) put no heat in.  On an elliptic footprint the rows'
+    lengths, and so their shares of the friction heat, differ."""
+    tire = Tire(TireParams(footprint=FootprintParams(shape="ellipse")))
+    R = tire.rolling_radius_m
+    tire.synchronize(0.0, WheelState(27.0, 0.0, 0.9 * 27.0 / R, 3500.0))
+    heat = TireHeat.for_tire(tire, initial_C=60.0)
+    twin = copy.deepcopy(heat.ring)
+    for _ in range(50):
+        tire.advance(1e-3)
+    heat.start(tire)
+    e0 = tire.energy
+    tire.synchronize(tire.t, WheelState(27.0, 0.0, 0.9 * 27.0 / R, load_N))
+    t = angle = 0.0
+    stepped = []
+    for _ in range(10):
+        tire.advance(1e-3)
+        stepped.append(heat.after_advance(tire, 1e-3))
+        t, angle = t + 1e-3, angle + tire.omega_radps * 1e-3
+    assert stepped == [False] * 9 + [True]
+    e1 = tire.energy
+    friction_W, damping_W = (e1.friction_J - e0.friction_J) / t, (e1.body_damping_J - e0.body_damping_J) / t
+    fp = tire.footprint
+    L = fp.length_scale_m(load_N)
+    share = fp.alpha * fp.cover / (fp.alpha * fp.cover).sum()
+    assert share.max() > 1.1 * share.min()
+    twin.advance(t, angle / t, 27.0, (fp.centre - fp.alpha) * L, (fp.centre + fp.alpha) * L,
+                 friction_W * share if L > 0 else np.zeros(len(share)), damping_W if L > 0 else 0.0)
+    for a, b in ((heat.ring.surface_C, twin.surface_C), (heat.ring.bulk_C, twin.bulk_C),
+                 (heat.ring.ledger, twin.ledger), (heat.ring._lump, twin._lump)):
+        assert np.array_equal(a, b)
+    assert heat.fed_friction_J == friction_W * t
+    if load_N > 0.0:
+        assert friction_W > 0.0 and heat.ring.ledger[LED_FRICTION_IN] > 0.0 and heat.ring.ledger[LED_DAMPING_IN] > 0.0
+    else:
+        assert heat.ring.ledger[LED_FRICTION_IN] == heat.ring.ledger[LED_DAMPING_IN] == 0.0
+
+
+def test_the_ring_means_are_numpys():
+    """The compiled means add in numpy's own order (pairwise), so they carry its bits, over
+    the sizes of one block, of the default ring and of rings far larger; the hottest cell is
+    the maximum, and NaN where any cell is."""
+    rng = np.random.default_rng(7)
+    for n in (*range(1, 140), 432, 1000, 6 * 4096, 100_003):
+        a = rng.normal(80.0, 30.0, n)
+        assert pairwise_sum(a) == a.sum(), n
+    ts, tb = rng.normal(80.0, 30.0, (6, 72)), rng.normal(70.0, 5.0, (6, 72))
+    assert ring_means(ts, tb) == (float(ts.sum()) / ts.size, float(ts.max()), float(tb.sum()) / tb.size)
+    ts[3, 40] = math.nan
+    assert math.isnan(ring_means(ts, tb)[1])
+
+
 def test_friction_heat_splits_by_effusivity():
     p = ThermalParams()
     e_r = math.sqrt(0.30 * 1200 * 2000)
@@ -174,8 +244,6 @@ def test_a_braking_tire_heats_its_ring_and_the_ledgers_agree():
     road share) = friction work + damping work of the tire's own ledger, over the run; the rubber
     under the footprint is hotter than the rubber that has not been through it."""
     from mjtire.params import fast_tire
-    from mjtire.thermal import TireHeat
-    from mjtire.tire import Tire, WheelState
 
     tire = Tire(fast_tire())
     heat = TireHeat.for_tire(tire, initial_C=80.0, air_C=80.0, road_C=80.0, step_s=0.005)
