@@ -171,21 +171,27 @@ class Brake(Installable):
     def evaluate(self, m: mujoco.MjModel, d: mujoco.MjData) -> float:
         """The actuator force (generalized force / gear) for this evaluation (m and d: this
         brake's model and data, as MuJoCo's callback passes them)."""
-        t = float(d.time)
+        t = d.time
         if self._t is None or t != self._t:
             self._hold = None if (self._t is not None and t < self._t) else self._hold_next
             self._t = t
-        dof, dt, g = self.dof, float(self._opt.timestep), self.gear
-        T = self.command_Nm * abs(g)
-        w, q = float(self._qvel[dof]), float(self._qpos[self.qadr])
+        dof, dt, g = self.dof, self._opt.timestep, self.gear
+        # `command_Nm`, inline (a property and a method cost 0.4 us, four brakes a step).
+        a = self.actuator_id
+        c = self._ctrl.item(a)
+        if self._limited[a]:
+            lo, hi = self._range[a].tolist()
+            c = min(max(c, lo), hi)
+        T = max(c, 0.0) * abs(g)
+        w, q = self._qvel.item(dof), self._qpos.item(self.qadr)
         if T <= 0.0:
             self._hold_next, self.sticking, tau = None, False, 0.0
         else:
             self._unit[0, dof] = 1.0
             mujoco.mj_solveM(m, d, self._x, self._unit)
             self._unit[0, dof] = 0.0
-            inertia = 1.0 / float(self._x[0, dof])
-            f = float(self._passive[dof] - self._bias[dof] + self._applied[dof])
+            inertia = 1.0 / self._x.item(0, dof)
+            f = self._passive.item(dof) - self._bias.item(dof) + self._applied.item(dof)
             for a in self.motors:
                 f += float(self._gear[a, 0]) * float(self._gain[a, 0]) * self._command(a)
             hold = q if self._hold is None else self._hold

@@ -371,6 +371,8 @@ class Car:
 
     def __init__(self, model, data, setup: CarSetup, scenario: dict, base_dir: Path):
         self.model, self.data, self.setup = model, data, setup
+        # The data's arrays read every step, kept as views (an MjData attribute costs 0.3 us an access).
+        self._ctrl, self._qpos, self._qvel = data.ctrl, data.qpos, data.qvel
         m = model
         self.columns = car_columns(heat=setup.thermal.enabled)
         tires_tbl = scenario.get("tires") or {}
@@ -422,6 +424,7 @@ class Car:
             raise ScenarioError("model.mjcf", "the steering actuators need one positive gear (the steering ratio), "
                                 f"got {sorted(gears)}")
         self.steering_ratio = gears.pop() if gears else 1.0
+        self._steer_left = {w: bool(m.body_pos[self.tires[w].body_id][1] > 0.0) for w in self.steer_act}
         self.ackermann = _custom_numeric(m, "mjtire_ackermann", 0.0)
         if not 0.0 <= self.ackermann <= 1.0:
             raise ScenarioError("model.mjcf", f"custom numeric mjtire_ackermann must be in [0, 1], got {self.ackermann:g}")
@@ -529,17 +532,15 @@ class Car:
         return self.track_m + 0.205  # the outer tire walls
 
     # -- state -----------------------------------------------------------------
-    def state(self) -> tuple[CarState, np.ndarray]:
-        """The CG's state and world velocity, from the free joint's qpos and qvel.  The loop asks
-        for it three times a step at one state (control, the stop test, the row): computed once
-        per distinct (qpos, qvel) of the free joint."""
-        d = self.data
-        key = (*d.qpos[self.qadr:self.qadr + 7].tolist(), *d.qvel[self.vadr:self.vadr + 6].tolist())
+    def state(self) -> tuple[CarState, tuple[float, float, float]]:
+        """The CG's state and world velocity (m/s), from the free joint's qpos and qvel.  The
+        loop asks for it three times a step at one state (control, the stop test, the row):
+        computed once per distinct (qpos, qvel) of the free joint."""
+        key = (*self._qpos[self.qadr:self.qadr + 7].tolist(), *self._qvel[self.vadr:self.vadr + 6].tolist())
         if key != self._state_key:
             self._state = self._compute_state(key)
             self._state_key = key
-        st, v = self._state
-        return st, np.array(v)
+        return self._state
 
     def _compute_state(self, key: tuple) -> tuple[CarState, tuple]:
         """From the free joint's (x, y, z, quaternion w x y z, v_world, omega_body); in Python
@@ -633,7 +634,7 @@ class Car:
     def start(self) -> None:
         st, v = self.state()
         self.x0, self.y0, self.v0 = st.x_m, st.y_m, st.speed_mps
-        self._v_acc_prev, self._t_acc_prev = v, 0.0
+        self._v_acc_prev, self._t_acc_prev = np.array(v), 0.0
         self._steer_cmd = 0.0
         self._held = None
         self._abs_hold: dict[str, float] = {}
@@ -652,7 +653,7 @@ class Car:
                 self.heat_rows[w] = heat_columns(self.heat[w])
 
     def control(self, t: float | None) -> None:
-        d = self.data
+        ctrl = self._ctrl
         st, _ = self.state()
         braking = t is not None and self.brake_mode != "none" and t >= self.brake_start
         if braking and self.brake_t0 is None:
@@ -670,8 +671,7 @@ class Car:
         self._steer_cmd = delta
         left, right = ackermann_steer(delta, self.wheelbase_m, self.track_m, self.ackermann)
         for w, (a, _) in self.steer_act.items():
-            on_left = self.model.body_pos[self.tires[w].body_id][1] > 0.0
-            d.ctrl[a] = self.steering_ratio * (left if on_left else right)
+            ctrl[a] = self.steering_ratio * (left if self._steer_left[w] else right)
         # Drive.
         total = 0.0
         if self.speed is not None and not braking and (t is None or t < self.speed_until):
@@ -679,7 +679,7 @@ class Car:
         for w in WHEELS:
             self.drive[w] = total / len(self.driven) if (self.speed is not None and w in self.driven) else 0.0
             if self.motor_act[w] >= 0:
-                d.ctrl[self.motor_act[w]] = self.drive[w] / self.motor_gear[w]
+                ctrl[self.motor_act[w]] = self.drive[w] / self.motor_gear[w]
         # Brakes.
         torque = dict.fromkeys(WHEELS, 0.0)
         if braking:
@@ -695,11 +695,11 @@ class Car:
                 # Production ABS's select-low rear axle: both rear wheels get the lower torque (stability on mu-split).
                 torque["rl"] = torque["rr"] = min(torque["rl"], torque["rr"])
         for w in WHEELS:
-            d.ctrl[self.brake_act[w]] = torque[w]
+            ctrl[self.brake_act[w]] = torque[w]
 
     def _abs_torque(self, w: str, t: float) -> float:
         c = self.abs[w]
-        meas, v_c = abs_measurement(self.tires[w], float(self.data.qvel[self.spin_dof[w]]), c)
+        meas, v_c = abs_measurement(self.tires[w], float(self._qvel[self.spin_dof[w]]), c)
         if self.abs_min_speed > 0.0 and v_c < self.abs_min_speed:
             if w not in self._abs_hold:
                 self._abs_hold[w] = float(self.setup.abs.get("hold_torque_Nm", c.torque_Nm))
@@ -717,8 +717,8 @@ class Car:
         return st.speed_mps
 
     def row(self, t_now: float) -> tuple:
-        d = self.data
         st, v = self.state()
+        v = np.array(v)
         dt_out = max(t_now - self._t_acc_prev, self.dt)
         a = (v - self._v_acc_prev) / dt_out
         self._v_acc_prev, self._t_acc_prev = v, t_now
@@ -731,7 +731,7 @@ class Car:
             f, sl = self.tires[w].force, self.tires[w].slip
             b = self.tires.brakes[w]
             out += [sl.slip_ratio, math.degrees(sl.slip_angle_rad), f.fx_N, f.fy_N, f.fz_N, f.mz_Nm, b.torque_Nm,
-                    self.drive[w], float(d.qvel[self.spin_dof[w]])]
+                    self.drive[w], float(self._qvel[self.spin_dof[w]])]
         for w in WHEELS:
             out += self.heat_rows[w]
         return tuple(float(x) for x in out)

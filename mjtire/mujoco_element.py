@@ -314,6 +314,7 @@ class TireElement(Installable):
         # What the callback (always on self.model and self.data) reads each step, kept: an attribute
         # of MjModel or MjData costs 0.1-0.4 us per access.
         self._opt, self._M, self._qfrc_passive = model.opt, data.M, data.qfrc_passive
+        self._centre, self._axis = data.xpos[bid], data.xaxis[self.joint_id]  # the wheel's, as views
         # `last`, `force` and `slip` once built for the last step (None: not yet asked for).
         self._last: ElementState | None = None
         self._force: TireForce | None = None
@@ -477,7 +478,10 @@ class TireElement(Installable):
         the road's normal."""
         m, road = self.model, self.road
         mujoco.mj_objectVelocity(m, d, _XBODY, self.body_id, self._vel6, 0)
-        centre, axis = d.xpos[self.body_id], d.xaxis[self.joint_id]
+        if d is self.data:
+            centre, axis = self._centre, self._axis
+        else:
+            centre, axis = d.xpos[self.body_id], d.xaxis[self.joint_id]
         if road.mode == "rays":
             try:
                 contact = road.query(d, centre, axis)
