@@ -331,6 +331,10 @@ class TireElement(Installable):
         self.fields = np.zeros(len(TIRE_FIELDS))
         self.userdata_adr = self._check_userdata(userdata_adr)
         self.sensor_id = self._find_sensor(sensor)
+        i = self.sensor_id  # its stage and slots, taken once: three MjModel reads cost 1 us a callback
+        self._sensor = ((int(model.sensor_needstage[i]), int(model.sensor_adr[i]),
+                         min(int(model.sensor_dim[i]), len(self.fields))) if i >= 0 else None)
+        self._sensordata = data.sensordata
 
     @property
     def contact(self) -> RoadContact | None:
@@ -391,10 +395,9 @@ class TireElement(Installable):
         return i
 
     def _on_sensor(self, m, d, stage) -> None:
-        i = self.sensor_id
-        if i >= 0 and int(m.sensor_needstage[i]) == int(stage):
-            adr, dim = int(m.sensor_adr[i]), min(int(m.sensor_dim[i]), len(self.fields))
-            d.sensordata[adr:adr + dim] = self.fields[:dim]
+        if self._sensor is not None and self._sensor[0] == stage:
+            _, adr, dim = self._sensor
+            (self._sensordata if d is self.data else d.sensordata)[adr:adr + dim] = self.fields[:dim]
 
     def _check_radius(self) -> None:
         rw, rt = self.wheel_radius_m, self._r0
