@@ -533,6 +533,11 @@ class TireHeat:
         self.temperature_range_C: tuple[float, float] | None = None
         self._bins = None  # `_bins_for`
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_ring_step"] = None  # a compiled entry does not pickle: taken anew at the next step
+        return state
+
     def couple(self, tire, step_C: float = 1.0) -> None:
         """Make each tread column's friction law follow the surface temperature of its ring
         cell: the tire's road laws become families over a T0 grid of `step_C` (C) steps

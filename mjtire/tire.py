@@ -277,6 +277,14 @@ class Tire:
         for k in self._STATE:
             getattr(self, k)[...] = state[k]
 
+    def __getstate__(self) -> dict:
+        # Without the kernel's bound groups and compiled entry (which does not pickle): the
+        # next advance binds them anew.
+        state = self.__dict__.copy()
+        state["_kernel_groups"] = None
+        state.pop("_advance_entry", None)
+        return state
+
     def copy(self) -> Tire:
         """An independent tire in the same state (shares only the immutable layout and the
         friction stacks it has built, `set_surfaces`)."""

@@ -2,6 +2,7 @@
 
 import copy
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -259,3 +260,23 @@ def test_a_braking_tire_heats_its_ring_and_the_ledgers_agree():
     out = bal["to_air_J"] + bal["to_road_J"] + bal["to_rim_J"] + bal["friction_to_road_J"]
     assert bal["stored_change_J"] + out == pytest.approx(work, rel=0.01)
     assert heat.temperatures_C()["surface_max_C"] > 80.1  # ambient at 80 C: only the tire heats it
+
+
+def test_a_tire_and_its_heat_pickled_or_copied_mid_run_go_on_bit_for_bit():
+    """A tire and its heat hold compiled entries of their steps, which do not pickle: pickled,
+    unpickled or deep-copied in the middle of a run (a worker process, a saved state), they
+    bind them anew and go on as the originals do, bit for bit."""
+    tire = Tire()
+    tire.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / tire.rolling_radius_m, 3000.0))
+    heat = TireHeat.for_tire(tire)
+    for _ in range(15):  # past the heat's first ring step
+        tire.advance(1e-3)
+        heat.after_advance(tire, 1e-3)
+    twins = [pickle.loads(pickle.dumps((tire, heat))), copy.deepcopy((tire, heat))]
+    for _ in range(15):
+        for t, h in [(tire, heat), *twins]:
+            t.advance(1e-3)
+            h.after_advance(t, 1e-3)
+    for t, h in twins:
+        assert t.force == tire.force and np.array_equal(h.ring.surface_C, heat.ring.surface_C)
+        assert h.ring.surface_C is not heat.ring.surface_C
