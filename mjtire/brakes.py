@@ -162,7 +162,7 @@ class Brake(Installable):
 
     def _command(self, a: int) -> float:
         """Actuator a's control, clamped to its range when limited."""
-        c = float(self._ctrl[a])
+        c = self._ctrl.item(a)
         if self._limited[a]:
             lo, hi = self._range[a].tolist()
             c = min(max(c, lo), hi)
@@ -176,13 +176,7 @@ class Brake(Installable):
             self._hold = None if (self._t is not None and t < self._t) else self._hold_next
             self._t = t
         dof, dt, g = self.dof, self._opt.timestep, self.gear
-        # `command_Nm`, inline (a property and a method cost 0.4 us, four brakes a step).
-        a = self.actuator_id
-        c = self._ctrl.item(a)
-        if self._limited[a]:
-            lo, hi = self._range[a].tolist()
-            c = min(max(c, lo), hi)
-        T = max(c, 0.0) * abs(g)
+        T = max(self._command(self.actuator_id), 0.0) * abs(g)  # `command_Nm` without the property's call
         w, q = self._qvel.item(dof), self._qpos.item(self.qadr)
         if T <= 0.0:
             self._hold_next, self.sticking, tau = None, False, 0.0
