@@ -42,7 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ._jit import njit
-from ._pchip import pchip
+from ._pchip import pchip, pchip_into
 from .io import read_text_file, write_text_atomic
 from .params import FrictionParams, ParameterError
 
@@ -386,14 +386,16 @@ def _kinks_into(tables, dln_v, kinks):
     # Compiled: a T0 field's 300 laws took 40 us each in numpy.
     n = tables.shape[2]
     for t in range(tables.shape[0]):
+        # Each cell's slope, per branch, computed once: the right one at node i is the left at i + 1.
+        left0 = (tables[t, 0, 1] - tables[t, 0, 0]) / dln_v
+        left1 = (tables[t, 1, 1] - tables[t, 1, 0]) / dln_v
         for i in range(1, n - 1):  # the inner nodes: the slope's jump there
-            jump = 0.0
-            for b in range(2):
-                left = (tables[t, b, i] - tables[t, b, i - 1]) / dln_v
-                right = (tables[t, b, i + 1] - tables[t, b, i]) / dln_v
-                jump = max(jump, abs(right - left))
+            right0 = (tables[t, 0, i + 1] - tables[t, 0, i]) / dln_v
+            right1 = (tables[t, 1, i + 1] - tables[t, 1, i]) / dln_v
+            jump = max(max(0.0, abs(right0 - left0)), abs(right1 - left1))
             kinks[t, i - 1] = max(kinks[t, i - 1], jump)  # cell i - 1's right end is node i
             kinks[t, i] = max(kinks[t, i], jump)  # cell i's left end is node i
+            left0, left1 = right0, right1
 
 
 # Resampled pressure grid: this many nodes per interval of the file's, uniform in ln p.
@@ -409,8 +411,13 @@ def _on_grid(log10_v: np.ndarray, cold: np.ndarray, hot: np.ndarray) -> np.ndarr
     Monotone cubic (PCHIP) between the file's points: no kinks at its nodes,
     so the implicit friction solve converges in two or three steps."""
     x = np.clip(_GRID, log10_v[0], log10_v[-1])
-    # C order for the kernels: PCHIP's (n_T, n) results come in Fortran order, and a stack keeps it.
-    return np.ascontiguousarray(np.stack([pchip(log10_v, cold, x), pchip(log10_v, hot, x)], axis=-2))
+    # Written in place, in the kernels' C order (a T0 field's 300 laws are 4 MB: numpy's
+    # temporaries and copies of them took 5-10 ms of a run's start).
+    out = np.empty(cold.shape[:-1] + (2, GRID_N))
+    rows = out.reshape(-1, 2, GRID_N)
+    for b, branch in enumerate((cold, hot)):
+        pchip_into(log10_v, branch.reshape(-1, branch.shape[-1]).T, x, rows[:, b, :].T)
+    return out
 
 
 @dataclass(frozen=True)

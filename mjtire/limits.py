@@ -155,13 +155,24 @@ def _match(pattern: tuple[str, ...], path: tuple[str, ...]) -> bool:
 
 
 _PATTERNS = [(tuple(lim.key.split(".")), lim) for lim in LIMITS]
+# The patterns without a wildcard by key (the first of each), and those with one in order:
+# a scenario's 30 keys against 120 patterns one by one took 2 ms of every run's start.
+_EXACT = {}
+for _i, (_pattern, _lim) in enumerate(_PATTERNS):
+    if "*" not in _pattern:
+        _EXACT.setdefault(_pattern, (_i, _lim))
+_WILD = [(i, pattern, lim) for i, (pattern, lim) in enumerate(_PATTERNS) if "*" in pattern]
 
 
 def limit_for(path: tuple[str, ...]) -> Limit | None:
-    for pattern, lim in _PATTERNS:
+    """The first of LIMITS whose key matches path (a `*` matching any one name), or None."""
+    first, lim = _EXACT.get(path, (len(_PATTERNS), None))
+    for i, pattern, wild in _WILD:
+        if i > first:
+            break
         if _match(pattern, path):
-            return lim
-    return None
+            return wild
+    return lim
 
 
 def _is_number(v: Any) -> bool:

@@ -24,6 +24,23 @@ def test_tire_keys_apply_to_every_wheel_of_a_car():
     assert limit_for(("tires", "fl", "unknown_key")) is None
 
 
+def test_a_key_gets_the_first_limit_whose_pattern_matches_it():
+    """limit_for looks its key up among the exact patterns and scans only the wildcard
+    ones: its answer must be the table's own first match for every key the patterns
+    spell (each `*` filled with a wheel's name, or with any name a pattern has)."""
+    patterns = [tuple(lim.key.split(".")) for lim in LIMITS]
+    names = {p[i] for p in patterns for i in range(len(p))} - {"*"}
+    paths = {p for p in patterns} | {tuple("fl" if n == "*" else n for n in p) for p in patterns}
+    for p in patterns:  # each wildcard filled with every name: where exact and wildcard patterns meet
+        for i, n in enumerate(p):
+            if n == "*":
+                paths |= {p[:i] + (name,) + p[i + 1:] for name in names}
+    for path in paths:
+        first = next((lim for pat, lim in zip(patterns, LIMITS)
+                      if len(pat) == len(path) and all(a in ("*", b) for a, b in zip(pat, path))), None)
+        assert limit_for(path) is first, path
+
+
 @pytest.mark.parametrize("data, field", [
     ({"sweep": {"slip": {"start": 0.0, "stop": 2.0, "num": 3}}}, "sweep.slip.stop"),
     ({"sweep": {"speed_mps": [10.0, 1e6]}}, "sweep.speed_mps[1]"),

@@ -1,9 +1,10 @@
 """Where the tire kernel's time goes, by machine instruction (Linux `perf`).
 
     perf record -F 5000 -o /tmp/kernel.data python tools/profile_kernels.py run [--seconds 8] [--lateral]
+                                                   [--slip 0.05] [--load-N 2000]
     python tools/profile_kernels.py report /tmp/kernel.data [--blocks 12]
 
-`run` advances the default tire at 27 m/s, s = 0.05, 2000 N (with
+`run` advances the default tire at 27 m/s, s = 0.05, 2000 N (or --slip, --load-N) (with
 --lateral also 0.5 m/s sideways: the lateral state on, as in a car) and
 saves the compiled kernel's machine code (the executable mapping holding
 `tire_call.advance_call`, which `kernels.advance` is compiled into, with its
@@ -34,7 +35,7 @@ sys.path.insert(0, str(ROOT))
 DUMP = Path("/tmp/mjtire_kernel")
 
 
-def run(seconds: float, lateral: bool) -> None:
+def run(seconds: float, lateral: bool, slip: float, load_N: float) -> None:
     import dataclasses
 
     from mjtire import rig
@@ -42,7 +43,7 @@ def run(seconds: float, lateral: bool) -> None:
     from mjtire.tire import Tire
 
     tire = Tire()
-    wheel = rig.wheel_state(27.0, 0.05, 0.0, 2000.0, tire.rolling_radius_m)
+    wheel = rig.wheel_state(27.0, slip, 0.0, load_N, tire.rolling_radius_m)
     tire.synchronize(0.0, dataclasses.replace(wheel, vy_mps=0.5) if lateral else wheel)
     for _ in range(300):
         tire.advance(1e-3)
@@ -93,12 +94,14 @@ def main(argv=None) -> int:
     r = sub.add_parser("run")
     r.add_argument("--seconds", type=float, default=8.0)
     r.add_argument("--lateral", action="store_true")
+    r.add_argument("--slip", type=float, default=0.05)
+    r.add_argument("--load-N", type=float, default=2000.0)
     p = sub.add_parser("report")
     p.add_argument("data")
     p.add_argument("--blocks", type=int, default=12)
     args = ap.parse_args(argv)
     if args.verb == "run":
-        run(args.seconds, args.lateral)
+        run(args.seconds, args.lateral, args.slip, args.load_N)
     else:
         report(args.data, args.blocks)
     return 0

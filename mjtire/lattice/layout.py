@@ -36,6 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._jit import njit
 from ..params import LatticeParams, ParameterError, TreadParams
 
 
@@ -136,8 +137,8 @@ def body_operator(b: BodyLayout, nx: int, dt: float) -> BodyOperator:
         lam, Q, n_even[d] = _modes(s[:, None] * B * s[None, :])
         P[d] = Q.T * s[None, :]
         for m in range(ny):
-            c, inv, q, fac, vl = _cyclic_factor(lam[m] + 2.0, -1.0, nx)
-            cyc_c[d, :, m], cyc_inv[d, :, m], cyc_q[d, :, m], cyc_fac[d, m], cyc_vl[d, m] = c, inv, q, fac, vl
+            cyc_fac[d, m], cyc_vl[d, m] = _cyclic_factor_into(float(lam[m] + 2.0), -1.0, cyc_c[d, :, m],
+                                                              cyc_inv[d, :, m], cyc_q[d, :, m])
     return BodyOperator(P, cyc_c, cyc_inv, cyc_q, cyc_fac, cyc_vl, n_even)
 
 
@@ -165,37 +166,33 @@ def _modes(M: np.ndarray) -> tuple[np.ndarray, np.ndarray, int]:
     return np.concatenate([lam_e, lam_o]), np.hstack([even @ v_e, odd @ v_o]), ny - h
 
 
-def _cyclic_factor(diag: float, off: float, n: int):
-    """Sherman-Morrison factors of the periodic constant tridiagonal matrix (in Python
-    floats: the recurrences index numpy arrays 100 times more slowly)."""
-    diag, off = float(diag), float(off)
+@njit(fastmath=False)  # IEEE operations one by one: the bits of the Python floats it replaced
+def _cyclic_factor_into(diag, off, c, inv, q):
+    """Sherman-Morrison factors of the periodic constant tridiagonal matrix of size n =
+    len(c): its Thomas factors into c and inv, the correction's solve into q; returns
+    (fac, v_last).  (Compiled: in Python floats a tire's 20 took 1-2 ms of its start.)"""
+    n = c.shape[0]
     gamma = -diag
-    b = [diag] * n
+    b = np.full(n, diag)
     b[0] -= gamma
-    b[-1] -= off * off / gamma
-    c, inv = [0.0] * n, [0.0] * n
+    b[n - 1] -= off * off / gamma
     inv[0] = 1.0 / b[0]
     c[0] = off * inv[0]
     for i in range(1, n):
         inv[i] = 1.0 / (b[i] - off * c[i - 1])
         c[i] = off * inv[i]
-    u = [0.0] * n
-    u[0], u[-1] = gamma, off
-    q = _thomas(c, inv, off, u)
-    v_last = off / gamma
-    fac = 1.0 / (1.0 + q[0] + v_last * q[-1])
-    return np.array(c), np.array(inv), np.array(q), fac, v_last
-
-
-def _thomas(c, inv, off, g):
-    n = len(g)
-    y = [0.0] * n
-    y[0] = g[0] * inv[0]
+    u = np.zeros(n)
+    u[0] = gamma
+    u[n - 1] = off
+    # Thomas: forward, then back.
+    q[0] = u[0] * inv[0]
     for i in range(1, n):
-        y[i] = (g[i] - off * y[i - 1]) * inv[i]
+        q[i] = (u[i] - off * q[i - 1]) * inv[i]
     for i in range(n - 2, -1, -1):
-        y[i] -= c[i] * y[i + 1]
-    return y
+        q[i] -= c[i] * q[i + 1]
+    v_last = off / gamma
+    fac = 1.0 / (1.0 + q[0] + v_last * q[n - 1])
+    return fac, v_last
 
 
 SCHEMES = ("bdf2", "backward_euler")
