@@ -32,6 +32,7 @@ import sys
 from pathlib import Path
 
 import numba
+import numpy as np
 
 FASTMATH = {"contract", "nsz", "arcp"}
 
@@ -84,7 +85,26 @@ def entry_point(dispatcher, args):
     caller may call it only with arguments of the types it was taken for: the arrays a
     tire or an element binds once, Python floats and bools.
     """
-    return dispatcher.compile(tuple(dispatcher.typeof_pyval(a) for a in args))
+    return dispatcher.compile(tuple(argument_type(dispatcher, a) for a in args))
+
+
+def argument_type(dispatcher, value):
+    """`dispatcher.typeof_pyval(value)`, numba's type of an argument, with the arrays'
+    types (and the tuples of them) built from their dtype, dimensions, layout and
+    writeability as numba's `typeof` builds them, but once for each such kind: numba
+    typed the 57 arrays of a tire's step in about 1 ms, twelve times over a car's start."""
+    if type(value) is np.ndarray:
+        flags = value.flags
+        layout = "C" if flags.c_contiguous else ("F" if flags.f_contiguous else "A")
+        return _array_type(value.dtype, value.ndim, layout, not flags.writeable)
+    if type(value) is tuple:
+        return numba.types.BaseTuple.from_types([argument_type(dispatcher, v) for v in value], tuple)
+    return dispatcher.typeof_pyval(value)
+
+
+@functools.cache
+def _array_type(dtype, ndim: int, layout: str, readonly: bool):
+    return numba.types.Array(numba.np.numpy_support.from_dtype(dtype), ndim, layout, readonly=readonly)
 
 
 def shared_entry(entries, dispatcher):

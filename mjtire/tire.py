@@ -456,7 +456,7 @@ class Tire:
         the same other torques lands on the same spin.
         """
         args = self._call_args(dt, spin)
-        self._advance_entry(*args)
+        self._entry(args)(*args)
         self._check_call(dt)
         return self.force
 
@@ -471,8 +471,8 @@ class Tire:
 
     def _bind_kernel_groups(self) -> tuple[tuple, tuple]:
         """The kernel's arguments that stay between calls: the state and scratch arrays and
-        the layout, then the friction tables (rebound by `set_surfaces` and `copy`); and
-        `_advance_entry`, `tire_call.advance_call`'s compiled entry for them."""
+        the layout, then the friction tables (rebound by `set_surfaces` and `copy`).  The
+        compiled entry for them is taken anew at the next `advance` (`_entry`)."""
         fl, tl, op, b, fp = self.friction, self.tread, self._op, self.body, self.footprint
         layout = (self._bu, self._bv, b.mass, b.k_row, b.c_row, b.k_link, b.c_link,
                   op.P, op.cyc_c, op.cyc_inv, op.cyc_q, op.cyc_fac, op.cyc_v_last, op.n_even,
@@ -487,9 +487,14 @@ class Tire:
                   self._n_p, self._ln_p_min, self._dln_p,
                   tl.pitch_m, b.dx_m, tl.area_m2)
         self._kernel_groups = (layout, tables)
-        self._advance_entry = entry_point(TC.advance_call, (self._call, self._consts, 0.0, False, 0.0, 0.0,
-                                                            layout, tables, self._out))
+        self._advance_entry = None  # taken at the first advance: a tire in a MuJoCo element never takes it
         return self._kernel_groups
+
+    def _entry(self, args: tuple):
+        """`tire_call.advance_call`'s compiled entry for `_call_args`' arguments."""
+        if self._advance_entry is None:
+            self._advance_entry = entry_point(TC.advance_call, args)
+        return self._advance_entry
 
     def _check_call(self, dt: float) -> None:
         """TireError (where and when) or ValueError for what the last call, by dt, left in
@@ -677,7 +682,7 @@ def advance_tires(tires, dt: float, spins=None, executor=None) -> list[TireForce
     if executor is None or len(tires) < 2:
         return [t.advance(dt, s) for t, s in zip(tires, spins)]
     calls = [t._call_args(dt, s) for t, s in zip(tires, spins)]
-    run_calls(shared_entry([t._advance_entry for t in tires], TC.advance_call), calls, executor)
+    run_calls(shared_entry([t._entry(a) for t, a in zip(tires, calls)], TC.advance_call), calls, executor)
     for t in tires:
         t._check_call(dt)
     return [t.force for t in tires]
