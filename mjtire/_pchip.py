@@ -7,8 +7,8 @@ a second of `mjtire run`'s two; this is the same interpolant in the same
 operations (Fritsch-Butland derivatives, Moler's one-sided end slopes, the
 Hermite cubic's coefficients and their evaluation as scipy's PPoly does
 it), compiled without contraction, so it gives the same bits
-(tests/test_friction.py compares the two).  In numpy it took 7-11 ms of a
-quarter car's 20 ms start.
+(tests/test_friction.py compares the two).  In numpy, with its temporaries,
+it took 8-17 ms of a quarter car's 23-30 ms start.
 """
 
 from __future__ import annotations
@@ -119,6 +119,7 @@ def pchip_into(x, y, x_new, out) -> None:
 
 
 def _checked(x, y, x_new, axis):
+    """(x, y, x_new) as float arrays, or ValueError for what `pchip` cannot interpolate."""
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     x_new = np.asarray(x_new, dtype=float)

@@ -411,8 +411,8 @@ def _on_grid(log10_v: np.ndarray, cold: np.ndarray, hot: np.ndarray) -> np.ndarr
     Monotone cubic (PCHIP) between the file's points: no kinks at its nodes,
     so the implicit friction solve converges in two or three steps."""
     x = np.clip(_GRID, log10_v[0], log10_v[-1])
-    # Written in place, in the kernels' C order (a T0 field's 300 laws are 4 MB: numpy's
-    # temporaries and copies of them took 5-10 ms of a run's start).
+    # Written in place, in the kernels' C order (a T0 field's 311 laws are 4 MB: numpy's
+    # temporaries, the branches' stack and its copy took 8-17 ms of a run's start).
     out = np.empty(cold.shape[:-1] + (2, GRID_N))
     rows = out.reshape(-1, 2, GRID_N)
     for b, branch in enumerate((cold, hot)):

@@ -157,10 +157,7 @@ def _match(pattern: tuple[str, ...], path: tuple[str, ...]) -> bool:
 _PATTERNS = [(tuple(lim.key.split(".")), lim) for lim in LIMITS]
 # The patterns without a wildcard by key (the first of each), and those with one in order:
 # a scenario's 30 keys against 120 patterns one by one took 2 ms of every run's start.
-_EXACT = {}
-for _i, (_pattern, _lim) in enumerate(_PATTERNS):
-    if "*" not in _pattern:
-        _EXACT.setdefault(_pattern, (_i, _lim))
+_EXACT = {p: (i, lim) for i, (p, lim) in reversed(list(enumerate(_PATTERNS))) if "*" not in p}
 _WILD = [(i, pattern, lim) for i, (pattern, lim) in enumerate(_PATTERNS) if "*" in pattern]
 
 

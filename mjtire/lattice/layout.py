@@ -1,8 +1,8 @@
 """Springs, masses and the prefactored implicit operators of the lattice.
 
-Everything here is computed once per tire (numpy, no MuJoCo) and handed to
-the kernels as arrays.  Directions are indexed d = 0 (x, circumferential)
-and d = 1 (y, lateral).
+Everything here is computed once per tire (numpy, the cyclic factors'
+recurrences compiled; no MuJoCo) and handed to the kernels as arrays.
+Directions are indexed d = 0 (x, circumferential) and d = 1 (y, lateral).
 
 Body (MODEL.md section 4).  Rows j = 0..Ny-1 across the sheet; links
 j = 0..Ny join row j-1 to row j, link 0 and link Ny being the rim springs.
