@@ -80,8 +80,7 @@ MUTATIONS: list[Mutation] = [
        [("math.exp(-ri / law.r0_m)", "math.exp(ri / law.r0_m)")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot"]),
     _m("cold and hot tables swapped", FRICTION,
-       [("np.stack([pchip(log10_v, cold, x), pchip(log10_v, hot, x)]",
-         "np.stack([pchip(log10_v, hot, x), pchip(log10_v, cold, x)]")],
+       [("for b, branch in enumerate((cold, hot)):", "for b, branch in enumerate((hot, cold)):")],
        ["test_friction.py::test_no_slid_distance_gives_cold_branch_and_long_sliding_gives_hot",
         "test_vehicle.py::test_locked_wheel_decelerates_the_car_at_mu_hot"]),
     _m("temperature lookup weights reversed", FRICTION,
@@ -265,6 +264,6 @@ MUTATIONS: list[Mutation] = [
        [("        hi[i] = hi_per_L[i] * L\n", "        hi[i] = hi_per_L[i]\n")],
        ["test_thermal.py::test_the_heats_ring_step_is_the_rings_advance_over_the_tires_footprint"]),
     _m("PCHIP's end slopes not kept from overshooting", "mjtire/_pchip.py",
-       [("    d[mmm] = 3.0 * m0[mmm]\n", "")],
+       [("        return 3.0 * m0\n", "        return d\n")],
        ["test_friction.py::test_the_tables_pchip_is_scipys_bit_for_bit"]),
 ]
