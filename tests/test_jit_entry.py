@@ -23,9 +23,7 @@ ROOT = Path(__file__).resolve().parent.parent
 
 
 def _same_types_as_numba(dispatcher, args):
-    ours = tuple(argument_type(dispatcher, a) for a in args)
-    assert ours == tuple(dispatcher.typeof_pyval(a) for a in args)
-    return ours
+    assert tuple(argument_type(dispatcher, a) for a in args) == tuple(dispatcher.typeof_pyval(a) for a in args)
 
 
 @njit
@@ -56,7 +54,7 @@ def test_the_tire_element_and_heat_steps_are_entered_with_numbas_types(monkeypat
     tire = Tire()
     tire.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / tire.rolling_radius_m, 3500.0))
     tire.advance(1e-3)
-    tire._advance_entry = None
+    tire._advance_entry = None  # taken again, for the spin-coupled call's arguments
     tire.advance(1e-3, SpinCoupling(0.9, -300.0))
     heat = make_heat(tire, ThermalSetup())
     heat.start(tire)

@@ -29,8 +29,8 @@ def test_a_key_gets_the_first_limit_whose_pattern_matches_it():
     ones: its answer must be the table's own first match for every key the patterns
     spell (each `*` filled with a wheel's name, or with any name a pattern has)."""
     patterns = [tuple(lim.key.split(".")) for lim in LIMITS]
-    names = {p[i] for p in patterns for i in range(len(p))} - {"*"}
-    paths = {p for p in patterns} | {tuple("fl" if n == "*" else n for n in p) for p in patterns}
+    names = {n for p in patterns for n in p} - {"*"}
+    paths = set(patterns) | {tuple("fl" if n == "*" else n for n in p) for p in patterns}
     for p in patterns:  # each wildcard filled with every name: where exact and wildcard patterns meet
         for i, n in enumerate(p):
             if n == "*":
