@@ -279,10 +279,9 @@ class Tire:
 
     def __getstate__(self) -> dict:
         # Without the kernel's bound groups and compiled entry (which does not pickle): the
-        # next advance binds them anew.
+        # next advance binds them anew, as `TireHeat` takes its entry anew.
         state = self.__dict__.copy()
-        state["_kernel_groups"] = None
-        state.pop("_advance_entry", None)
+        state["_kernel_groups"] = state["_advance_entry"] = None
         return state
 
     def copy(self) -> Tire:
