@@ -46,9 +46,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ._jit import entry_point, njit
-from .footprint import length_scale
+from .footprint import length_scale, probe_positions
 from .tire import TireError
-from .tire_call import C_LOAD, C_VX
+from .tire_call import C_LOAD, C_VX, surface_table_ids
 
 # Ledger entries (J, cumulative).
 LED_FRICTION_IN, LED_FRICTION_ROAD, LED_DAMPING_IN, LED_AIR, LED_ROAD, LED_RIM = range(6)
@@ -158,6 +158,24 @@ def probe_bins(surface_C, psi_rad, probe_x_m, radius_m, lo_C, hi_C, grid0_C, dgr
             if out > excess:
                 worst, excess = i * n_probes + k, out
             bins[i, k] = min(max(int(np.rint((T - grid0_C) / dgrid_C)), 0), n_grid - 1)
+    return worst
+
+
+@njit(fastmath=False)
+def take_probe_bins(surface_C, psi, radius_m, lo_C, hi_C, grid0_C, dgrid_C, bins, probe_x, call, pressure_Pa,
+                    area_per_L, abs_centre, alpha, margin_m, index, road_ids, T_bin, n_grid, surface):
+    """`TireHeat.update_friction` for the tire whose per-call state is `call`
+    (`Tire._probe_bin_args`): the probes' positions at its load into probe_x
+    (`Tire.surface_probe_x_m`), the T0 node under each into bins (`probe_bins`,
+    at the ring's angle psi[0]) and, if all lie in lo_C..hi_C, the tire's T0 bins
+    and table ids (`Tire.set_temperature_bins`).  Returns probe_bins' -1, or
+    its probe furthest outside the range (the tire's bins are then as they were)."""
+    L = length_scale(call[C_LOAD], pressure_Pa, area_per_L)
+    probe_positions(abs_centre, alpha, L, margin_m, index, probe_x)
+    worst = probe_bins(surface_C, psi[0], probe_x, radius_m, lo_C, hi_C, grid0_C, dgrid_C, n_grid, bins)
+    if worst < 0:
+        T_bin[:, :] = bins
+        surface_table_ids(road_ids, T_bin, n_grid, surface)
     return worst
 
 
@@ -528,6 +546,7 @@ class TireHeat:
         self._angle_rad = 0.0
         self._rows = None  # (footprint, `heat_ring_step`'s arguments for it): from the first step
         self._ring_step = None  # `heat_ring_step`'s compiled entry
+        self._take_bins = None  # `take_probe_bins`'s
         self.fed_friction_J = self.fed_damping_J = 0.0  # the tire's work handed to the ring so far
         self.coupled = False
         self.temperature_range_C: tuple[float, float] | None = None
@@ -535,7 +554,7 @@ class TireHeat:
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        state["_ring_step"] = None  # a compiled entry does not pickle: taken anew at the next step
+        state["_ring_step"] = state["_take_bins"] = None  # compiled entries do not pickle: taken anew
         return state
 
     def couple(self, tire, step_C: float = 1.0) -> None:
@@ -559,12 +578,15 @@ class TireHeat:
 
     def update_friction(self, tire) -> None:
         """Set the tire's T0 bins from the ring's surface under each probe; refuse a
-        temperature outside the branches' range (ThermalRangeError names it)."""
+        temperature outside the branches' range (ThermalRangeError names it).  One
+        compiled call (`take_probe_bins`), after each ring step."""
         r = self.ring
         lo, hi = self.temperature_range_C
-        x = tire.surface_probe_x_m()
-        grid0, dgrid, n_grid, bins = self._bins_for(tire)
-        worst = probe_bins(r.surface_C, r.psi_rad, x, r.radius_m, lo, hi, grid0, dgrid, n_grid, bins)
+        grid0, dgrid, bins, x = self._bins_for(tire)
+        args = (r.surface_C, r._psi, r.radius_m, lo, hi, grid0, dgrid, bins, x, *tire._probe_bin_args())
+        if self._take_bins is None:
+            self._take_bins = entry_point(take_probe_bins, args)
+        worst = self._take_bins(*args)
         if worst >= 0:
             i, k = divmod(worst, len(x))
             T = r.surface_at(i, x[k:k + 1])[0]
@@ -573,15 +595,15 @@ class TireHeat:
                                     f"friction branches' range {lo:g}..{hi:g} C (the thermal model does not "
                                     f"extrapolate the compound); use a warmer start, air or road, or a compound "
                                     f"tabulated over a wider range")
-        tire._take_temperature_bins(bins)  # probe_bins kept them on the grid
 
-    def _bins_for(self, tire) -> tuple[float, float, int, np.ndarray]:
-        """(first node, spacing, nodes) of the tire's T0 grid and an array for its bins,
-        kept while the tire's grid is the same object."""
+    def _bins_for(self, tire) -> tuple[float, float, np.ndarray, np.ndarray]:
+        """(first node, spacing) of the tire's T0 grid and arrays for its bins and the
+        probes' positions, kept while the tire's grid is the same object."""
         grid = tire._T_grid
         if self._bins is None or self._bins[0] is not grid:
             shape = (self.ring.surface_C.shape[0], tire.N_SURFACE_PROBES)
-            self._bins = (grid, float(grid[0]), float(grid[1] - grid[0]), len(grid), np.empty(shape, np.int64))
+            self._bins = (grid, float(grid[0]), float(grid[1] - grid[0]), np.empty(shape, np.int64),
+                          np.empty(tire.N_SURFACE_PROBES))
         return self._bins[1:]
 
     @classmethod

@@ -388,10 +388,6 @@ class Tire:
         bins = np.asarray(bins)
         if bins.shape != self._T_bin.shape or bins.min() < 0 or bins.max() >= len(self._T_grid):
             raise ValueError(f"temperature bins must have shape {self._T_bin.shape} and lie in 0..{len(self._T_grid) - 1}")
-        self._take_temperature_bins(bins)
-
-    def _take_temperature_bins(self, bins: np.ndarray) -> None:
-        """`set_temperature_bins` for bins the caller made valid (the heat's, every 10 ms)."""
         self._T_bin[...] = bins
         TC.surface_table_ids(self._road_ids, self._T_bin, len(self._T_grid), self._surface)
 
@@ -399,13 +395,26 @@ class Tire:
         """Footprint x (m) of the road-surface probes of every row: N_SURFACE_PROBES
         equally spaced over the footprint and two pitches beyond each end."""
         load = float(self._call[TC.C_LOAD]) if normal_load_N is None else normal_load_N
+        abs_centre, alpha, margin_m, index = self._probe_layout()
+        x = np.empty(self.N_SURFACE_PROBES)
+        probe_positions(abs_centre, alpha, self.footprint.length_scale_m(max(load, 0.0)), margin_m, index, x)
+        return x
+
+    def _probe_layout(self) -> tuple:
+        """`probe_positions`'s arguments but the length scale: the rows' |centre| and
+        half lengths per unit L, the margin beyond the ends (m) and the probes' index."""
         fp = self.footprint
-        L = fp.length_scale_m(max(load, 0.0))
         if self._probe_rows is None or self._probe_rows[0] is not fp:
             self._probe_rows = (fp, np.abs(fp.centre))
-        x = np.empty(self.N_SURFACE_PROBES)
-        probe_positions(self._probe_rows[1], fp.alpha, L, 2.0 * self.tread.pitch_m, _PROBE_INDEX, x)
-        return x
+        return self._probe_rows[1], fp.alpha, 2.0 * self.tread.pitch_m, _PROBE_INDEX
+
+    def _probe_bin_args(self) -> tuple:
+        """`thermal.take_probe_bins`'s arguments from this tire: its per-call state (the
+        load), the footprint's pressure and area per unit L, `_probe_layout`, and its
+        road ids, T0 bins, T0 nodes and table ids (`set_temperature_bins`)."""
+        fp = self.footprint
+        return (self._call, float(fp.pressure_Pa), float(fp._area_per_L), *self._probe_layout(), self._road_ids,
+                self._T_bin, len(self._T_grid), self._surface)
 
     def set_road_surface(self, ids) -> None:
         """Which surface (index into the `set_surfaces` list) lies under each probe

@@ -67,4 +67,4 @@ def test_the_tire_element_and_heat_steps_are_entered_with_numbas_types(monkeypat
     with TireElement(m, d, Tire()).installed():
         mujoco.mj_step(m, d)
     names = [t.py_func.__name__ for t in taken]
-    assert names.count("advance_call") >= 2 and {"heat_ring_step", "element_call"} <= set(names), names
+    assert names.count("advance_call") >= 2 and {"heat_ring_step", "take_probe_bins", "element_call"} <= set(names), names
