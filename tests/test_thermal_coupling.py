@@ -234,3 +234,26 @@ def test_probe_bins_take_the_nearest_grid_node_of_the_cell_under_each_probe():
         assert np.array_equal(bins, np.clip(np.rint(T + 10.0).astype(np.int64), 0, 310))
         worst = probe_bins(surface, psi, x, 0.316, 30.0, 120.0, -10.0, 1.0, 311, bins)
         assert worst == int(np.argmax(np.maximum(30.0 - T, T - 120.0)))
+
+
+def test_a_ring_step_sets_each_probes_bin_from_the_ring_under_it_at_the_tires_load():
+    """The heat's update after a ring step (one compiled call) against its definition: each
+    probe at the tire's load (`Tire.surface_probe_x_m`) takes the grid node nearest to the
+    surface of the ring cell under it (`ThermalRing.surface_at`), and the kernels' table ids
+    follow; a probe outside the branches' range leaves the tire's bins as they were."""
+    tire = tire_at()
+    heat = TireHeat.for_tire(tire, air_C=80.0, road_C=80.0)
+    heat.couple(tire)
+    heat.ring.surface_C[:] = np.random.default_rng(5).uniform(65.0, 95.0, heat.ring.surface_C.shape)
+    drive(tire, 10, slip=0.1, heat=heat)  # one ring step
+    x, grid = tire.surface_probe_x_m(), tire.temperature_grid_C
+    T = np.array([heat.ring.surface_at(i, x) for i in range(tire.params.lattice.ny_tread)])
+    assert np.ptp(T) > 2.0 * (grid[1] - grid[0])  # the probes see more than one node
+    expected = np.clip(np.rint((T - grid[0]) / (grid[1] - grid[0])).astype(np.int64), 0, len(grid) - 1)
+    assert np.array_equal(tire.temperature_bins, expected)
+    assert np.array_equal(tire._surface, tire._road_ids * len(grid) + expected)
+    before = tire.temperature_bins
+    heat.ring.surface_C[1, :] = 150.0
+    with pytest.raises(ThermalRangeError):
+        heat.update_friction(tire)
+    assert np.array_equal(tire.temperature_bins, before)

@@ -25,6 +25,7 @@ COLUMNS = "test_friction_columns.py::"
 LAW_COLUMNS = COLUMNS + "test_every_column_carries_the_law_at_its_speed_and_slid_distance"
 MZ = "test_aligning_moment.py::"
 ROWS = "test_row_loads.py::"
+BINS = "test_thermal_coupling.py::test_a_ring_step_sets_each_probes_bin_from_the_ring_under_it_at_the_tires_load"
 
 
 @dataclass(frozen=True)
@@ -263,6 +264,13 @@ MUTATIONS: list[Mutation] = [
     _m("the heat's footprint at its length per unit L", THERMAL,
        [("        hi[i] = hi_per_L[i] * L\n", "        hi[i] = hi_per_L[i]\n")],
        ["test_thermal.py::test_the_heats_ring_step_is_the_rings_advance_over_the_tires_footprint"]),
+    _m("the heat's T0 probes at half the tire's footprint", THERMAL,
+       [("    L = length_scale(call[C_LOAD], pressure_Pa, area_per_L)\n    probe_positions(",
+         "    L = 0.5 * length_scale(call[C_LOAD], pressure_Pa, area_per_L)\n    probe_positions(")],
+       [BINS]),
+    _m("the heat's T0 bins taken with a probe out of the branches' range", THERMAL,
+       [("    if worst < 0:\n        T_bin[:, :] = bins", "    if True:\n        T_bin[:, :] = bins")],
+       [BINS]),
     _m("PCHIP's end slopes not kept from overshooting", "mjtire/_pchip.py",
        [("        return 3.0 * m0\n", "        return d\n")],
        ["test_friction.py::test_the_tables_pchip_is_scipys_bit_for_bit"]),
