@@ -269,6 +269,7 @@ def test_a_tire_and_its_heat_pickled_or_copied_mid_run_go_on_bit_for_bit():
     tire = Tire()
     tire.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / tire.rolling_radius_m, 3000.0))
     heat = TireHeat.for_tire(tire)
+    heat.couple(tire)  # its T0 bins' entry too
     for _ in range(15):  # past the heat's first ring step
         tire.advance(1e-3)
         heat.after_advance(tire, 1e-3)
