@@ -14,7 +14,7 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   empty Python passive callback, and of mj_step with the TireElement (27 m/s,
   brake 1000 N m), each the median of 5 repeats of --steps steps.  The
   element's overhead (its Python) is that step less the empty-callback step
-  and the time its compiled step took inside it (`element_step.element_call`:
+  and the time its compiled step took inside it, timed in the same repeats (`element_step.element_call`:
   the tire's call with its kernel, and the wrench; the braked wheel's tire
   costs more than one at a fixed slip); tire.advance(dt) alone at s = 0.05
   is reported apart.
@@ -171,20 +171,26 @@ def main(argv=None) -> int:
         return timed_step
 
     with el.installed():
-        def with_tire(n):
-            reset()
-            el.reset()
-            for _ in range(n):
-                mujoco.mj_step(m, d)
-        tire_s = _per_step(with_tire, args.steps)
+        # The step and its compiled part timed in the same runs, so that the pace of a shared
+        # machine, which moves from one run to the next, cancels from their difference.
         mujoco_element.entry_point = timed_entry
         el._entry_groups = None  # the element takes its entry anew, timed
+        runs = []
         try:
-            with_tire(args.steps)
+            for _ in range(5):
+                reset()
+                el.reset()
+                in_step[0] = 0.0
+                t0 = time.perf_counter()
+                for _ in range(args.steps):
+                    mujoco.mj_step(m, d)
+                runs.append(((time.perf_counter() - t0) / args.steps, in_step[0] / args.steps))
         finally:
             mujoco_element.entry_point = take
             el._entry_groups = None
-        step_s = in_step[0] / args.steps
+    tire_s = statistics.median(r[0] for r in runs)
+    step_s = statistics.median(r[1] for r in runs)
+    overhead_s = statistics.median(r[0] - r[1] for r in runs) - empty_s
     t2 = Tire()
     t2.synchronize(0.0, WheelState(27.0, 0.0, 0.95 * 27.0 / t2.rolling_radius_m, 3531.6))
 
@@ -223,7 +229,7 @@ def main(argv=None) -> int:
         "mj_step_with_tire_us": tire_s * 1e6,
         "tire_step_in_step_us": step_s * 1e6,
         "tire_advance_only_us": adv_s * 1e6,
-        "element_overhead_us": (tire_s - empty_s - step_s) * 1e6,
+        "element_overhead_us": overhead_s * 1e6,
         "steps": args.steps,
         "two_at_once": two,
         "breakdown": parts,
