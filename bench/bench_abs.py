@@ -1,7 +1,7 @@
 """Benchmark: the ABS scenario's real-time factor and the tire element's cost per MuJoCo step.
 
     python bench/bench_abs.py [--scenario scenarios/abs_known_slip.toml] [--out bench/results/abs.json]
-                              [--steps 1000] [--repeats 3] [--set k=v ...]
+                              [--steps 1000] [--repeats 3] [--rounds 8] [--set k=v ...]
 
 Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
 - scenario: simulated s per wall s of the whole run (setup, settling,
@@ -18,6 +18,12 @@ Figures (one process, one core: NUMBA_NUM_THREADS=1 is set before numba loads):
   the tire's call with its kernel, and the wrench; the braked wheel's tire
   costs more than one at a fixed slip); tire.advance(dt) alone at s = 0.05
   is reported apart.
+- against the tire alone: the scenario's whole run and 1 s of the
+  benchmark tire alone (`bench_tire.py`'s), alternated --rounds times in
+  one process: the median ratio of their real-time factors.  Separate runs
+  of the two scripts on a machine whose pace moves by tens of percent from
+  minute to minute compare badly; this ratio times the tire's factor on a
+  quiet machine says what the scenario runs at there.
 - two at once: the scenario run twice concurrently in two threads (two
   MjData, as a reinforcement-learning loop steps its environments), on
   every core the process may use, against one run at a time (best of
@@ -90,12 +96,35 @@ def _two_at_once(scenario, base_dir, cores, repeats) -> dict:
             "wall_two_at_once_s": min(both), "throughput": 2.0 * min(one) / min(both), "bit_identical": bool(same)}
 
 
+def _against_tire_alone(scenario, base_dir, rounds: int) -> dict:
+    """The scenario's whole run and 1 s of the benchmark tire alone (`bench_tire.py`: 27 m/s,
+    s = 0.05, 2000 N), alternated `rounds` times in this process: the ratio of their real-time
+    factors, which the machine's pace, moving both alike, leaves alone."""
+    from bench_tire import _drive
+
+    from mjtire.tire import Tire
+    from mjtire.vehicle import run_vehicle
+
+    tire = Tire()
+    _drive(tire, 0.2)
+    ratios, tire_rtfs = [], []
+    for _ in range(max(rounds, 1)):
+        t0 = time.perf_counter()
+        sim = run_vehicle(scenario, base_dir).summary["sim_time_s"]
+        car_rtf = sim / (time.perf_counter() - t0)
+        tire_rtfs.append(1.0 / _drive(tire, 1.0)[0])
+        ratios.append(car_rtf / tire_rtfs[-1])
+    return {"rounds": len(ratios), "ratios": ratios, "median_ratio": statistics.median(ratios),
+            "tire_alone_real_time_factors": tire_rtfs}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "abs_known_slip.toml"))
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "abs.json"))
     ap.add_argument("--steps", type=int, default=1000)
     ap.add_argument("--repeats", type=int, default=3, help="runs of the scenario at each step (best and median)")
+    ap.add_argument("--rounds", type=int, default=8, help="rounds of the scenario alternated with the tire alone")
     ap.add_argument("--set", dest="overrides", action="append", default=[])
     args = ap.parse_args(argv)
 
@@ -201,6 +230,7 @@ def main(argv=None) -> int:
             t2.advance(m.opt.timestep)
     adv_s = _per_step(advance_only, args.steps)
 
+    against = _against_tire_alone(data, path.parent, args.rounds)
     two = _two_at_once(data, path.parent, cores, args.repeats)
 
     from _timers import PARTS, WITHIN, step_breakdown
@@ -231,15 +261,20 @@ def main(argv=None) -> int:
         "tire_advance_only_us": adv_s * 1e6,
         "element_overhead_us": overhead_s * 1e6,
         "steps": args.steps,
+        "against_tire_alone": against,
         "two_at_once": two,
         "breakdown": parts,
         "machine": {"python": sys.version.split()[0], "mujoco": mujoco.__version__, "platform": platform.platform(),
                     "processor": platform.processor() or platform.machine(), "cores_used": 1},
     }
     for k, v in figures.items():
-        if k not in ("machine", "two_at_once", "breakdown"):
+        if k not in ("machine", "two_at_once", "breakdown", "against_tire_alone"):
             shown = " ".join(f"{w:.4g}" for w in v) if isinstance(v, list) else (f"{v:.6g}" if isinstance(v, float) else v)
             print(f"{k:28s} {shown}")
+    print(f"against the benchmark tire alone, alternated {against['rounds']} times: "
+          f"{against['median_ratio']:.3f} of its real-time factor (median; rounds "
+          f"{min(against['ratios']):.3f}-{max(against['ratios']):.3f}, the tire "
+          f"{min(against['tire_alone_real_time_factors']):.2f}-{max(against['tire_alone_real_time_factors']):.2f} x)")
     print(f"two at once in two threads on {two['cores']} core(s): {two['throughput']:.2f} x the runs per wall "
           f"second of one at a time (rows bit-identical to a lone run: {two['bit_identical']})")
     print(f"per {1e3 * s['timestep_s']:g} ms step in a run, us: " + ", ".join(
