@@ -25,6 +25,10 @@ callback, MuJoCo's own step, and the car's Python (`plant_python`: drivers,
 ABS, stop test, logging), in microseconds per 2 ms step and as shares of
 the step (`bench/_timers.py`).
 
+Then `mujoco.rollout` of four initial states of the sedan braking, on one
+MjData and on one per core in threads (each with its own tires), best of
+three alternated: what a reinforcement-learning or MPC loop gets.
+
 First it measures how much faster a GIL-free compute loop runs on the
 threads than on one (best of alternated repeats, 3 s): the most that the
 tires' threads can gain on the machine as it is loaded now.  The machine's
@@ -110,6 +114,58 @@ def free_cores(threads: int, seconds: float = 3.0) -> float:
     return best1 / bestn
 
 
+def rollouts(threads: int, n_states: int = 4, seconds: float = 0.4, repeats: int = 3) -> dict:
+    """`mujoco.rollout` of n_states initial states of the sedan (`mjtire.attach`'s tires, 2 ms
+    steps, 20-30 m/s, braking at 1000 N m) on 1 and on `threads` MjData, each with its own tires,
+    alternated `repeats` times: the simulated seconds of all trajectories per wall second (best)."""
+    import contextlib
+
+    import mujoco
+    import numpy as np
+    from mujoco import rollout
+
+    from mjtire import attach
+
+    m = mujoco.MjModel.from_xml_path(str(ROOT / "models" / "sedan" / "scene.xml"))
+    m.opt.timestep = 0.002
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    steps = int(round(seconds / m.opt.timestep))
+
+    def car(speed):
+        d = mujoco.MjData(m)
+        mujoco.mj_resetDataKeyframe(m, d, 0)
+        d.qvel[0] = speed
+        tires = attach(m, d)
+        tires.match_spin()
+        return d, tires
+
+    states, controls = [], []
+    for speed in np.linspace(20.0, 30.0, n_states):
+        d, tires = car(speed)
+        x = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, x, spec)
+        with tires.installed():
+            tires.set_brake(1000.0)
+        states.append(x)
+        controls.append(np.tile(d.ctrl, (steps, 1)))
+    states, controls = np.array(states), np.array(controls)
+    best = {}
+    with contextlib.ExitStack() as stack:
+        cars = {n: [car(20.0) for _ in range(n)] for n in sorted({1, threads})}
+        for group in cars.values():
+            for _, tires in group:
+                stack.enter_context(tires.installed())
+        for _ in range(repeats):
+            for n, group in cars.items():
+                t0 = time.perf_counter()
+                rollout.rollout(m, [d for d, _ in group], states, controls, nstep=steps)
+                best[n] = min(best.get(n, float("inf")), time.perf_counter() - t0)
+    sim = n_states * steps * m.opt.timestep
+    return {"states": n_states, "steps": steps, "timestep_s": m.opt.timestep,
+            "real_time_factor": {n: sim / w for n, w in best.items()}, "threads": threads,
+            "speedup": best[1] / best[threads]}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default=str(ROOT / "bench" / "results" / "car.json"))
@@ -133,6 +189,10 @@ def main(argv=None) -> int:
                   f"real-time factor {r['real_time_factor']:.2f}; start {r['setup_s']:.1f} s (ABS targets "
                   f"{r['abs_target_s']:.1f} s), stepping {r['stepping_s']:.1f} s: {r['stepping_real_time_factor']:.2f}x"
                   f"  (load {r['load_1min']:.2f})", flush=True)
+    roll = rollouts(cores)
+    print(f"mujoco.rollout, {roll['states']} states of the sedan braking, {roll['steps']} steps of 2 ms: real-time "
+          f"factor {roll['real_time_factor'][1]:.2f} on one MjData, {roll['real_time_factor'][cores]:.2f} on {cores} "
+          f"in threads ({roll['speedup']:.2f} times as fast)", flush=True)
     if not args.no_breakdown:
         print(f"per 2 ms step, us ({', '.join(PARTS)}):")
         for name in SCENARIOS:
@@ -142,7 +202,7 @@ def main(argv=None) -> int:
                 print(f"{name:<15} threads {threads}: " + ", ".join(
                     f"{k} {b['us_per_step'][k]:.0f} ({100 * b['share'][k]:.0f} %)" for k in PARTS)
                     + f"  (load {b['load_1min']:.2f})", flush=True)
-    write_json_atomic(args.out, {"rows": rows, "breakdown": parts, "seconds": args.seconds,
+    write_json_atomic(args.out, {"rows": rows, "breakdown": parts, "rollout": roll, "seconds": args.seconds,
                                  "compute_loop_speedup_on_threads": spare,
                                  "overrides": args.overrides, "cold_cache": args.cold_cache,
                                  "date": time.strftime("%Y-%m-%d %H:%M:%S"),

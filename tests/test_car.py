@@ -238,3 +238,49 @@ def test_bad_wheel_names_and_missing_actuators_are_named():
         t2.set_brake(100.0)
     with pytest.raises(TireElementError, match="no motor on hinge 'spin'"):
         t2.set_drive(100.0)
+
+
+def test_mujoco_rollout_on_two_threads_gives_each_trajectory_the_bits_of_its_own_loop():
+    """`mujoco.rollout` of four initial states (speeds, brake commands) on two MjData in two threads,
+    each MjData with its own tires: every trajectory equals an mj_step loop from its state on a fresh
+    car bit for bit.  A thread's next trajectory starts back in time, where its tires reset."""
+    from mujoco import rollout
+
+    m = mujoco.MjModel.from_xml_path(str(SEDAN / "scene.xml"))
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    steps, cases = 30, [(10.0, 0.0), (15.0, 1200.0), (20.0, 400.0), (25.0, 2500.0)]
+
+    def car(speed):
+        d = mujoco.MjData(m)
+        d.qvel[0] = speed
+        tires = attach(m, d)
+        tires.match_spin()
+        x = np.empty(mujoco.mj_stateSize(m, spec))
+        mujoco.mj_getState(m, d, x, spec)
+        return d, tires, x
+
+    states, controls, loops = [], [], []
+    for speed, brake in cases:
+        d, tires, x = car(speed)
+        with tires.installed():
+            tires.set_brake(brake)
+            ctrl = d.ctrl.copy()
+            traj = np.empty((steps, x.size))
+            for i in range(steps):
+                mujoco.mj_step(m, d)
+                mujoco.mj_getState(m, d, traj[i], spec)
+        states.append(x)
+        controls.append(np.tile(ctrl, (steps, 1)))
+        loops.append(traj)
+    cars = [car(5.0) for _ in range(2)]
+    for _, tires, _ in cars:
+        tires.install()
+    try:
+        got, _ = rollout.rollout(m, [d for d, _, _ in cars], np.array(states), np.array(controls), nstep=steps)
+    finally:
+        for _, tires, _ in cars:
+            tires.uninstall()
+    for traj, ref in zip(got, loops):
+        assert np.array_equal(traj, ref)
+    lost = [speed - traj[-1, 1 + m.nq] for (speed, _), traj in zip(cases, loops)]  # time, qpos, qvel
+    assert abs(lost[0]) < 0.01 < 0.1 < lost[2] < lost[1]  # rolling keeps its speed, braking sheds it
