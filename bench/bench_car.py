@@ -144,8 +144,7 @@ def rollouts(threads: int, n_states: int = 4, seconds: float = 0.4, repeats: int
         d, tires = car(speed)
         x = np.empty(mujoco.mj_stateSize(m, spec))
         mujoco.mj_getState(m, d, x, spec)
-        with tires.installed():
-            tires.set_brake(1000.0)
+        tires.set_brake(1000.0)  # into d.ctrl, the controls' row
         states.append(x)
         controls.append(np.tile(d.ctrl, (steps, 1)))
     states, controls = np.array(states), np.array(controls)

@@ -397,7 +397,7 @@ class Tire:
         load = float(self._call[TC.C_LOAD]) if normal_load_N is None else normal_load_N
         abs_centre, alpha, margin_m, index = self._probe_layout()
         x = np.empty(self.N_SURFACE_PROBES)
-        probe_positions(abs_centre, alpha, self.footprint.length_scale_m(max(load, 0.0)), margin_m, index, x)
+        probe_positions(abs_centre, alpha, self.footprint.length_scale_m(load), margin_m, index, x)
         return x
 
     def _probe_layout(self) -> tuple:
